@@ -1,0 +1,1 @@
+"""jaxsim: vectorised JAX simulation — DES runtime for compiled supervisors, contact manipulation, nonprehensile dynamics."""

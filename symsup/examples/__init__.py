@@ -1,0 +1,1 @@
+"""Bundled example models (textbook plants, the seed's four-agent manipulation example, scalable families)."""

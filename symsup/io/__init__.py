@@ -1,0 +1,1 @@
+"""Readers and writers: libFAUDES .gen, Graphviz DOT."""
