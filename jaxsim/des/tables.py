@@ -1,0 +1,314 @@
+"""Compile a supervisor (S, Ψ) for G = G1 ‖ … ‖ Gn and E = E1 ‖ … ‖ Em into JAX lookup tables.
+
+Components c = 0..C−1 are ``problem.components`` (plants, then specifications), with state sets Q_c = 0..|Q_c|−1;
+events e = 0..|Σ|−1 are ``problem.events``. A product state is q = (q_0, …, q_{C−1}).
+
+- Transitions: ``next[c, q, e]`` = δ_c(σ_e, q), −1 where undefined, q where σ_e ∉ Σ_c (self-loop); rows padded
+  to max_c |Q_c|.
+- Ψ(σ, q) ∈ {0, 1}, 1 for every σ ∈ Σu, in one of two forms:
+  - :class:`DenseTable`: bit-packed rows, bit e % 32 of ``words[code(q), e // 32]`` is Ψ(σ_e, q), with the
+    mixed-radix code code(q) = Σ_c q_c · stride_c, stride_c = Π_{c' > c} |Q_c'|;
+  - :class:`NodeTable`: a shared reduced ordered BDD over the state bits, as flat arrays ``var``, ``low``,
+    ``high`` (complemented edges resolved; node 0 is ⊥, node 1 is ⊤, both self-loops on the sentinel variable
+    L), one root per event; variable v is bit ``var_bit[v]`` of q_{var_comp[v]}. Every root-to-terminal path
+    tests each variable at most once, so L steps reach a terminal.
+
+For an explicit supervisor with controlled states X, Ψ(σ, q) for σ ∈ Σc is 1 iff q ∈ X and σ is not disabled
+at q (``ExplicitSupervisor.psi``); outside X every controllable event is disabled. For BDD guards Ψ is the guard.
+"""
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Literal, Sequence
+
+import jax
+import numpy as np
+
+from symsup.model.problem import Problem
+from symsup.supervisor import ExplicitSupervisor, Supervisor
+
+DENSE_MAX_BYTES = 1 << 24
+"""``form="auto"`` uses a :class:`DenseTable` when its words take at most this many bytes."""
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class DenseTable:
+    """Ψ as bit-packed rows ``words[code(q), w]`` (uint32), code(q) = Σ_c q_c · strides[c]."""
+
+    words: jax.Array
+    strides: jax.Array
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class NodeTable:
+    """Ψ as a shared ROBDD: node n tests bit ``var_bit[var[n]]`` of q_{var_comp[var[n]]}; roots[e] is Ψ(σ_e, ·).
+
+    Nodes 0 (⊥) and 1 (⊤) have ``var = L`` (= len(var_comp)) and point to themselves.
+    """
+
+    var: jax.Array
+    low: jax.Array
+    high: jax.Array
+    roots: jax.Array
+    var_comp: jax.Array
+    var_bit: jax.Array
+
+    @property
+    def num_nodes(self) -> int:
+        return int(self.var.shape[0])
+
+    @property
+    def num_vars(self) -> int:
+        return int(self.var_comp.shape[0])
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class DESTables:
+    """Everything the runtime reads: component automata padded to a common |Q|, and Ψ.
+
+    ``next[c, q, e]`` as above; ``plant[c]`` says component c is a plant (else a specification);
+    ``marked[c, q]`` says q ∈ Qm_c; ``initial[c]`` = q0_c; ``controllable[e]`` says σ_e ∈ Σc.
+    """
+
+    next: jax.Array
+    plant: jax.Array
+    marked: jax.Array
+    initial: jax.Array
+    controllable: jax.Array
+    psi: DenseTable | NodeTable
+
+
+def table_bytes(tree: Any) -> int:
+    """Bytes held by the arrays of a pytree (a Ψ table or a whole :class:`DESTables`)."""
+    return int(sum(np.asarray(x).nbytes for x in jax.tree_util.tree_leaves(tree)))
+
+
+# -- components --------------------------------------------------------------------------------------------------
+def state_sizes(problem: Problem) -> np.ndarray:
+    """|Q_c| per component."""
+    return np.array([a.num_states for a in problem.components], dtype=np.int64)
+
+
+def component_arrays(problem: Problem) -> dict[str, np.ndarray]:
+    """``next``, ``plant``, ``marked``, ``initial``, ``controllable`` of :class:`DESTables` as numpy arrays."""
+    comps, index = problem.components, problem.event_index
+    qmax, ne = int(state_sizes(problem).max()), len(problem.events)
+    nxt = np.full((len(comps), qmax, ne), -1, dtype=np.int32)
+    marked = np.zeros((len(comps), qmax), dtype=bool)
+    for c, a in enumerate(comps):
+        q = np.arange(a.num_states, dtype=np.int32)
+        nxt[c, :a.num_states, :] = q[:, None]
+        glob = np.array([index[e.name] for e in a.events], dtype=np.int64)
+        nxt[c, :a.num_states, glob] = a.table().T
+        marked[c, :a.num_states] = a.marked_mask()
+    return {"next": nxt, "plant": np.arange(len(comps)) < len(problem.plants), "marked": marked,
+            "initial": np.array([a.initial for a in comps], dtype=np.int32),
+            "controllable": np.array([e.controllable for e in problem.events], dtype=bool)}
+
+
+# -- dense tables --------------------------------------------------------------------------------------------------
+def mixed_radix_strides(sizes: np.ndarray) -> np.ndarray:
+    """stride_c = Π_{c' > c} |Q_c'| (int64), so code(q) = Σ_c q_c · stride_c ranges over 0..Π_c |Q_c| − 1."""
+    return np.concatenate([np.cumprod(sizes[::-1])[::-1][1:], [1]]).astype(np.int64)
+
+
+def dense_bytes(sizes: np.ndarray, num_events: int) -> int:
+    """Bytes of the words of a :class:`DenseTable` for these component sizes (Python ints: no overflow)."""
+    codes = 1
+    for s in sizes.tolist():
+        codes *= int(s)
+    return codes * -(-num_events // 32) * 4
+
+
+def pack_bits(bits: np.ndarray) -> np.ndarray:
+    """bool[..., E] → uint32[..., ⌈E/32⌉], bit e % 32 of word e // 32 = bits[..., e]."""
+    ne = bits.shape[-1]
+    nw = -(-ne // 32)
+    padded = np.zeros(bits.shape[:-1] + (nw * 32,), dtype=bool)
+    padded[..., :ne] = bits
+    return np.packbits(padded, axis=-1, bitorder="little").view("<u4").astype(np.uint32)
+
+
+def dense_from_states(sizes: np.ndarray, states: np.ndarray, allowed: np.ndarray,
+                      always: np.ndarray) -> DenseTable:
+    """Ψ(σ_e, q) = always[e] ∨ (q = states[i] ∧ allowed[i, e]) as a :class:`DenseTable`.
+
+    ``states`` is int[n, C] (distinct product states), ``allowed`` bool[n, E], ``always`` bool[E].
+    """
+    strides = mixed_radix_strides(sizes)
+    if int(np.prod(sizes.astype(object))) >= 2 ** 31:
+        raise ValueError("dense table: more than 2^31 codes; use form='nodes'")
+    words = np.broadcast_to(pack_bits(always), (int(np.prod(sizes)), -(-always.shape[0] // 32))).copy()
+    if states.shape[0]:
+        codes = states.astype(np.int64) @ strides
+        words[codes] |= pack_bits(allowed | always)
+    return DenseTable(words=jax.numpy.asarray(words), strides=jax.numpy.asarray(strides.astype(np.int32)))
+
+
+def dense_from_nodes(sizes: np.ndarray, nodes: NodeTable, chunk: int = 1 << 16) -> DenseTable:
+    """Tabulate a :class:`NodeTable` on every product state (codes in chunks)."""
+    strides = mixed_radix_strides(sizes)
+    total = int(np.prod(sizes.astype(object)))
+    if total >= 2 ** 31:
+        raise ValueError("dense table: more than 2^31 codes; use form='nodes'")
+    ne = int(nodes.roots.shape[0])
+    words = np.zeros((total, -(-ne // 32)), dtype=np.uint32)
+    for start in range(0, total, chunk):
+        codes = np.arange(start, min(total, start + chunk), dtype=np.int64)
+        q = (codes[:, None] // strides[None, :]) % sizes[None, :]
+        words[start:start + codes.shape[0]] = pack_bits(evaluate_nodes(nodes, q))
+    return DenseTable(words=jax.numpy.asarray(words), strides=jax.numpy.asarray(strides.astype(np.int32)))
+
+
+# -- node tables ---------------------------------------------------------------------------------------------------
+def evaluate_nodes(nodes: NodeTable, q: np.ndarray) -> np.ndarray:
+    """Ψ on product states q: int[n, C] → bool[n, E], in numpy (for building dense tables and for checks)."""
+    var, low, high = (np.asarray(a) for a in (nodes.var, nodes.low, nodes.high))
+    var_comp, var_bit = np.asarray(nodes.var_comp), np.asarray(nodes.var_bit)
+    bits = np.zeros((q.shape[0], var_comp.shape[0] + 1), dtype=bool)
+    bits[:, :-1] = (q[:, var_comp] >> var_bit) & 1
+    node = np.broadcast_to(np.asarray(nodes.roots), (q.shape[0], nodes.roots.shape[0])).copy()
+    rows = np.arange(q.shape[0])[:, None]
+    for _ in range(var_comp.shape[0]):
+        node = np.where(bits[rows, var[node]], high[node], low[node])
+    return node == 1
+
+
+def _node_table(var: np.ndarray, low: np.ndarray, high: np.ndarray, roots: np.ndarray,
+                var_comp: np.ndarray, var_bit: np.ndarray) -> NodeTable:
+    """Drop variables no node tests, renumber the rest 0..L−1 and set the terminals' sentinel to L."""
+    used = np.unique(var[2:])
+    remap = np.zeros(var_comp.shape[0] + 1, dtype=np.int32)
+    remap[used] = np.arange(used.shape[0], dtype=np.int32)
+    new_var = remap[var].astype(np.int32)
+    new_var[:2] = used.shape[0]
+    j = jax.numpy.asarray
+    return NodeTable(var=j(new_var), low=j(low.astype(np.int32)), high=j(high.astype(np.int32)),
+                     roots=j(roots.astype(np.int32)), var_comp=j(var_comp[used].astype(np.int32)),
+                     var_bit=j(var_bit[used].astype(np.int32)))
+
+
+def state_bits(sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The variable layout of explicit supervisors: per component ⌈log2 |Q_c|⌉ bits, most significant first.
+
+    Returns (var_comp, var_bit) over all variables, component-major.
+    """
+    comp = [c for c, n in enumerate(sizes.tolist()) for _ in range((int(n) - 1).bit_length())]
+    bit = [b for n in sizes.tolist() for b in reversed(range((int(n) - 1).bit_length()))]
+    return np.array(comp, dtype=np.int64), np.array(bit, dtype=np.int64)
+
+
+def node_table_from_states(sizes: np.ndarray, states: np.ndarray, allowed: np.ndarray,
+                           always: np.ndarray) -> NodeTable:
+    """Ψ(σ_e, q) = always[e] ∨ (q = states[i] ∧ allowed[i, e]) as a shared ROBDD (see :func:`state_bits`).
+
+    Built level by level in numpy: the prefixes of the state codes give the BDD's decision tree restricted to
+    the listed states; bottom-up, each prefix's node is its 0-child if both children agree, else the unique node
+    (v, low, high) of its level.
+    """
+    var_comp, var_bit = state_bits(sizes)
+    nv, n, ne = var_comp.shape[0], states.shape[0], always.shape[0]
+    var, low, high = [np.full(2, nv)], [np.arange(2)], [np.arange(2)]
+    member = allowed.T & ~always[:, None]
+    if n == 0 or not member.any():
+        roots = always.astype(np.int64)
+        return _node_table(np.concatenate(var), np.concatenate(low), np.concatenate(high), roots,
+                           var_comp, var_bit)
+    bits = (states[:, var_comp] >> var_bit) & 1
+    prefix, parents = np.zeros(n, dtype=np.int64), []
+    for d in range(nv):
+        keys, prefix = np.unique(prefix * 2 + bits[:, d], return_inverse=True)
+        parents.append(keys)
+    node = np.zeros((ne, prefix.max() + 1), dtype=np.int64)
+    node[:, prefix] = member
+    count = 2
+    for d in reversed(range(nv)):
+        keys = parents[d]
+        width = int(keys[-1] // 2) + 1
+        lo, hi = np.zeros((ne, width), dtype=np.int64), np.zeros((ne, width), dtype=np.int64)
+        zero = keys % 2 == 0
+        lo[:, keys[zero] // 2], hi[:, keys[~zero] // 2] = node[:, zero], node[:, ~zero]
+        split = lo != hi
+        pair, inverse = np.unique(lo[split] * count + hi[split], return_inverse=True)
+        node = lo.copy()
+        node[split] = count + inverse
+        var.append(np.full(pair.shape[0], d))
+        low.append(pair // count)
+        high.append(pair % count)
+        count += pair.shape[0]
+    roots = np.where(always, 1, node[:, 0])
+    return _node_table(np.concatenate(var), np.concatenate(low), np.concatenate(high), roots, var_comp, var_bit)
+
+
+def node_table_from_bdds(bdd: Any, functions: Sequence[Any], bits: Sequence[Sequence[str]]) -> NodeTable:
+    """Export BDDs of ``dd.cudd`` or ``dd.autoref`` as one shared :class:`NodeTable`.
+
+    ``functions[e]`` is Ψ(σ_e, ·); ``bits[c]`` names the variables of q_c's binary code, most significant first
+    (``symsup.symbolic``'s ``ComponentVars.current``). A node f with variable v and children (low, high) denotes ite(v, high, low), negated when
+    ``f.negated`` (CUDD's complemented edge); each exported node is one such resolved function.
+    """
+    where = {name: (c, len(names) - 1 - j) for c, names in enumerate(bits) for j, name in enumerate(names)}
+    names = sorted(where, key=bdd.level_of_var)
+    index = {name: i for i, name in enumerate(names)}
+    var_comp = np.array([where[v][0] for v in names], dtype=np.int64)
+    var_bit = np.array([where[v][1] for v in names], dtype=np.int64)
+    memo = {int(bdd.false): 0, int(bdd.true): 1}
+    var, low, high = [len(names)] * 2, [0, 1], [0, 1]
+    roots = []
+    for f in functions:
+        stack = [f]
+        while stack:
+            g = stack[-1]
+            if int(g) in memo:
+                stack.pop()
+                continue
+            if g.var not in index:
+                raise ValueError(f"BDD variable {g.var!r} is not a state bit of any component")
+            lo, hi = (~g.low, ~g.high) if g.negated else (g.low, g.high)
+            todo = [u for u in (lo, hi) if int(u) not in memo]
+            if todo:
+                stack.extend(todo)
+                continue
+            stack.pop()
+            memo[int(g)] = len(var)
+            var.append(index[g.var])
+            low.append(memo[int(lo)])
+            high.append(memo[int(hi)])
+        roots.append(memo[int(f)])
+    return _node_table(np.array(var), np.array(low), np.array(high), np.array(roots), var_comp, var_bit)
+
+
+def pad_nodes(nodes: NodeTable, num_nodes: int, num_vars: int) -> NodeTable:
+    """The same Ψ with ``num_nodes`` nodes and ``num_vars`` variables (unused ones are idle terminals)."""
+    if num_nodes < nodes.num_nodes or num_vars < nodes.num_vars:
+        raise ValueError("pad_nodes: cannot shrink a node table")
+    extra = num_nodes - nodes.num_nodes
+    var = np.asarray(nodes.var).copy()
+    var[var == nodes.num_vars] = num_vars
+    j = jax.numpy.asarray
+    ids = np.arange(nodes.num_nodes, num_nodes, dtype=np.int32)
+    pad_v = np.zeros(num_vars - nodes.num_vars, dtype=np.int32)
+    return NodeTable(var=j(np.concatenate([var, np.full(extra, num_vars, dtype=np.int32)])),
+                     low=j(np.concatenate([np.asarray(nodes.low), ids])),
+                     high=j(np.concatenate([np.asarray(nodes.high), ids])), roots=nodes.roots,
+                     var_comp=j(np.concatenate([np.asarray(nodes.var_comp), pad_v])),
+                     var_bit=j(np.concatenate([np.asarray(nodes.var_bit), pad_v])))
+
+
+# -- supervisors ---------------------------------------------------------------------------------------------------
+def compile_supervisor(sup: Supervisor, form: Literal["auto", "dense", "nodes"] = "auto",
+                       dense_max_bytes: int = DENSE_MAX_BYTES) -> DESTables:
+    """The :class:`DESTables` of a supervisor; ``form="auto"`` picks dense when it fits ``dense_max_bytes``."""
+    if not isinstance(sup, ExplicitSupervisor):
+        raise TypeError(f"compile_supervisor: unsupported supervisor type {type(sup).__name__}")
+    arrays = component_arrays(sup.problem)
+    sizes = state_sizes(sup.problem)
+    if form == "auto":
+        form = "dense" if dense_bytes(sizes, len(sup.problem.events)) <= dense_max_bytes else "nodes"
+    build = {"dense": dense_from_states, "nodes": node_table_from_states}[form]
+    psi = build(sizes, np.asarray(sup.state_tuples, dtype=np.int64), ~np.asarray(sup.disabled, dtype=bool),
+                ~arrays["controllable"])
+    return DESTables(psi=psi, **{k: jax.numpy.asarray(v) for k, v in arrays.items()})
