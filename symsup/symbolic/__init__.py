@@ -1,0 +1,64 @@
+"""The symbolic supC engine: BDDs over a binary encoding of the product G ‖ E.
+
+``synthesize(problem)`` encodes each component's state in ⌈log2 n⌉ variables (current and next interleaved,
+see :mod:`.encoding`), builds the per-event partitioned relation (:mod:`.relations`), runs the supC fixpoints
+(:mod:`.fixpoints`) and returns a :class:`SymbolicSupervisor` holding X, the guards g_σ (σ ∈ Σc) and the
+layout.
+"""
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+from symsup.model.problem import Problem
+from symsup.symbolic.backend import BACKENDS, make_backend
+from symsup.symbolic.encoding import Encoding
+from symsup.symbolic.fixpoints import FIXPOINT_ORDERS, STRATEGIES, Budget, Explorer, parse_order, supc
+from symsup.symbolic.guards import compute_guards
+from symsup.symbolic.ordering import ORDERS, component_order
+from symsup.symbolic.relations import Relations
+from symsup.symbolic.supervisor import SymbolicSupervisor
+
+__all__ = ["synthesize", "SymbolicSupervisor", "Encoding", "BACKENDS", "ORDERS", "STRATEGIES",
+           "FIXPOINT_ORDERS"]
+
+
+def synthesize(problem: Problem, *, backend: str = "cudd", order: str = "force", strategy: str = "saturation",
+               fixpoint_order: str = "reach-ctrl-nb-reach", reorder: bool = False,
+               max_nodes: int | None = None, time_limit: float | None = None,
+               progress: Callable[[str], None] | None = None) -> SymbolicSupervisor:
+    """supC(E, G) of ``problem`` with BDDs.
+
+    ``backend``: ``cudd`` or ``autoref``; ``order``: a static component order (``model``, ``force``,
+    ``cuthill-mckee``); ``reorder``: also let the BDD package sift variables dynamically; ``strategy``:
+    ``chaining`` or ``saturation``; ``fixpoint_order``: one of :data:`FIXPOINT_ORDERS`.  ``max_nodes`` (live
+    BDD nodes) and ``time_limit`` (seconds) raise :class:`symsup.errors.BudgetExceeded` when passed;
+    ``progress`` receives one-line status messages.
+    """
+    if strategy not in STRATEGIES:
+        raise ValueError(f"unknown strategy {strategy!r} (choose from {', '.join(STRATEGIES)})")
+    parse_order(fixpoint_order)
+    t0 = time.perf_counter()
+    enc = Encoding(problem, component_order(problem, order))
+    b = make_backend(backend, enc.variables)
+    enc.bind(b)
+    budget = Budget(b, max_nodes, time_limit, progress)
+    if reorder:
+        b.configure_reordering(True)
+    rels = Relations(problem, enc, b)
+    seconds = {"encode": time.perf_counter() - t0}
+    budget.tick("encoding", 0, force=True, image=False)
+    explorer = Explorer(b, strategy, budget)
+    reach, _, rounds = supc(b, explorer, rels.clusters, enc.valid(), rels.initial, rels.marked, rels.bad,
+                            fixpoint_order, seconds)
+    t = time.perf_counter()
+    guards = compute_guards(b, rels, reach)
+    seconds["guards"] = time.perf_counter() - t
+    if reorder:
+        b.configure_reordering(False)
+    stats = {"peak_nodes": max(budget.peak, b.peak_nodes()), "images": budget.images,
+             "iterations": {"supc": rounds, **explorer.iterations}, "phase_seconds": seconds,
+             "bdd_vars": len(enc.variables), "clusters": len(rels.clusters), "backend": b.name,
+             "order": order, "strategy": strategy, "fixpoint_order": fixpoint_order}
+    return SymbolicSupervisor(problem, b, enc, rels, reach, guards, stats,
+                              reachable=parse_order(fixpoint_order)[2])

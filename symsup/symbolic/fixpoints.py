@@ -1,0 +1,212 @@
+"""The supC fixpoints over the partitioned relation, with chaining or saturation-style exploration.
+
+With T = ∨_σ T_σ, Tu = ∨_{σ ∈ Σu} T_σ, Pre_T(Z) = ∃x'. T(x, x') ∧ Z(x') and Img_T(Z) = (∃x. Z ∧ T)[x' → x]:
+
+* controllability: Bad = μZ. (S ∧ ¬C) ∨ (S ∧ Pre_Tu(Z)), then C ← C ∧ ¬Bad (S: the search space);
+* nonblocking:     N = μZ. (C ∧ Qm) ∨ (C ∧ Pre_T(Z)), then C ← N;
+* reachability:    R = μZ. (C ∧ {x0}) ∨ (C ∧ Img_T(Z)).
+
+supC is the greatest fixpoint of the first two, started from C0 = S ∧ ¬Bad0 with Bad0 = ∨_{σ ∈ Σu} PE_σ ∧ ¬SE_σ
+(a plant-enabled uncontrollable event that a specification disables); the supervisor's states are R.
+``fixpoint_order`` names the phases, e.g. ``ctrl-nb-reach``; a leading ``reach`` first restricts the search
+space S to the reachable states of G ‖ E (S is the set of valid codes otherwise).
+
+Each least fixpoint runs over the clusters with a worklist: a cluster is re-applied only when a cluster it
+depends on has changed Z.  Without a constraint W those are the clusters sharing a component with it (events
+on disjoint components commute, so the others cannot fire anew); under W, every cluster.  ``chaining`` takes dirty clusters round-robin in a fixed order, one image each, and unions it in at
+once; ``saturation`` always takes the dirty cluster lowest in the BDD (largest top level) and applies it to a
+local fixpoint before moving up, the bottom-up discipline of saturation.
+"""
+from __future__ import annotations
+
+import heapq
+import time
+from typing import Callable
+
+from symsup.errors import BudgetExceeded
+from symsup.symbolic.backend import Backend, Node
+from symsup.symbolic.relations import Cluster
+
+STRATEGIES = ("chaining", "saturation")
+FIXPOINT_ORDERS = ("ctrl-nb-reach", "nb-ctrl-reach", "reach-ctrl-nb-reach", "reach-nb-ctrl-reach",
+                   "ctrl-nb", "nb-ctrl")
+
+
+class Budget:
+    """Node and time limits checked between images; also the progress reporter and the statistics."""
+
+    CHECK_EVERY = 0.05  # seconds between (table-scanning) node counts
+    REPORT_EVERY = 1.0
+
+    def __init__(self, b: Backend, max_nodes: int | None, time_limit: float | None,
+                 progress: Callable[[str], None] | None) -> None:
+        self.b, self.max_nodes, self.time_limit, self.progress = b, max_nodes, time_limit, progress
+        self.start = time.perf_counter()
+        self._next_check = self.start
+        self._next_report = self.start + self.REPORT_EVERY
+        self.images = 0
+        self.peak = 0
+
+    def tick(self, phase: str, iteration: int, force: bool = False, image: bool = True) -> None:
+        """Account one image (unless ``image`` is False); raise :class:`BudgetExceeded` past a limit."""
+        self.images += image
+        now = time.perf_counter()
+        if self.time_limit is not None and now - self.start > self.time_limit:
+            raise BudgetExceeded(f"time limit of {self.time_limit:g} s exceeded during {phase} "
+                                 f"(iteration {iteration}, {self.images} images)")
+        if not force and now < self._next_check:
+            return
+        self._next_check = now + self.CHECK_EVERY
+        live = self.b.live_nodes()
+        self.peak = max(self.peak, live)
+        if self.max_nodes is not None and live > self.max_nodes:
+            raise BudgetExceeded(f"node limit of {self.max_nodes} live BDD nodes exceeded during {phase} "
+                                 f"({live} live nodes, iteration {iteration})")
+        if self.progress is not None and now >= self._next_report:
+            self._next_report = now + self.REPORT_EVERY
+            self.progress(f"symbolic: {phase}: iteration {iteration}, {live} live nodes, "
+                          f"{self.images} images, {now - self.start:.1f} s")
+
+
+class Explorer:
+    """Least fixpoints μZ. A ∨ (W ∧ step(Z)) over a list of clusters."""
+
+    def __init__(self, b: Backend, strategy: str, budget: Budget) -> None:
+        if strategy not in STRATEGIES:
+            raise ValueError(f"unknown strategy {strategy!r} (choose from {', '.join(STRATEGIES)})")
+        self.b, self.strategy, self.budget = b, strategy, budget
+        self.iterations: dict[str, int] = {}
+
+    def forward(self, init: Node, within: Node | None, clusters: list[Cluster], phase: str) -> Node:
+        b = self.b
+        return self._fix(init if within is None else init & within, within, clusters, phase,
+                         lambda c, z: b.image(c.rel, z, c.qcur, c.to_cur))
+
+    def backward(self, target: Node, within: Node | None, clusters: list[Cluster], phase: str) -> Node:
+        b = self.b
+        return self._fix(target, within, clusters, phase,
+                         lambda c, z: b.preimage(c.rel, z, c.qnext, c.to_next))
+
+    def _fix(self, z: Node, within: Node | None, clusters: list[Cluster], phase: str,
+             step: Callable[[Cluster, Node], Node]) -> Node:
+        n = len(clusters)
+        # Disjoint clusters commute only without a constraint W: W ∧ Img may admit a state via one
+        # interleaving and not the other, so under W every change makes every cluster dirty.
+        deps = _dependencies(clusters) if within is None else [list(range(n))] * n
+        if self.strategy == "saturation":
+            rank = sorted(range(n), key=lambda i: (-clusters[i].top, -clusters[i].bottom))
+        else:
+            rank = list(range(n))
+        pos = {c: k for k, c in enumerate(rank)}
+        dirty = [True] * n
+        heap = list(range(n))  # positions in ``rank``
+        rounds = 0
+        b = self.b
+        if self.strategy == "chaining":
+            while heap:
+                rounds += 1
+                todo, heap = sorted(heap), []
+                for k in todo:
+                    i = rank[k]
+                    dirty[i] = False
+                    new = step(clusters[i], z)
+                    if within is not None:
+                        new = new & within
+                    self.budget.tick(phase, rounds)
+                    grown = z | new
+                    if grown != z:
+                        z = grown
+                        for j in deps[i]:
+                            if not dirty[j]:
+                                dirty[j] = True
+                                heap.append(pos[j])
+        else:
+            heapq.heapify(heap)
+            while heap:
+                rounds += 1
+                i = rank[heapq.heappop(heap)]
+                dirty[i] = False
+                frontier, changed = z, False
+                while True:  # local fixpoint of cluster i, on the frontier after the first image
+                    new = step(clusters[i], frontier)
+                    if within is not None:
+                        new = new & within
+                    self.budget.tick(phase, rounds)
+                    frontier = new & ~z
+                    if frontier == b.false:
+                        break
+                    z, changed = z | frontier, True
+                if changed:
+                    for j in deps[i]:
+                        if j != i and not dirty[j]:
+                            dirty[j] = True
+                            heapq.heappush(heap, pos[j])
+        self.iterations[phase] = self.iterations.get(phase, 0) + rounds
+        return z
+
+
+def _dependencies(clusters: list[Cluster]) -> list[list[int]]:
+    """For each cluster, the clusters sharing at least one component with it (itself included)."""
+    by_comp: dict[int, list[int]] = {}
+    for k, c in enumerate(clusters):
+        for i in c.comps:
+            by_comp.setdefault(i, []).append(k)
+    out = []
+    for c in clusters:
+        seen: set[int] = set()
+        for i in c.comps:
+            seen.update(by_comp[i])
+        out.append(sorted(seen))
+    return out
+
+
+def parse_order(fixpoint_order: str) -> tuple[bool, tuple[str, ...], bool]:
+    """(reach first, the ctrl/nb phases in loop order, reach last) of e.g. ``reach-ctrl-nb-reach``."""
+    if fixpoint_order not in FIXPOINT_ORDERS:
+        raise ValueError(f"unknown fixpoint order {fixpoint_order!r} (choose from {', '.join(FIXPOINT_ORDERS)})")
+    parts = fixpoint_order.split("-")
+    first = parts[0] == "reach"
+    last = parts[-1] == "reach"
+    loop = tuple(p for p in parts if p != "reach")
+    return first, loop, last
+
+
+def supc(b: Backend, explorer: Explorer, clusters: list[Cluster], valid: Node, initial: Node, marked: Node,
+         bad: Node, fixpoint_order: str, phase_seconds: dict[str, float]) -> tuple[Node, Node, int]:
+    """(R, C, outer iterations): the supervisor's states R ⊆ C, C the supC fixpoint (R = C without reach)."""
+    first, loop, last = parse_order(fixpoint_order)
+    unc = [c for c in clusters if not c.controllable]
+    t = time.perf_counter()
+    space = valid
+    if first:
+        space = explorer.forward(initial, None, clusters, "reach(G||E)")
+    phase_seconds["reach_plant"] = time.perf_counter() - t
+    c = space & ~bad
+    rounds = 0
+    t_ctrl = t_nb = 0.0
+    while True:
+        rounds += 1
+        old = c
+        for phase in loop:
+            t = time.perf_counter()
+            if phase == "ctrl":
+                if unc:
+                    c = c & ~explorer.backward(space & ~c, space if first else None, unc, "controllability")
+                t_ctrl += time.perf_counter() - t
+            else:
+                c = explorer.backward(c & marked, c, clusters, "nonblocking")
+                t_nb += time.perf_counter() - t
+            explorer.budget.tick(phase, rounds, force=True, image=False)
+        if c == old or c == b.false:
+            break
+    phase_seconds["controllability"] = t_ctrl
+    phase_seconds["nonblocking"] = t_nb
+    t = time.perf_counter()
+    if (initial & c) == b.false:
+        r = b.false
+    elif last:
+        r = explorer.forward(initial, c, clusters, "reach(S)")
+    else:
+        r = c
+    phase_seconds["reach"] = time.perf_counter() - t
+    return r, c, rounds
