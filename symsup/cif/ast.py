@@ -1,0 +1,288 @@
+"""The abstract syntax of the supported CIF subset, as built from the parse tree by :mod:`symsup.cif.build`.
+
+Every node carries its source position (:class:`Pos`). Names are kept as written (``a.b.c``, ``.a``, ``^a``);
+:mod:`symsup.cif.resolve` binds them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+
+@dataclass(frozen=True)
+class Pos:
+    file: str | None
+    line: int | None
+    column: int | None
+
+
+# -- expressions --------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class BoolLit:
+    value: bool
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class IntLit:
+    value: int
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class NameRef:
+    name: str
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Unary:
+    op: str  # "not", "-", "+"
+    arg: "Expr"
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Binary:
+    op: str  # "=>", "<=>", "or", "and", "<", "<=", "=", "!=", ">=", ">", "in", "+", "-", "*", "div", "mod"
+    left: "Expr"
+    right: "Expr"
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class IfExpr:
+    branches: tuple[tuple[tuple["Expr", ...], "Expr"], ...]  # (guards, value); guards are a conjunction
+    otherwise: "Expr"
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Switch:
+    control: "Expr"
+    cases: tuple[tuple["Expr", "Expr"], ...]
+    otherwise: "Expr | None"
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Call:
+    function: str  # a standard library function: min, max, abs
+    args: tuple["Expr", ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class ListLit:
+    items: tuple["Expr", ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class SetLit:
+    items: tuple["Expr", ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Index:
+    base: "Expr"
+    index: "Expr"
+    pos: Pos
+
+
+Expr = Union[BoolLit, IntLit, NameRef, Unary, Binary, IfExpr, Switch, Call, ListLit, SetLit, Index]
+
+
+# -- types ----------------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class BoolTypeSyn:
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class IntTypeSyn:
+    low: Expr | None  # None: unbounded ``int``
+    high: Expr | None
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class ListTypeSyn:
+    size: Expr
+    element: "TypeSyn"
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class NamedTypeSyn:
+    name: str
+    pos: Pos
+
+
+TypeSyn = Union[BoolTypeSyn, IntTypeSyn, ListTypeSyn, NamedTypeSyn]
+
+
+# -- declarations ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class EventDecl:
+    name: str
+    controllable: bool
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class EnumDecl:
+    name: str
+    literals: tuple[str, ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class TypeDecl:
+    name: str
+    type: TypeSyn
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class ConstDecl:
+    name: str
+    type: TypeSyn
+    value: Expr
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class AlgDecl:
+    name: str
+    type: TypeSyn
+    value: Expr
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class InputDecl:
+    name: str
+    type: TypeSyn
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class DiscDecl:
+    name: str
+    type: TypeSyn
+    init: tuple[Expr, ...] | None  # None: the type's default; () : ``in any``; else the possible values
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Predicates:
+    """``initial p, q;`` or ``marked p, q;`` (a conjunction); ``kind`` is "initial" or "marked"."""
+
+    kind: str
+    preds: tuple[Expr, ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Invariant:
+    """A state invariant (``events`` empty) or a state/event exclusion: each event ``needs`` ``pred``."""
+
+    kind: str  # "plant" | "requirement" | "supervisor"
+    pred: Expr
+    events: tuple[NameRef, ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class EventSet:
+    """``alphabet`` (``kind`` "alphabet") or ``monitor`` declaration; ``events`` None means all (monitor;)."""
+
+    kind: str
+    events: tuple[NameRef, ...] | None
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Assign:
+    target: NameRef
+    value: Expr
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Edge:
+    events: tuple[NameRef, ...]
+    guards: tuple[Expr, ...]
+    updates: tuple[Assign, ...]
+    target: str | None
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Location:
+    name: str | None
+    initial: tuple[Expr, ...] | None  # None: not initial; () : ``initial;``
+    marked: tuple[Expr, ...] | None
+    invariants: tuple[Invariant, ...]
+    edges: tuple[Edge, ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Param:
+    """A component definition parameter: kind "event" (with controllability), "location", "alg" or
+    "component" (``type_name`` is the definition the argument must instantiate)."""
+
+    kind: str
+    name: str
+    controllable: bool | None = None
+    type: TypeSyn | None = None
+    type_name: str | None = None
+    pos: Pos = Pos(None, None, None)
+
+
+@dataclass(frozen=True, eq=False)
+class Automaton:
+    name: str
+    kind: str  # "plant" | "requirement" | "supervisor"
+    decls: tuple["Decl", ...]
+    locations: tuple[Location, ...]
+    pos: Pos
+    params: tuple[Param, ...] | None = None  # not None: an automaton definition
+
+
+@dataclass(frozen=True, eq=False)
+class Group:
+    name: str
+    decls: tuple["Decl", ...]
+    pos: Pos
+    params: tuple[Param, ...] | None = None  # not None: a group definition
+
+
+@dataclass(frozen=True, eq=False)
+class Instantiation:
+    name: str
+    definition: str
+    args: tuple[Expr, ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Import:
+    path: str
+    pos: Pos
+    token_start: int = field(default=-1, compare=False)  # offsets of the string token in the source text
+    token_end: int = field(default=-1, compare=False)
+
+
+Decl = Union[EventDecl, EnumDecl, TypeDecl, ConstDecl, AlgDecl, InputDecl, DiscDecl, Predicates, Invariant,
+             EventSet, Automaton, Group, Instantiation, Import]
+
+
+@dataclass(frozen=True, eq=False)
+class Specification:
+    file: str
+    text: str
+    decls: tuple[Decl, ...]
