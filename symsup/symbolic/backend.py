@@ -108,14 +108,29 @@ class CuddBackend(Backend):
     def _manager(self) -> Any:
         import dd.cudd
         self._mod = dd.cudd
+        self._eq: dict[tuple[tuple[str, str], ...], Node] = {}
         return dd.cudd.BDD()
 
+    def _equal(self, swap: Mapping[str, str]) -> Node:
+        """∧ (a ↔ b) over the pairs of ``swap``, cached."""
+        key = tuple(swap.items())
+        e = self._eq.get(key)
+        if e is None:
+            e = self.true
+            for a, c in key:
+                e = e & self.bdd.apply("equiv", self.var(a), self.var(c))
+            self._eq[key] = e
+        return e
+
+    # Renaming by a second relational product with ∧(x ↔ x') measured about twice as fast as CUDD's
+    # variable swap here: the pairs are adjacent, and the product's computed table is reused across calls.
     def image(self, rel: Node, z: Node, qvars: list[str], swap: Mapping[str, str]) -> Node:
         u = self._mod.and_exists(rel, z, qvars)
-        return self.bdd._swap(u, dict(swap))  # u has no current copy of the swapped variables
+        return self._mod.and_exists(u, self._equal(swap), list(swap))
 
     def preimage(self, rel: Node, z: Node, qvars: list[str], swap: Mapping[str, str]) -> Node:
-        return self._mod.and_exists(rel, self.bdd._swap(z, dict(swap)), qvars)
+        znext = self._mod.and_exists(z, self._equal(swap), list(swap))
+        return self._mod.and_exists(rel, znext, qvars)
 
     def restrict(self, u: Node, care: Node) -> Node:
         return self._mod.restrict(u, care)
