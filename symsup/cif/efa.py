@@ -1,0 +1,204 @@
+"""The flat extended finite automaton (EFA) that synthesis works on, and its typed expression IR.
+
+Every state variable is integer coded: booleans as 0/1, enumeration literals and locations by their index,
+integers by value, with the domain ``low..high``. Automata with several locations get a location variable.
+:mod:`symsup.cif.resolve` builds an :class:`Efa` from the AST; both engines consume it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+# -- types ---------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BoolT:
+    def __str__(self) -> str:
+        return "bool"
+
+
+@dataclass(frozen=True)
+class IntT:
+    low: int | None  # None: unbounded
+    high: int | None
+
+    def __str__(self) -> str:
+        return "int" if self.low is None else f"int[{self.low}..{self.high}]"
+
+
+@dataclass(frozen=True)
+class EnumT:
+    literals: tuple[str, ...]
+    scope: str = field(default="", compare=False)  # dotted path of the declaring scope ("" is the root)
+
+    def __str__(self) -> str:
+        return f"enum({', '.join(self.literals)})"
+
+
+@dataclass(frozen=True)
+class ListT:
+    element: "Type"
+    size: int
+
+    def __str__(self) -> str:
+        return f"list[{self.size}] {self.element}"
+
+
+Type = BoolT | IntT | EnumT | ListT
+BOOL = BoolT()
+
+
+def compatible(a: Type, b: Type) -> bool:
+    """Values of ``a`` and ``b`` may be compared or assigned (integer ranges aside)."""
+    if isinstance(a, IntT) and isinstance(b, IntT):
+        return True
+    if isinstance(a, ListT) and isinstance(b, ListT):
+        return a.size == b.size and compatible(a.element, b.element)
+    return a == b
+
+
+# -- expressions ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Const:
+    value: object  # int (bool 0/1, enum index) or tuple for lists
+    type: Type
+
+
+@dataclass(frozen=True, eq=False)
+class VarRef:
+    var: int
+    type: Type
+
+
+@dataclass(frozen=True, eq=False)
+class Op:
+    """``op`` is one of: not and or => <=> eq ne lt le gt ge add sub mul div mod neg ite min max abs."""
+
+    op: str
+    args: tuple["Expr", ...]
+    type: Type
+
+
+Expr = Const | VarRef | Op
+
+TRUE = Const(1, BOOL)
+FALSE = Const(0, BOOL)
+
+
+def int_range(e: Expr, efa: "Efa") -> tuple[int, int]:
+    """An interval that contains every value of the integer (or coded) expression ``e``."""
+    if isinstance(e, Const):
+        return int(e.value), int(e.value)  # type: ignore[arg-type]
+    if isinstance(e, VarRef):
+        v = efa.variables[e.var]
+        return v.low, v.high
+    if isinstance(e.type, (BoolT, EnumT)) or e.op in ("eq", "ne", "lt", "le", "gt", "ge", "not", "and", "or",
+                                                        "=>", "<=>"):
+        if isinstance(e.type, EnumT):
+            return 0, len(e.type.literals) - 1
+        return 0, 1
+    rs = [int_range(a, efa) for a in e.args]
+    if e.op == "ite":
+        lo = min(r[0] for r in rs[1:])
+        hi = max(r[1] for r in rs[1:])
+        return lo, hi
+    (a0, a1) = rs[0]
+    if e.op == "neg":
+        return -a1, -a0
+    if e.op == "abs":
+        return (0 if a0 <= 0 <= a1 else min(abs(a0), abs(a1))), max(abs(a0), abs(a1))
+    b0, b1 = rs[1]
+    if e.op == "add":
+        return a0 + b0, a1 + b1
+    if e.op == "sub":
+        return a0 - b1, a1 - b0
+    if e.op == "mul":
+        ps = [a0 * b0, a0 * b1, a1 * b0, a1 * b1]
+        return min(ps), max(ps)
+    if e.op == "min":
+        return min(a0, b0), min(a1, b1)
+    if e.op == "max":
+        return max(a0, b0), max(a1, b1)
+    d = int(e.args[1].value)  # type: ignore[union-attr]  # div/mod divisors are positive constants
+    if e.op == "div":
+        return trunc_div(a0, d), trunc_div(a1, d)
+    return (max(-(d - 1), a0) if a0 < 0 else 0), (min(d - 1, a1) if a1 >= 0 else 0)
+
+
+def trunc_div(a: int, b: int) -> int:
+    """CIF ``div``: integer division rounding towards zero."""
+    q = abs(a) // abs(b)
+    return q if (a >= 0) == (b > 0) else -q
+
+
+def trunc_mod(a: int, b: int) -> int:
+    """CIF ``mod``: ``a - b * (a div b)``."""
+    return a - b * trunc_div(a, b)
+
+
+# -- the model -----------------------------------------------------------------------------------------------
+@dataclass(eq=False)
+class Variable:
+    """A state variable; ``kind`` is "disc", "input" or "loc" (the location of automaton ``owner``)."""
+
+    name: str  # absolute name; for "loc" the automaton's absolute name
+    kind: str
+    type: Type
+    low: int
+    high: int
+    owner: int | None = None
+
+    @property
+    def size(self) -> int:
+        return self.high - self.low + 1
+
+
+@dataclass(eq=False)
+class EfaEdge:
+    """One edge for one event; ``havoc`` is set for the edge of an input variable (any other value)."""
+
+    event: int
+    source: int  # location index
+    target: int
+    guard: Expr
+    updates: tuple[tuple[int, Expr], ...]
+    havoc: int | None = None
+
+
+@dataclass(eq=False)
+class EfaAutomaton:
+    name: str
+    kind: str  # "plant" | "requirement" | "supervisor" | "input"
+    locations: tuple[str | None, ...]
+    loc_var: int | None
+    alphabet: frozenset[int]
+    monitors: frozenset[int]
+    edges: list[EfaEdge]
+    variables: tuple[int, ...]  # the discrete variables it owns (the only ones its edges may assign)
+
+    def at(self, loc: int) -> Expr:
+        """The predicate 'this automaton is in location ``loc``'."""
+        if self.loc_var is None:
+            return TRUE
+        t = EnumT(tuple(str(n) for n in self.locations))
+        return Op("eq", (VarRef(self.loc_var, t), Const(loc, t)), BOOL)
+
+    @property
+    def restricting(self) -> bool:
+        """Plants and supervisors restrict what the plant can do; requirements restrict what is allowed."""
+        return self.kind != "requirement"
+
+
+@dataclass(eq=False)
+class Efa:
+    variables: list[Variable]
+    events: list[tuple[str, bool]]  # (absolute name, controllable)
+    automata: list[EfaAutomaton]
+    initial: list[Expr]
+    marked: list[Expr]
+    plant_invariants: list[Expr]
+    requirement_invariants: list[Expr]
+    plant_needs: dict[int, list[Expr]]  # state/event exclusion plant invariants: event -> conditions
+    requirement_needs: dict[int, list[Expr]]
+
+    def participants(self, event: int) -> list[int]:
+        return [i for i, a in enumerate(self.automata) if event in a.alphabet]

@@ -1,0 +1,35 @@
+"""A loaded CIF model: the merged specification (with the files it was read from) and its flat EFA."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from symsup.cif import ast
+from symsup.cif.efa import Efa
+from symsup.cif.resolve import load_specification, resolve
+from symsup.errors import InputError
+
+
+@dataclass(eq=False)
+class CifModel:
+    path: Path
+    spec: ast.Specification  # the top file, imports spliced in
+    files: list[ast.Specification]  # every file read, the top one first
+    efa: Efa
+
+    @property
+    def name(self) -> str:
+        return self.path.stem
+
+
+def load(path: str | Path) -> CifModel:
+    """Parse, resolve and type-check a CIF file (and its imports). Raises InputError on bad or unsupported input."""
+    path = Path(path)
+    try:
+        spec, files = load_specification(path)
+        efa = resolve(spec)
+    except RecursionError:
+        raise InputError("model too deeply nested", str(path)) from None
+    if not any(a.kind == "plant" for a in efa.automata):
+        raise InputError("unsupported: specification without plant automata", str(path))
+    return CifModel(path, spec, files, efa)
