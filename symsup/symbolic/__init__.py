@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from typing import Callable
 
+from symsup.errors import BudgetExceeded
 from symsup.model.problem import Problem
 from symsup.symbolic.backend import BACKENDS, make_backend
 from symsup.symbolic.encoding import Encoding
@@ -35,6 +36,17 @@ def synthesize(problem: Problem, *, backend: str = "cudd", order: str = "force",
     BDD nodes) and ``time_limit`` (seconds) raise :class:`symsup.errors.BudgetExceeded` when passed;
     ``progress`` receives one-line status messages.
     """
+    try:
+        return _synthesize(problem, backend, order, strategy, fixpoint_order, reorder, max_nodes, time_limit,
+                           progress)
+    except BudgetExceeded as exc:
+        failure = BudgetExceeded(str(exc))
+    raise failure  # outside the handler, so the engine's frames (and BDDs) are freed before the manager
+
+
+def _synthesize(problem: Problem, backend: str, order: str, strategy: str, fixpoint_order: str, reorder: bool,
+                max_nodes: int | None, time_limit: float | None,
+                progress: Callable[[str], None] | None) -> SymbolicSupervisor:
     if strategy not in STRATEGIES:
         raise ValueError(f"unknown strategy {strategy!r} (choose from {', '.join(STRATEGIES)})")
     parse_order(fixpoint_order)

@@ -1,0 +1,164 @@
+"""The symbolic supC engine against textbook oracles and the explicit engine."""
+from __future__ import annotations
+
+import itertools
+
+import pytest
+
+import symsup.explicit as explicit
+from symsup.errors import BudgetExceeded, SymsupError
+from symsup.examples.textbook import dining_philosophers, small_factory, small_factory_chain, transfer_line
+from symsup.model.automaton import Automaton
+from symsup.model.problem import Problem
+from symsup.symbolic import FIXPOINT_ORDERS, ORDERS, STRATEGIES, synthesize
+
+from symbolic_helpers import closed_loop, random_problem, tuples
+
+BACKENDS = ("cudd", "autoref")
+CONFIGS = list(itertools.product(ORDERS, STRATEGIES, FIXPOINT_ORDERS[:4]))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("make, expected", [(small_factory, (12, 24)), (transfer_line, (28, 65))])
+def test_textbook(backend, make, expected):
+    sup = synthesize(make(), backend=backend)
+    assert (sup.controlled_states, sup.controlled_transitions) == expected
+    assert explicit.equivalent(sup.to_automaton(), explicit.synthesize(make()).to_automaton())
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 5])
+def test_dining_philosophers(n):
+    assert synthesize(dining_philosophers(n)).controlled_states == 3 ** n - 2
+
+
+def _check_against_explicit(problem, **kw):
+    sup = synthesize(problem, **kw)
+    ref = explicit.synthesize(problem)
+    assert (sup.controlled_states, sup.controlled_transitions) == (ref.controlled_states, ref.controlled_transitions)
+    assert sup.empty == ref.empty
+    assert explicit.equivalent(sup.to_automaton(), ref.to_automaton())
+    return sup
+
+
+@pytest.mark.parametrize("seed", range(120))
+def test_random_cudd(seed):
+    order, strategy, fixpoint_order = CONFIGS[seed % len(CONFIGS)]
+    _check_against_explicit(random_problem(seed), order=order, strategy=strategy, fixpoint_order=fixpoint_order)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_random_autoref(seed):
+    order, strategy, fixpoint_order = CONFIGS[(7 * seed) % len(CONFIGS)]
+    _check_against_explicit(random_problem(1000 + seed), backend="autoref", order=order, strategy=strategy,
+                            fixpoint_order=fixpoint_order)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(2000, 2600))
+def test_random_many(seed):
+    order, strategy, fixpoint_order = CONFIGS[seed % len(CONFIGS)]
+    for backend in BACKENDS:
+        _check_against_explicit(random_problem(seed), backend=backend, order=order, strategy=strategy,
+                                fixpoint_order=fixpoint_order)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_counts_independent_of_configuration(seed):
+    problem = random_problem(500 + seed) if seed else small_factory_chain(3, 2)
+    counts = {(synthesize(problem, order=o, strategy=s, fixpoint_order=f).controlled_states,
+               synthesize(problem, order=o, strategy=s, fixpoint_order=f).controlled_transitions)
+              for o, s, f in CONFIGS}
+    counts.add((synthesize(problem, reorder=True).controlled_states,
+                synthesize(problem, reorder=True).controlled_transitions))
+    assert len(counts) == 1
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("seed", range(25))
+def test_guards_rederive_controlled_behaviour(backend, seed):
+    problem = random_problem(3000 + seed) if seed else small_factory_chain(3, 1)
+    sup = synthesize(problem, backend=backend)
+    if sup.empty:
+        return
+    reached, transitions, nonblocking = closed_loop(sup)
+    assert reached == tuples(sup)
+    assert transitions == sup.controlled_transitions
+    assert nonblocking
+
+
+def test_guards_are_simplified_and_exported():
+    sup = synthesize(small_factory_chain(4, 2))
+    assert set(sup.guards) == {e.name for e in sup.problem.events if e.controllable}
+    psi = sup.psi_functions()
+    assert len(psi) == len(sup.problem.events)
+    assert all(f == sup.backend.true for f, e in zip(psi, sup.problem.events) if not e.controllable)
+    b = sup.backend
+    for name, g in sup.guards.items():
+        r = sup.relations.events[name]
+        unsimplified = b.preimage(r.rel, sup.controlled, r.qnext, r.to_next) & sup.controlled
+        care = sup.controlled & r.plant_enabled
+        assert (g & care) == (unsimplified & care)
+        assert b.dag_size(g) <= b.dag_size(unsimplified)
+    support = {v for bits in sup.state_bits for v in bits}
+    assert all(b.bdd.support(g) <= support for g in sup.guards.values())
+
+
+def test_no_reach_order_keeps_unreachable_states():
+    p = Problem([Automaton.build("G", {"a": True, "b": False}, [("0", "a", "1"), ("2", "b", "1")], "0", ["1"],
+                                 states=["0", "1", "2", "3"])])
+    full = synthesize(p, fixpoint_order="ctrl-nb")
+    exact = synthesize(p)
+    assert not full.reachable and exact.reachable
+    assert (exact.controlled_states, full.controlled_states) == (2, 3)
+
+
+def test_empty_supervisor():
+    g = Automaton.build("G", {"a": True, "u": False}, [("0", "a", "1"), ("0", "u", "2")], "0", ["1"])
+    e = Automaton.build("E", {"u": False}, [], "0", ["0"])
+    sup = synthesize(Problem([g], [e]))
+    assert sup.empty and sup.controlled_transitions == 0
+    assert sup.to_automaton().num_states == 1 and not sup.to_automaton().marked
+
+
+def test_exact_count_beyond_double_precision():
+    n = 40  # 3^40 > 2^53: the count must come from exact integer arithmetic
+    plants = [Automaton.build(f"G{i}", {f"a{i}": True, f"b{i}": True},
+                              [("0", f"a{i}", "1"), ("1", f"b{i}", "2"), ("2", f"a{i}", "0")], "0", ["0", "1", "2"])
+              for i in range(n)]
+    sup = synthesize(Problem(plants))
+    assert sup.controlled_states == 3 ** n
+    assert sup.controlled_transitions == n * 3 ** n  # every machine state has one outgoing event
+    with pytest.raises(SymsupError, match="more than"):
+        sup.to_automaton()
+
+
+def test_state_names_and_initial_first():
+    sup = synthesize(small_factory())
+    a = sup.to_automaton()
+    assert a.states[0] == "I.I.0.0"
+    assert a.event_names == tuple(e.name for e in sup.problem.events)
+    assert sup.contains((0, 0, 0, 0))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_budgets(backend):
+    with pytest.raises(BudgetExceeded, match="node limit"):
+        synthesize(small_factory_chain(4, 2), backend=backend, max_nodes=10)
+    with pytest.raises(BudgetExceeded, match="time limit"):
+        synthesize(small_factory_chain(4, 2), backend=backend, time_limit=0.0)
+
+
+def test_progress(monkeypatch):
+    from symsup.symbolic import fixpoints
+    monkeypatch.setattr(fixpoints.Budget, "REPORT_EVERY", 0.0)
+    monkeypatch.setattr(fixpoints.Budget, "CHECK_EVERY", 0.0)
+    lines: list[str] = []
+    synthesize(small_factory_chain(3, 1), progress=lines.append)
+    assert lines and all("live nodes" in m and "iteration" in m for m in lines)
+
+
+def test_bad_options():
+    p = small_factory()
+    for kw in ({"backend": "nope"}, {"order": "nope"}, {"strategy": "nope"}, {"fixpoint_order": "nope"}):
+        with pytest.raises((SymsupError, ValueError)):
+            synthesize(p, **kw)
