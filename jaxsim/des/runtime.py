@@ -43,13 +43,14 @@ def psi_dense(table: DenseTable, q: jax.Array, num_events: int) -> jax.Array:
 
 
 def psi_nodes(table: NodeTable, q: jax.Array) -> jax.Array:
-    """Ψ(·, q): from every root, L steps n ← high[n] if bit var_bit[var[n]] of q_{var_comp[var[n]]} else low[n]."""
+    """Ψ(·, q): from every root, ``depth`` steps n ← high[n] if bit var_bit[var[n]] of q_{var_comp[var[n]]} else
+    low[n] (terminals stay put); Ψ(σ_e, q) = [n_e = 1]."""
     bits = jnp.append((q[table.var_comp] >> table.var_bit) & 1, 0).astype(bool)
 
     def body(_, node):
         return jnp.where(bits[table.var[node]], table.high[node], table.low[node])
 
-    return jax.lax.fori_loop(0, table.var_comp.shape[0], body, table.roots) == 1
+    return jax.lax.fori_loop(0, table.depth, body, table.roots) == 1
 
 
 def psi(tables: DESTables, q: jax.Array) -> jax.Array:
@@ -95,3 +96,9 @@ def apply(tables: DESTables, state: DESState, event: jax.Array) -> DESState:
 def step(tables: DESTables, state: DESState, events: jax.Array) -> DESState:
     """Apply a fixed-size batch of events int32[K] serially in index order (−1 entries are skipped)."""
     return jax.lax.fori_loop(0, events.shape[0], lambda k, s: apply(tables, s, events[k]), state)
+
+
+def sample_event(key: jax.Array, allowed: jax.Array) -> jax.Array:
+    """An event drawn uniformly from those with ``allowed[e]``, or −1 when there is none."""
+    e = jax.random.categorical(key, jnp.where(allowed, 0.0, -jnp.inf))
+    return jnp.where(jnp.any(allowed), e, NO_EVENT).astype(jnp.int32)

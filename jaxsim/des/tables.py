@@ -26,6 +26,7 @@ import numpy as np
 
 from symsup.model.problem import Problem
 from symsup.supervisor import ExplicitSupervisor, Supervisor
+from symsup.symbolic.supervisor import SymbolicSupervisor
 
 DENSE_MAX_BYTES = 1 << 24
 """``form="auto"`` uses a :class:`DenseTable` when its words take at most this many bytes."""
@@ -45,7 +46,9 @@ class DenseTable:
 class NodeTable:
     """Ψ as a shared ROBDD: node n tests bit ``var_bit[var[n]]`` of q_{var_comp[var[n]]}; roots[e] is Ψ(σ_e, ·).
 
-    Nodes 0 (⊥) and 1 (⊤) have ``var = L`` (= len(var_comp)) and point to themselves.
+    Nodes 0 (⊥) and 1 (⊤) have ``var = L`` (= len(var_comp)) and point to themselves. Children test later
+    variables than their parents, so ``depth`` (≤ L), the most internal nodes on any root-to-terminal path, is
+    the number of steps that reaches a terminal from every root.
     """
 
     var: jax.Array
@@ -54,6 +57,7 @@ class NodeTable:
     roots: jax.Array
     var_comp: jax.Array
     var_bit: jax.Array
+    depth: jax.Array
 
     @property
     def num_nodes(self) -> int:
@@ -172,7 +176,7 @@ def evaluate_nodes(nodes: NodeTable, q: np.ndarray) -> np.ndarray:
     bits[:, :-1] = (q[:, var_comp] >> var_bit) & 1
     node = np.broadcast_to(np.asarray(nodes.roots), (q.shape[0], nodes.roots.shape[0])).copy()
     rows = np.arange(q.shape[0])[:, None]
-    for _ in range(var_comp.shape[0]):
+    for _ in range(int(nodes.depth)):
         node = np.where(bits[rows, var[node]], high[node], low[node])
     return node == 1
 
@@ -188,7 +192,16 @@ def _node_table(var: np.ndarray, low: np.ndarray, high: np.ndarray, roots: np.nd
     j = jax.numpy.asarray
     return NodeTable(var=j(new_var), low=j(low.astype(np.int32)), high=j(high.astype(np.int32)),
                      roots=j(roots.astype(np.int32)), var_comp=j(var_comp[used].astype(np.int32)),
-                     var_bit=j(var_bit[used].astype(np.int32)))
+                     var_bit=j(var_bit[used].astype(np.int32)), depth=j(_depth(new_var, low, high, roots)))
+
+
+def _depth(var: np.ndarray, low: np.ndarray, high: np.ndarray, roots: np.ndarray) -> np.int32:
+    """Longest root-to-terminal path (internal nodes), processing variables bottom-up."""
+    depth = np.zeros(var.shape[0], dtype=np.int64)
+    for v in np.unique(var[2:])[::-1]:
+        nodes = np.flatnonzero(var == v)
+        depth[nodes] = 1 + np.maximum(depth[low[nodes]], depth[high[nodes]])
+    return np.int32(depth[roots].max(initial=0))
 
 
 def state_bits(sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -295,20 +308,31 @@ def pad_nodes(nodes: NodeTable, num_nodes: int, num_vars: int) -> NodeTable:
                      low=j(np.concatenate([np.asarray(nodes.low), ids])),
                      high=j(np.concatenate([np.asarray(nodes.high), ids])), roots=nodes.roots,
                      var_comp=j(np.concatenate([np.asarray(nodes.var_comp), pad_v])),
-                     var_bit=j(np.concatenate([np.asarray(nodes.var_bit), pad_v])))
+                     var_bit=j(np.concatenate([np.asarray(nodes.var_bit), pad_v])), depth=nodes.depth)
 
 
 # -- supervisors ---------------------------------------------------------------------------------------------------
 def compile_supervisor(sup: Supervisor, form: Literal["auto", "dense", "nodes"] = "auto",
                        dense_max_bytes: int = DENSE_MAX_BYTES) -> DESTables:
-    """The :class:`DESTables` of a supervisor; ``form="auto"`` picks dense when it fits ``dense_max_bytes``."""
-    if not isinstance(sup, ExplicitSupervisor):
-        raise TypeError(f"compile_supervisor: unsupported supervisor type {type(sup).__name__}")
+    """The :class:`DESTables` of an explicit or symbolic supervisor.
+
+    ``form="auto"`` picks the dense table when its words take at most ``dense_max_bytes``, else the node table.
+    A symbolic supervisor's guards are exported as they are; a dense table tabulates them on every code.
+    """
     arrays = component_arrays(sup.problem)
     sizes = state_sizes(sup.problem)
     if form == "auto":
         form = "dense" if dense_bytes(sizes, len(sup.problem.events)) <= dense_max_bytes else "nodes"
-    build = {"dense": dense_from_states, "nodes": node_table_from_states}[form]
-    psi = build(sizes, np.asarray(sup.state_tuples, dtype=np.int64), ~np.asarray(sup.disabled, dtype=bool),
-                ~arrays["controllable"])
+    if form not in ("dense", "nodes"):
+        raise ValueError(f"unknown table form {form!r} (choose from auto, dense, nodes)")
+    if isinstance(sup, ExplicitSupervisor):
+        build = dense_from_states if form == "dense" else node_table_from_states
+        psi = build(sizes, np.asarray(sup.state_tuples, dtype=np.int64), ~np.asarray(sup.disabled, dtype=bool),
+                    ~arrays["controllable"])
+    elif isinstance(sup, SymbolicSupervisor):
+        psi = node_table_from_bdds(sup.backend.bdd, sup.psi_functions(), sup.state_bits)
+        if form == "dense":
+            psi = dense_from_nodes(sizes, psi)
+    else:
+        raise TypeError(f"compile_supervisor: unsupported supervisor type {type(sup).__name__}")
     return DESTables(psi=psi, **{k: jax.numpy.asarray(v) for k, v in arrays.items()})

@@ -1,0 +1,155 @@
+"""Ψ compiled to a dense table and to a BDD node table agrees with the supervisor evaluated directly."""
+from __future__ import annotations
+
+import dd.autoref
+import dd.cudd
+import numpy as np
+import pytest
+
+from jaxsim import des as D
+from jaxsim.des import tables as T
+from symsup.examples.textbook import (dining_philosophers, small_factory, small_factory_chain, transfer_line)
+from symsup.explicit import synthesize as explicit_synthesize
+from symsup.symbolic import synthesize as symbolic_synthesize
+
+SMALL = {"small_factory": small_factory, "transfer_line": transfer_line,
+         "factory_chain_4_2": lambda: small_factory_chain(4, 2), "philosophers_5": lambda: dining_philosophers(5)}
+
+
+def test_component_tables_follow_delta_and_self_loop_foreign_events():
+    p = small_factory()
+    arrays = T.component_arrays(p)
+    for c, a in enumerate(p.components):
+        for e, ev in enumerate(p.events):
+            for q in range(a.num_states):
+                got = arrays["next"][c, q, e]
+                if ev.name not in a.event_index:
+                    assert got == q
+                else:
+                    d = a.delta(ev.name, a.states[q])
+                    assert got == (-1 if d is None else a.states.index(d))
+        assert (arrays["next"][c, a.num_states:] == -1).all()
+    assert arrays["plant"].tolist() == [True, True, False, False]
+
+
+@pytest.mark.parametrize("module", [dd.cudd, dd.autoref], ids=["cudd", "autoref"])
+def test_bdd_export_resolves_complemented_edges(module, des):
+    """Random BDDs with negated roots and inner complemented edges: node table = dd on every state."""
+    rng = np.random.default_rng(1)
+    sizes = np.array([3, 5, 2, 7, 4])
+    bdd = module.BDD()
+    bits = [tuple(f"x{c}_{j}" for j in range((int(n) - 1).bit_length())) for c, n in enumerate(sizes)]
+    for names in bits:
+        bdd.declare(*names)
+    names = [v for b in bits for v in b]
+    functions = [bdd.true, bdd.false]
+    for k in range(10):
+        f = bdd.false
+        for _ in range(6):
+            cube = bdd.true
+            for v in rng.choice(names, 3, replace=False):
+                cube &= bdd.var(v) if rng.random() < 0.5 else ~bdd.var(v)
+            f = (f | cube) if rng.random() < 0.6 else bdd.apply("xor", f, cube)
+        functions.append(~f if k % 2 else f)
+    assert any(f.negated for f in functions[2:])
+    nodes = T.node_table_from_bdds(bdd, functions, bits)
+    q = des.all_states(sizes)
+    expected = np.stack([des.bdd_truth(bdd, f, bits, q) for f in functions], axis=1)
+    assert (T.evaluate_nodes(nodes, q) == expected).all()
+    dense = T.dense_from_nodes(sizes, nodes)
+    for psi in (nodes, dense):
+        t = D.DESTables(next=np.zeros((5, 7, len(functions)), np.int32), plant=np.ones(5, bool),
+                        marked=np.ones((5, 7), bool), initial=np.zeros(5, np.int32),
+                        controllable=np.ones(len(functions), bool), psi=psi)
+        assert (des.jax_psi(t, q) == expected).all()
+
+
+def _supervisor(engine: str, problem):
+    if engine == "explicit":
+        return explicit_synthesize(problem)
+    return symbolic_synthesize(problem, backend=engine)
+
+
+@pytest.mark.parametrize("engine", ["explicit", "cudd", "autoref"])
+@pytest.mark.parametrize("model", sorted(SMALL))
+def test_dense_nodes_direct_agree_on_every_state(model, engine, des):
+    sup = _supervisor(engine, SMALL[model]())
+    assert not sup.empty
+    q = des.all_states(T.state_sizes(sup.problem))
+    expected = des.direct_psi(sup, q)
+    controllable = np.array([e.controllable for e in sup.problem.events])
+    assert (~expected[:, controllable]).any() and expected[:, controllable].any()
+    for form in ("dense", "nodes"):
+        t = D.compile_supervisor(sup, form=form)
+        assert isinstance(t.psi, {"dense": D.DenseTable, "nodes": D.NodeTable}[form])
+        assert (des.jax_psi(t, q) == expected).all(), form
+
+
+@pytest.mark.parametrize("engine", ["explicit", "cudd"])
+def test_large_supervisor_agrees_on_random_states(engine, des):
+    """10^5 random product states plus every state of X; the dense table is 22 MB so ``auto`` picks nodes."""
+    sup = _supervisor(engine, small_factory_chain(6, 2))
+    sizes = T.state_sizes(sup.problem)
+    q = des.random_states(sizes, 100_000, seed=2)
+    if engine == "explicit":
+        q = np.concatenate([q, np.asarray(sup.state_tuples)])
+    expected = des.direct_psi(sup, q)
+    auto = D.compile_supervisor(sup)
+    assert isinstance(auto.psi, D.NodeTable)
+    assert (des.jax_psi(auto, q) == expected).all()
+    dense = D.compile_supervisor(sup, form="dense")
+    assert (des.jax_psi(dense, q) == expected).all()
+
+
+def test_symbolic_beyond_dense_agrees_on_random_states(des):
+    """10 machines, 3·10^9 controlled states: no dense table exists; node table = dd on 10^5 states."""
+    sup = symbolic_synthesize(small_factory_chain(10, 3))
+    sizes = T.state_sizes(sup.problem)
+    assert T.dense_bytes(sizes, len(sup.problem.events)) > 1 << 40
+    q = des.random_states(sizes, 100_000, seed=3)
+    t = D.compile_supervisor(sup)
+    assert isinstance(t.psi, D.NodeTable)
+    assert (des.jax_psi(t, q) == des.direct_psi(sup, q)).all()
+
+
+def test_explicit_node_table_beyond_dense(des):
+    """Philosophers(8): 4·10^8 product codes, node table from the explicit supervisor's states."""
+    sup = explicit_synthesize(dining_philosophers(8))
+    sizes = T.state_sizes(sup.problem)
+    q = np.concatenate([des.random_states(sizes, 100_000, seed=4), np.asarray(sup.state_tuples)])
+    t = D.compile_supervisor(sup)
+    assert isinstance(t.psi, D.NodeTable)
+    assert (des.jax_psi(t, q) == des.explicit_psi(sup, q)).all()
+
+
+def test_auto_form_threshold():
+    sup = explicit_synthesize(small_factory())
+    assert isinstance(D.compile_supervisor(sup).psi, D.DenseTable)
+    assert isinstance(D.compile_supervisor(sup, dense_max_bytes=16).psi, D.NodeTable)
+    with pytest.raises(ValueError):
+        D.compile_supervisor(sup, form="sparse")
+
+
+def test_pad_nodes_keeps_the_function(des):
+    sup = explicit_synthesize(small_factory_chain(4, 2))
+    t = D.compile_supervisor(sup, form="nodes")
+    padded = D.pad_nodes(t.psi, t.psi.num_nodes + 17, t.psi.num_vars + 3)
+    q = des.all_states(T.state_sizes(sup.problem))
+    assert (T.evaluate_nodes(padded, q) == T.evaluate_nodes(t.psi, q)).all()
+    assert padded.var.shape == (t.psi.num_nodes + 17,)
+    with pytest.raises(ValueError):
+        D.pad_nodes(t.psi, 2, 0)
+
+
+def test_node_table_depth_bounds_every_path():
+    """Every root reaches a terminal in ``depth`` steps and some root needs all of them."""
+    sup = explicit_synthesize(small_factory_chain(4, 2))
+    nodes = D.compile_supervisor(sup, form="nodes").psi
+    var, low, high = (np.asarray(a) for a in (nodes.var, nodes.low, nodes.high))
+    frontier = np.asarray(nodes.roots)
+    steps = 0
+    while (frontier > 1).any():
+        frontier = np.unique(np.concatenate([low[frontier], high[frontier]]))
+        steps += 1
+    assert steps == int(nodes.depth) <= nodes.num_vars
+    assert (var[2:] < var[low[2:]]).all() and (var[2:] < var[high[2:]]).all()
