@@ -1,0 +1,51 @@
+"""``synthesize``: supC of a CIF model by either engine (ESCET data-based synthesis semantics, forward
+reachability on, so ``controlled_states`` is exact)."""
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+import numpy as np
+
+from symsup.cif.explicit import DEFAULT_MAX_STATES, explore
+from symsup.cif.model import CifModel
+from symsup.cif.supervisor import CifSupervisor, ExplicitCifSupervisor
+from symsup.cif.symbolic import SymbolicEfa, check_determinism, synthesize_symbolic
+from symsup.explicit.fixpoint import supremal
+
+METHODS = ("symbolic", "explicit")
+
+
+def synthesize(model: CifModel, *, method: str = "symbolic", max_nodes: int | None = None,
+               time_limit: float | None = None, progress: Callable[[str], None] | None = None,
+               backend: str = "cudd") -> CifSupervisor:
+    """The supervisor of ``model``; ``max_nodes`` bounds live BDD nodes (symbolic) or states (explicit)."""
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r} (choose from {', '.join(METHODS)})")
+    t0 = time.perf_counter()
+    if method == "symbolic":
+        sup = synthesize_symbolic(model.efa, backend=backend, max_nodes=max_nodes, time_limit=time_limit,
+                                  progress=progress)
+    else:
+        check_determinism(SymbolicEfa(model.efa, backend))
+        sup = _explicit(model, max_nodes, time_limit, progress)
+    sup.stats["seconds"] = time.perf_counter() - t0
+    return sup
+
+
+def _explicit(model: CifModel, max_states: int | None, time_limit: float | None,
+              progress: Callable[[str], None] | None) -> ExplicitCifSupervisor:
+    deadline = None if time_limit is None else time.monotonic() + time_limit
+    en, g = explore(model.efa, max_states=max_states or DEFAULT_MAX_STATES, deadline=deadline, progress=progress)
+    stats: dict = {}
+    keep = supremal(g, progress=progress, stats=stats)
+    n = g.num_states - 1  # the virtual root is the last state
+    keep_states = keep[:n]
+    new_index = np.cumsum(keep_states) - 1
+    inside = keep[g.src] & keep[g.dst] & (g.src < n)
+    src, ev, dst = new_index[g.src[inside]], g.event[inside], new_index[g.dst[inside]]
+    init = np.unique(en.initial_index)
+    kept_init = new_index[init[keep_states[init]]]
+    stats["plant_states"] = n
+    return ExplicitCifSupervisor(model.efa, en.states[keep_states], g.marked[:n][keep_states], src, ev, dst,
+                                 kept_init, len(init), stats)
