@@ -14,7 +14,7 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
-from jaxsim.des.tables import DenseTable, DESTables, NodeTable
+from jaxsim.des.tables import DenseTable, DESTables, psi_dense, psi_nodes
 
 NO_EVENT = -1
 
@@ -33,24 +33,6 @@ def init(tables: DESTables) -> DESState:
     """The initial state q0 = (q0_0, …, q0_{C−1}) with zero counters."""
     zero = jnp.zeros((), jnp.int32)
     return DESState(q=jnp.asarray(tables.initial, jnp.int32), mismatches=zero, violations=zero)
-
-
-def psi_dense(table: DenseTable, q: jax.Array, num_events: int) -> jax.Array:
-    """Ψ(·, q): bit e % 32 of words[Σ_c q_c · stride_c, e // 32]."""
-    row = table.words[jnp.dot(q, table.strides)]
-    e = jnp.arange(num_events)
-    return ((row[e // 32] >> (e % 32).astype(jnp.uint32)) & 1).astype(bool)
-
-
-def psi_nodes(table: NodeTable, q: jax.Array) -> jax.Array:
-    """Ψ(·, q): from every root, ``depth`` steps n ← high[n] if bit var_bit[var[n]] of q_{var_comp[var[n]]} else
-    low[n] (terminals stay put); Ψ(σ_e, q) = [n_e = 1]."""
-    bits = jnp.append((q[table.var_comp] >> table.var_bit) & 1, 0).astype(bool)
-
-    def body(_, node):
-        return jnp.where(bits[table.var[node]], table.high[node], table.low[node])
-
-    return jax.lax.fori_loop(0, table.depth, body, table.roots) == 1
 
 
 def psi(tables: DESTables, q: jax.Array) -> jax.Array:

@@ -19,9 +19,11 @@ at q (``ExplicitSupervisor.psi``); outside X every controllable event is disable
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import Any, Literal, Sequence
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 from symsup.model.problem import Problem
@@ -149,11 +151,11 @@ def dense_from_states(sizes: np.ndarray, states: np.ndarray, allowed: np.ndarray
     if states.shape[0]:
         codes = states.astype(np.int64) @ strides
         words[codes] |= pack_bits(allowed | always)
-    return DenseTable(words=jax.numpy.asarray(words), strides=jax.numpy.asarray(strides.astype(np.int32)))
+    return DenseTable(words=jnp.asarray(words), strides=jnp.asarray(strides.astype(np.int32)))
 
 
-def dense_from_nodes(sizes: np.ndarray, nodes: NodeTable, chunk: int = 1 << 16) -> DenseTable:
-    """Tabulate a :class:`NodeTable` on every product state (codes in chunks)."""
+def dense_from_nodes(sizes: np.ndarray, nodes: NodeTable, chunk: int = 1 << 18) -> DenseTable:
+    """Tabulate a :class:`NodeTable` on every product state (codes in chunks, with :func:`psi_nodes`)."""
     strides = mixed_radix_strides(sizes)
     total = int(np.prod(sizes.astype(object)))
     if total >= 2 ** 31:
@@ -161,26 +163,42 @@ def dense_from_nodes(sizes: np.ndarray, nodes: NodeTable, chunk: int = 1 << 16) 
     ne = int(nodes.roots.shape[0])
     words = np.zeros((total, -(-ne // 32)), dtype=np.uint32)
     for start in range(0, total, chunk):
-        codes = np.arange(start, min(total, start + chunk), dtype=np.int64)
-        q = (codes[:, None] // strides[None, :]) % sizes[None, :]
-        words[start:start + codes.shape[0]] = pack_bits(evaluate_nodes(nodes, q))
-    return DenseTable(words=jax.numpy.asarray(words), strides=jax.numpy.asarray(strides.astype(np.int32)))
+        stop = min(total, start + chunk)
+        words[start:stop] = np.asarray(_tabulate(nodes, strides.astype(np.int32), sizes.astype(np.int32),
+                                                 start, chunk))[:stop - start]
+    return DenseTable(words=jnp.asarray(words), strides=jnp.asarray(strides.astype(np.int32)))
+
+
+@functools.partial(jax.jit, static_argnums=4)
+def _tabulate(nodes: NodeTable, strides: jax.Array, sizes: jax.Array, start: jax.Array, n: int) -> jax.Array:
+    """Packed Ψ rows of codes start..start+n−1 (codes past the end wrap around and are discarded)."""
+    codes = (start + jnp.arange(n)) % jnp.prod(sizes)
+    bits = jax.vmap(psi_nodes, in_axes=(None, 0))(nodes, (codes[:, None] // strides) % sizes)
+    ne = bits.shape[1]
+    bits = jnp.pad(bits, ((0, 0), (0, -ne % 32))).reshape(n, -1, 32).astype(jnp.uint32)
+    return jnp.sum(bits << jnp.arange(32, dtype=jnp.uint32), axis=2, dtype=jnp.uint32)
+
+
+# -- evaluation ----------------------------------------------------------------------------------------------------
+def psi_dense(table: DenseTable, q: jax.Array, num_events: int) -> jax.Array:
+    """Ψ(·, q): bit e % 32 of words[Σ_c q_c · stride_c, e // 32]."""
+    row = table.words[jnp.dot(q, table.strides)]
+    e = jnp.arange(num_events)
+    return ((row[e // 32] >> (e % 32).astype(jnp.uint32)) & 1).astype(bool)
+
+
+def psi_nodes(table: NodeTable, q: jax.Array) -> jax.Array:
+    """Ψ(·, q): from every root, ``depth`` steps n ← high[n] if bit var_bit[var[n]] of q_{var_comp[var[n]]} else
+    low[n] (terminals stay put); Ψ(σ_e, q) = [n_e = 1]."""
+    bits = jnp.append((q[table.var_comp] >> table.var_bit) & 1, 0).astype(bool)
+
+    def body(_, node):
+        return jnp.where(bits[table.var[node]], table.high[node], table.low[node])
+
+    return jax.lax.fori_loop(0, table.depth, body, table.roots) == 1
 
 
 # -- node tables ---------------------------------------------------------------------------------------------------
-def evaluate_nodes(nodes: NodeTable, q: np.ndarray) -> np.ndarray:
-    """Ψ on product states q: int[n, C] → bool[n, E], in numpy (for building dense tables and for checks)."""
-    var, low, high = (np.asarray(a) for a in (nodes.var, nodes.low, nodes.high))
-    var_comp, var_bit = np.asarray(nodes.var_comp), np.asarray(nodes.var_bit)
-    bits = np.zeros((q.shape[0], var_comp.shape[0] + 1), dtype=bool)
-    bits[:, :-1] = (q[:, var_comp] >> var_bit) & 1
-    node = np.broadcast_to(np.asarray(nodes.roots), (q.shape[0], nodes.roots.shape[0])).copy()
-    rows = np.arange(q.shape[0])[:, None]
-    for _ in range(int(nodes.depth)):
-        node = np.where(bits[rows, var[node]], high[node], low[node])
-    return node == 1
-
-
 def _node_table(var: np.ndarray, low: np.ndarray, high: np.ndarray, roots: np.ndarray,
                 var_comp: np.ndarray, var_bit: np.ndarray) -> NodeTable:
     """Drop variables no node tests, renumber the rest 0..L−1 and set the terminals' sentinel to L."""
@@ -189,7 +207,7 @@ def _node_table(var: np.ndarray, low: np.ndarray, high: np.ndarray, roots: np.nd
     remap[used] = np.arange(used.shape[0], dtype=np.int32)
     new_var = remap[var].astype(np.int32)
     new_var[:2] = used.shape[0]
-    j = jax.numpy.asarray
+    j = jnp.asarray
     return NodeTable(var=j(new_var), low=j(low.astype(np.int32)), high=j(high.astype(np.int32)),
                      roots=j(roots.astype(np.int32)), var_comp=j(var_comp[used].astype(np.int32)),
                      var_bit=j(var_bit[used].astype(np.int32)), depth=j(_depth(new_var, low, high, roots)))
@@ -301,7 +319,7 @@ def pad_nodes(nodes: NodeTable, num_nodes: int, num_vars: int) -> NodeTable:
     extra = num_nodes - nodes.num_nodes
     var = np.asarray(nodes.var).copy()
     var[var == nodes.num_vars] = num_vars
-    j = jax.numpy.asarray
+    j = jnp.asarray
     ids = np.arange(nodes.num_nodes, num_nodes, dtype=np.int32)
     pad_v = np.zeros(num_vars - nodes.num_vars, dtype=np.int32)
     return NodeTable(var=j(np.concatenate([var, np.full(extra, num_vars, dtype=np.int32)])),
@@ -335,4 +353,4 @@ def compile_supervisor(sup: Supervisor, form: Literal["auto", "dense", "nodes"] 
             psi = dense_from_nodes(sizes, psi)
     else:
         raise TypeError(f"compile_supervisor: unsupported supervisor type {type(sup).__name__}")
-    return DESTables(psi=psi, **{k: jax.numpy.asarray(v) for k, v in arrays.items()})
+    return DESTables(psi=psi, **{k: jnp.asarray(v) for k, v in arrays.items()})

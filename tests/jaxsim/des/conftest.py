@@ -77,6 +77,19 @@ def jax_psi(t: tables.DESTables, q: np.ndarray, chunk: int = 1 << 16) -> np.ndar
                            for i in range(0, q.shape[0], chunk)])
 
 
+def evaluate_nodes(nodes: tables.NodeTable, q: np.ndarray) -> np.ndarray:
+    """A node table walked in numpy for the full L = num_vars steps (not the table's ``depth``)."""
+    var, low, high = (np.asarray(a) for a in (nodes.var, nodes.low, nodes.high))
+    bits = np.zeros((q.shape[0], nodes.num_vars + 1), dtype=bool)
+    bits[:, :-1] = (q[:, np.asarray(nodes.var_comp)] >> np.asarray(nodes.var_bit)) & 1
+    node = np.broadcast_to(np.asarray(nodes.roots), (q.shape[0], nodes.roots.shape[0])).copy()
+    rows = np.arange(q.shape[0])[:, None]
+    for _ in range(nodes.num_vars):
+        node = np.where(bits[rows, var[node]], high[node], low[node])
+    assert (node <= 1).all()
+    return node == 1
+
+
 def closed_loop_coreachable(sup: ExplicitSupervisor) -> np.ndarray:
     """x ∈ X from which S reaches Xm (backward fixpoint over ξ, independent of the engine's trimming)."""
     nxt = np.asarray(sup.next)
@@ -93,4 +106,4 @@ def des() -> types.SimpleNamespace:
     """The helpers above, for the test modules of this directory."""
     return types.SimpleNamespace(all_states=all_states, random_states=random_states, state_codes=state_codes,
                                  explicit_psi=explicit_psi, bdd_truth=bdd_truth, direct_psi=direct_psi,
-                                 jax_psi=jax_psi, closed_loop_coreachable=closed_loop_coreachable)
+                                 jax_psi=jax_psi, evaluate_nodes=evaluate_nodes, closed_loop_coreachable=closed_loop_coreachable)

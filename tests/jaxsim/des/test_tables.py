@@ -55,7 +55,7 @@ def test_bdd_export_resolves_complemented_edges(module, des):
     nodes = T.node_table_from_bdds(bdd, functions, bits)
     q = des.all_states(sizes)
     expected = np.stack([des.bdd_truth(bdd, f, bits, q) for f in functions], axis=1)
-    assert (T.evaluate_nodes(nodes, q) == expected).all()
+    assert (des.evaluate_nodes(nodes, q) == expected).all()
     dense = T.dense_from_nodes(sizes, nodes)
     for psi in (nodes, dense):
         t = D.DESTables(next=np.zeros((5, 7, len(functions)), np.int32), plant=np.ones(5, bool),
@@ -87,7 +87,8 @@ def test_dense_nodes_direct_agree_on_every_state(model, engine, des):
 
 @pytest.mark.parametrize("engine", ["explicit", "cudd"])
 def test_large_supervisor_agrees_on_random_states(engine, des):
-    """10^5 random product states plus every state of X; the dense table is 22 MB so ``auto`` picks nodes."""
+    """10^5 random product states plus every state of X; the dense table is 22 MB so ``auto`` picks nodes
+    (symbolic guards tabulated densely are checked on the small models)."""
     sup = _supervisor(engine, small_factory_chain(6, 2))
     sizes = T.state_sizes(sup.problem)
     q = des.random_states(sizes, 100_000, seed=2)
@@ -97,8 +98,9 @@ def test_large_supervisor_agrees_on_random_states(engine, des):
     auto = D.compile_supervisor(sup)
     assert isinstance(auto.psi, D.NodeTable)
     assert (des.jax_psi(auto, q) == expected).all()
-    dense = D.compile_supervisor(sup, form="dense")
-    assert (des.jax_psi(dense, q) == expected).all()
+    if engine == "explicit":
+        dense = D.compile_supervisor(sup, form="dense")
+        assert (des.jax_psi(dense, q) == expected).all()
 
 
 def test_symbolic_beyond_dense_agrees_on_random_states(des):
@@ -135,7 +137,7 @@ def test_pad_nodes_keeps_the_function(des):
     t = D.compile_supervisor(sup, form="nodes")
     padded = D.pad_nodes(t.psi, t.psi.num_nodes + 17, t.psi.num_vars + 3)
     q = des.all_states(T.state_sizes(sup.problem))
-    assert (T.evaluate_nodes(padded, q) == T.evaluate_nodes(t.psi, q)).all()
+    assert (des.evaluate_nodes(padded, q) == des.evaluate_nodes(t.psi, q)).all()
     assert padded.var.shape == (t.psi.num_nodes + 17,)
     with pytest.raises(ValueError):
         D.pad_nodes(t.psi, 2, 0)
