@@ -1,6 +1,7 @@
 """A loaded CIF model: the merged specification (with the files it was read from) and its flat EFA."""
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,11 +26,15 @@ class CifModel:
 def load(path: str | Path) -> CifModel:
     """Parse, resolve and type-check a CIF file (and its imports). Raises InputError on bad or unsupported input."""
     path = Path(path)
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, 12_000))
     try:
         spec, files = load_specification(path)
         efa = resolve(spec)
     except RecursionError:
         raise InputError("model too deeply nested", str(path)) from None
+    finally:
+        sys.setrecursionlimit(old)
     if not any(a.kind == "plant" for a in efa.automata):
         raise InputError("unsupported: specification without plant automata", str(path))
     return CifModel(path, spec, files, efa)

@@ -129,20 +129,19 @@ class SymbolicCifSupervisor(CifSupervisor):
         s, b = self.enc.s, self.enc.s.b
         owner = {n: (i, j) for i in range(len(s.efa.variables)) for j, n in enumerate(s.cur[i])}
         out: list[Cube] = []
-
-        def walk(w: Any, fixed: dict[str, bool]) -> None:
+        stack: list[tuple[Any, dict[str, bool]]] = [(u, {})]
+        while stack:
+            w, fixed = stack.pop()
             if w == b.false:
-                return
+                continue
             if w == b.true:
                 if len(out) >= MAX_CUBES:
                     raise SymsupError("supervisor guard too large to write as CIF")
                 out.append(self._to_cube(fixed, owner))
-                return
+                continue
             var, lo, hi = b.cofactors(w)
-            walk(lo, {**fixed, var: False})
-            walk(hi, {**fixed, var: True})
-
-        walk(u, {})
+            stack.append((hi, {**fixed, var: True}))
+            stack.append((lo, {**fixed, var: False}))
         return out
 
     def _to_cube(self, fixed: dict[str, bool], owner: dict[str, tuple[int, int]]) -> Cube:
