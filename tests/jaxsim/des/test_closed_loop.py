@@ -1,0 +1,99 @@
+"""Closed-loop random walks: thousands of vmapped walkers choose uniformly among the enabled events.
+
+Supervised (plant-enabled ∧ Ψ), every visited state is in X and can still reach a marked state, and no
+specification is ever violated; with Ψ ignored (plant-enabled only) the same walk leaves X, so the check can fail.
+"""
+from __future__ import annotations
+
+import functools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxsim import des as D
+from symsup.examples.textbook import dining_philosophers, small_factory_chain, transfer_line_chain
+from symsup.explicit import synthesize as explicit_synthesize
+from symsup.symbolic import synthesize as symbolic_synthesize
+
+WALKERS = 2048
+
+
+@functools.partial(jax.jit, static_argnames=("steps", "supervised"))
+def walk(tables: D.DESTables, key: jax.Array, steps: int, supervised: bool):
+    """Visited states int32[W, steps, C], events drawn int32[W, steps], final states."""
+
+    def one(key):
+        def body(s, k):
+            allowed = D.enabled(tables, s) if supervised else D.plant_enabled(tables, s.q)
+            e = D.sample_event(k, allowed)
+            s = D.apply(tables, s, e)
+            return s, (s.q, e)
+
+        return jax.lax.scan(body, D.init(tables), jax.random.split(key, steps))
+
+    final, (qs, es) = jax.vmap(one)(jax.random.split(key, WALKERS))
+    return qs, es, final
+
+
+def _run(tables, steps, supervised, seed=0):
+    qs, es, final = walk(tables, jax.random.key(seed), steps=steps, supervised=supervised)
+    return np.asarray(qs).reshape(-1, qs.shape[-1]), np.asarray(es), final
+
+
+def _explicit_index(sup, des):
+    sizes = D.state_sizes(sup.problem)
+    codes = des.state_codes(sizes, np.asarray(sup.state_tuples))
+    order = np.argsort(codes)
+
+    def index(q):
+        c = des.state_codes(sizes, q)
+        pos = np.clip(np.searchsorted(codes[order], c), 0, len(order) - 1)
+        return np.where(codes[order][pos] == c, order[pos], -1)
+
+    return index
+
+
+EXPLICIT_MODELS = {"factory_chain_4_2": lambda: small_factory_chain(4, 2),
+                   "philosophers_6": lambda: dining_philosophers(6),
+                   "transfer_line_2": lambda: transfer_line_chain(2)}
+
+
+@pytest.mark.parametrize("form", ["dense", "nodes"])
+@pytest.mark.parametrize("model", sorted(EXPLICIT_MODELS))
+def test_supervised_walk_stays_in_controlled_nonblocking_behaviour(model, form, des):
+    sup = explicit_synthesize(EXPLICIT_MODELS[model]())
+    t = D.compile_supervisor(sup, form=form)
+    index = _explicit_index(sup, des)
+    coreachable = des.closed_loop_coreachable(sup)
+    qs, es, final = _run(t, steps=200, supervised=True)
+    x = index(qs)
+    assert (x >= 0).all(), "left the controlled behaviour"
+    assert coreachable[x].all(), "reached a blocking state"
+    assert int(final.violations.sum()) == 0 and int(final.mismatches.sum()) == 0
+    stuck = es == D.NO_EVENT
+    if stuck.any():
+        assert np.asarray(sup.marked)[x.reshape(es.shape)[stuck]].all()
+    assert len(np.unique(x)) > min(50, sup.controlled_states // 2)
+
+    qs_u, _, final_u = _run(t, steps=200, supervised=False)
+    left = index(qs_u) < 0
+    assert left.any(), "the unsupervised walk never left X: the check could not fail"
+    assert int(final_u.mismatches.sum()) == 0
+
+
+def test_symbolic_walk_beyond_dense_tables(des):
+    """Ten machines (3·10^9 controlled states): membership in X checked on the controlled-behaviour BDD."""
+    sup = symbolic_synthesize(small_factory_chain(10, 3))
+    t = D.compile_supervisor(sup)
+    assert isinstance(t.psi, D.NodeTable)
+    for supervised in (True, False):
+        qs, _, final = _run(t, steps=60, supervised=supervised)
+        visited = np.unique(qs, axis=0)
+        inside = np.array([sup.contains(q) for q in visited.tolist()])
+        if supervised:
+            assert inside.all() and int(final.violations.sum()) == 0
+            assert len(visited) > 1000
+        else:
+            assert not inside.all() and int(final.violations.sum()) > 0
