@@ -97,11 +97,11 @@ class SymbolicCifSupervisor(CifSupervisor):
     def controlled_transitions(self) -> int:
         s, b = self.enc.s, self.enc.s.b
         total = 0
-        for c in self.enc.clusters:
-            qnext = set(c.qnext)
-            nxt = s.primed(self.reach, {i for i in c.comps if s.nxt[i] and s.nxt[i][0] in qnext})
-            u = self.reach & c.rel & nxt
-            total += b.count(u, s.current_vars + c.qnext)
+        for ev in self.enc.events:  # per event, not per cluster: events with one support share a cluster
+            if ev.rel == b.false:
+                continue
+            nexts = [n for i in ev.written for n in s.nxt[i]]
+            total += b.count(self.reach & ev.rel & s.primed(self.reach, ev.written), s.current_vars + nexts)
         return total
 
     def _allowed(self, event: int) -> Any:

@@ -43,7 +43,8 @@ def _explicit(model: CifModel, max_states: int | None, time_limit: float | None,
     keep_states = keep[:n]
     new_index = np.cumsum(keep_states) - 1
     inside = keep[g.src] & keep[g.dst] & (g.src < n)
-    src, ev, dst = new_index[g.src[inside]], g.event[inside], new_index[g.dst[inside]]
+    triples = np.unique(np.stack([new_index[g.src[inside]], g.event[inside], new_index[g.dst[inside]]]), axis=1)
+    src, ev, dst = triples  # one transition per (source, event, target), whichever edges produced it
     init = np.unique(en.initial_index)
     kept_init = new_index[init[keep_states[init]]]
     stats["plant_states"] = n
