@@ -1,0 +1,115 @@
+"""Low-level controllers behind the controllable commands: finger position set-points from a per-agent mode.
+
+Commands (physics side, :data:`COMMANDS`): approach(i), retract(i), relocate(i), adjust-grasp, rotate. Modes of
+agent i: HOME (free, at its home position), APPROACH (towards its contact slot, until contact), HOLD (grasping
+its slot: set-point ``grip_depth`` inside the surface), RETRACT (back home), and relocation's three legs LEAVE
+(lift off to ``clearance``), MOVE (to the other slot, at clearance: the slot switches as MOVE starts) and RETURN (onto the new slot, until contact).
+Holding fingers grip their slots on the object posed at the reference orientation θ_ref (so the grasp resists
+turning away from it); ``rotate`` ramps θ_ref at ``rotate_rate`` (at most ``max_lead`` ahead of the object; the fingers
+carry it round) until the object's orientation reaches the goal or a workspace limit stops it; ``adjust-grasp`` stops rotating, resets θ_ref to the object's
+orientation (no tangential load) and squeezes harder for ``adjust_steps`` so the contact forces come back inside
+the friction cones. Set-points are clipped to each agent's workspace ring.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+
+from jaxsim.manipulation import model
+from jaxsim.manipulation.model import N_AGENTS, Params
+
+HOME, APPROACH, HOLD, RETRACT, LEAVE, MOVE, RETURN = range(7)
+
+COMMANDS: tuple[str, ...] = (("none",) + tuple(f"approach({i + 1})" for i in range(N_AGENTS))
+                             + tuple(f"retract({i + 1})" for i in range(N_AGENTS))
+                             + tuple(f"relocate({i + 1})" for i in range(N_AGENTS)) + ("adjust-grasp", "rotate"))
+"""Physics command ids (agents numbered 1..4 as in the seed); 0 is no command."""
+CMD = {name: k for k, name in enumerate(COMMANDS)}
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Controller:
+    """mode, slot: int32[4]; theta_ref: grasp reference orientation; rotating: bool; adjust: steps left."""
+
+    mode: jax.Array
+    slot: jax.Array
+    theta_ref: jax.Array
+    rotating: jax.Array
+    adjust: jax.Array
+
+
+INITIAL_SLOTS = (1, 0, 1, 0)
+"""Torque-free start: opposite agents sit at opposite offsets; agents 2 and 4 at the slots a turn carries away."""
+
+
+def init(theta: jax.Array) -> Controller:
+    return Controller(mode=jnp.zeros(N_AGENTS, jnp.int32), slot=jnp.asarray(INITIAL_SLOTS, jnp.int32),
+                      theta_ref=jnp.asarray(theta), rotating=jnp.array(False), adjust=jnp.array(0, jnp.int32))
+
+
+def command(c: Controller, cmd: jax.Array, theta: jax.Array, p: Params) -> Controller:
+    """Start the controller of physics command ``cmd`` (0: none)."""
+    agent = (cmd - 1) % N_AGENTS
+    mine = jnp.arange(N_AGENTS) == agent
+    kind = jnp.where(cmd == 0, 0, (cmd - 1) // N_AGENTS + 1)  # 1 approach, 2 retract, 3 relocate, 4 adjust/rotate
+    new_mode = jnp.select([kind == 1, kind == 2, kind == 3], [APPROACH, RETRACT, LEAVE], -1)
+    mode = jnp.where(mine & (new_mode >= 0), new_mode, c.mode)
+    is_adjust, is_rotate = cmd == CMD["adjust-grasp"], cmd == CMD["rotate"]
+    return Controller(mode=mode.astype(jnp.int32), slot=c.slot, theta_ref=jnp.where(is_adjust, theta, c.theta_ref),
+                      rotating=(c.rotating | is_rotate) & ~is_adjust,
+                      adjust=jnp.where(is_adjust, p.adjust_steps, c.adjust).astype(jnp.int32))
+
+
+def rot(theta: jax.Array) -> jax.Array:
+    c, s = jnp.cos(theta), jnp.sin(theta)
+    return jnp.array([[c, -s], [s, c]])
+
+
+def slot_world(obj: jax.Array, slot: jax.Array, p: Params, theta: jax.Array | None = None):
+    """World position and outward normal of each agent's slot, object at (x, y, θ or ``theta``): float[4, 2] ×2."""
+    r = rot(obj[2] if theta is None else theta)
+    local = jnp.asarray(model.slots(p))[jnp.arange(N_AGENTS), slot]
+    return obj[:2] + local @ r.T, jnp.asarray(model.face_normals()) @ r.T
+
+
+def clip_ring(target: jax.Array, p: Params):
+    """Set-points clipped to r_min ≤ ‖r − b_i‖ ≤ r_max; also whether each desired set-point was outside."""
+    b = jnp.asarray(model.bases(p))
+    d = target - b
+    r = jnp.linalg.norm(d, axis=1, keepdims=True)
+    rc = jnp.clip(r, p.r_min, p.r_max)
+    return b + d * rc / jnp.maximum(r, 1e-9), (jnp.abs(r - rc) > 1e-3)[:, 0]
+
+
+def setpoints(c: Controller, obj: jax.Array, p: Params):
+    """Finger set-points float[4, 2] and the workspace flags bool[4] for the current modes."""
+    pos, n = slot_world(obj, c.slot, p, c.theta_ref)
+    pos0, n0 = slot_world(obj, c.slot, p)
+    hold = pos - n * p.grip_depth * jnp.where(c.adjust > 0, 1.5, 1.0)
+    home = jnp.asarray(model.homes(p))
+    m = c.mode[:, None]
+    target = jnp.select(
+        [m == HOME, m == APPROACH, m == HOLD, m == RETRACT, m == LEAVE, m == MOVE],
+        [home, pos0 - n0 * p.approach_depth, hold, home, pos0 + n0 * p.clearance, pos0 + n0 * p.clearance],
+        pos0 - n0 * p.approach_depth)  # RETURN
+    return clip_ring(target, p)
+
+
+def advance(c: Controller, touching: jax.Array, fingers: jax.Array, target: jax.Array, clipped: jax.Array,
+            theta: jax.Array, p: Params):
+    """Mode changes after a physics step (legs end at their set-points ``target``), θ_ref ramp; also which
+    agents just finished a relocation (bool[4])."""
+    m = c.mode
+    near = jnp.linalg.norm(fingers - target, axis=1) < 0.005
+    relocated = (m == RETURN) & touching
+    mode = jnp.select([(m == APPROACH) & touching, relocated, (m == RETRACT) & near, (m == LEAVE) & ~touching & near,
+                       (m == MOVE) & near], [HOLD, HOLD, HOME, MOVE, RETURN], m)
+    slot = jnp.where((m == LEAVE) & (mode == MOVE), 1 - c.slot, c.slot)
+    rotating = c.rotating & ~jnp.any(clipped & (mode == HOLD)) & (theta < p.goal_angle)
+    ramp = jnp.minimum(c.theta_ref + p.rotate_rate * p.timestep, theta + p.max_lead)
+    return Controller(mode=mode.astype(jnp.int32), slot=slot.astype(jnp.int32),
+                      theta_ref=jnp.where(rotating, jnp.maximum(ramp, c.theta_ref), c.theta_ref),
+                      rotating=rotating, adjust=jnp.maximum(c.adjust - 1, 0)), relocated

@@ -1,0 +1,71 @@
+"""Uncontrollable events detected from the physics each step, as rising edges of boolean levels.
+
+Levels (:class:`Levels`): touching(i) (hysteresis: on when dist ≤ 0 and f_n > ``touch_force``, off when
+dist > ``break_dist``), force closure of the touching contacts (:func:`jaxsim.manipulation.grasp.force_closure`
+with the model's μ), unstable contact (some touching contact has f_t² > μ² f_n²), workspace(i) (agent i's
+desired set-point lies outside its ring), misaligned(i) (agent i pushes on its face, and the angle between its
+push direction b_i → finger and the inward surface normal exceeds ``misalign_angle``), goal (orientation within
+``goal_tol`` of the target, in force closure). Detected events (:data:`CHANNELS`) are the edges of these levels.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+
+from jaxsim.manipulation import control, grasp, model
+from jaxsim.manipulation.contacts import Contacts
+from jaxsim.manipulation.model import N_AGENTS, Params
+
+_A = range(1, N_AGENTS + 1)
+CHANNELS: tuple[str, ...] = (tuple(f"contact-made({i})" for i in _A) + tuple(f"contact-break({i})" for i in _A)
+                             + ("no-force-closure", "force-closure", "unstable-contact", "stable-contact")
+                             + tuple(f"constraint-work-space({i})" for i in _A)
+                             + tuple(f"misaligned({i})" for i in _A) + tuple(f"relocated({i})" for i in _A)
+                             + ("orientation-reached",))
+"""Detection channels, in the fixed order in which their events are applied to the DES each step."""
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Levels:
+    touching: jax.Array     # bool[4]
+    closure: jax.Array      # bool
+    unstable: jax.Array     # bool
+    workspace: jax.Array    # bool[4]
+    misaligned: jax.Array   # bool[4]
+    goal: jax.Array         # bool
+
+
+def init_levels() -> Levels:
+    f4 = jnp.zeros(N_AGENTS, bool)
+    return Levels(touching=f4, closure=jnp.array(False), unstable=jnp.array(False), workspace=f4,
+                  misaligned=f4, goal=jnp.array(False))
+
+
+def levels(prev: Levels, con: Contacts, obj: jax.Array, fingers: jax.Array, ctrl: control.Controller,
+           clipped: jax.Array, p: Params) -> Levels:
+    """The detection levels after a physics step."""
+    touching = jnp.where(prev.touching, con.dist <= p.break_dist, (con.dist <= 0) & (con.f_n > p.touch_force))
+    closure = grasp.force_closure(con.pos, con.normal, touching, obj[:2], p.mu_model, p.half_size, p.fc_margin)
+    unstable = jnp.any(touching & (con.f_t ** 2 > p.mu_model ** 2 * con.f_n ** 2) & (con.f_n > p.touch_force))
+    _, n_out = control.slot_world(obj, ctrl.slot, p)
+    push = fingers - jnp.asarray(model.bases(p))
+    push = push / jnp.maximum(jnp.linalg.norm(push, axis=1, keepdims=True), 1e-9)
+    pushing = (ctrl.mode == control.APPROACH) | (ctrl.mode == control.HOLD) | (ctrl.mode == control.RETURN)
+    misaligned = pushing & (jnp.sum(push * -n_out, axis=1) < jnp.cos(p.misalign_angle))
+    goal = closure & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol)
+    return Levels(touching=touching, closure=closure, unstable=unstable, workspace=clipped, misaligned=misaligned,
+                  goal=goal)
+
+
+def edges(prev: Levels, new: Levels, relocated: jax.Array) -> jax.Array:
+    """The detected events of this step, bool[len(CHANNELS)]."""
+    up = lambda a, b: b & ~a  # noqa: E731
+    return jnp.concatenate([
+        up(prev.touching, new.touching), up(new.touching, prev.touching),
+        jnp.stack([up(new.closure, prev.closure), up(prev.closure, new.closure),
+                   up(prev.unstable, new.unstable), up(new.unstable, prev.unstable)]),
+        up(prev.workspace, new.workspace), up(prev.misaligned, new.misaligned), relocated,
+        up(prev.goal, new.goal)[None]])
