@@ -13,8 +13,8 @@ space S to the reachable states of G ‖ E (S is the set of valid codes otherwis
 
 Each least fixpoint runs over the clusters with a worklist: a cluster is re-applied only when a cluster it
 depends on has changed Z.  Without a constraint W those are the clusters sharing a component with it (events
-on disjoint components commute, so the others cannot fire anew); under W, every cluster.  ``chaining`` takes dirty clusters round-robin in a fixed order, one image each, and unions it in at
-once; ``saturation`` always takes the dirty cluster lowest in the BDD (largest top level) and applies it to a
+on disjoint components commute, so the others cannot fire anew); under W, every cluster.  ``chaining`` takes dirty clusters round-robin in a fixed order, one image each of the states added since
+the previous pass began, and unions it in at once; ``saturation`` always takes the dirty cluster lowest in the BDD (largest top level) and applies it to a
 local fixpoint before moving up, the bottom-up discipline of saturation.
 """
 from __future__ import annotations
@@ -103,23 +103,26 @@ class Explorer:
         rounds = 0
         b = self.b
         if self.strategy == "chaining":
+            prev = z  # states added during the previous pass: the only ones whose successors may be new
             while heap:
                 rounds += 1
                 todo, heap = sorted(heap), []
+                added = b.false
                 for k in todo:
                     i = rank[k]
                     dirty[i] = False
-                    new = step(clusters[i], z)
+                    new = step(clusters[i], prev | added)
                     if within is not None:
                         new = new & within
                     self.budget.tick(phase, rounds)
-                    grown = z | new
-                    if grown != z:
-                        z = grown
+                    new = new & ~z
+                    if new != b.false:
+                        z, added = z | new, added | new
                         for j in deps[i]:
                             if not dirty[j]:
                                 dirty[j] = True
                                 heap.append(pos[j])
+                prev = added
         else:
             heapq.heapify(heap)
             while heap:
