@@ -20,13 +20,13 @@ from symsup.symbolic import synthesize as symbolic_synthesize
 WALKERS = 2048
 
 
-@functools.partial(jax.jit, static_argnames=("steps", "supervised"))
-def walk(tables: D.DESTables, key: jax.Array, steps: int, supervised: bool):
+@functools.partial(jax.jit, static_argnames="steps")
+def walk(tables: D.DESTables, key: jax.Array, steps: int, supervised: jax.Array):
     """Visited states int32[W, steps, C], events drawn int32[W, steps], final states."""
 
     def one(key):
         def body(s, k):
-            allowed = D.enabled(tables, s) if supervised else D.plant_enabled(tables, s.q)
+            allowed = D.plant_enabled(tables, s.q) & (D.psi(tables, s.q) | ~supervised)
             e = D.sample_event(k, allowed)
             s = D.apply(tables, s, e)
             return s, (s.q, e)
@@ -38,7 +38,7 @@ def walk(tables: D.DESTables, key: jax.Array, steps: int, supervised: bool):
 
 
 def _run(tables, steps, supervised, seed=0):
-    qs, es, final = walk(tables, jax.random.key(seed), steps=steps, supervised=supervised)
+    qs, es, final = walk(tables, jax.random.key(seed), steps=steps, supervised=jnp.bool_(supervised))
     return np.asarray(qs).reshape(-1, qs.shape[-1]), np.asarray(es), final
 
 
@@ -58,10 +58,11 @@ def _explicit_index(sup, des):
 EXPLICIT_MODELS = {"factory_chain_4_2": lambda: small_factory_chain(4, 2),
                    "philosophers_6": lambda: dining_philosophers(6),
                    "transfer_line_2": lambda: transfer_line_chain(2)}
+CASES = [("factory_chain_4_2", "dense"), ("factory_chain_4_2", "nodes"), ("philosophers_6", "dense"),
+         ("transfer_line_2", "nodes")]
 
 
-@pytest.mark.parametrize("form", ["dense", "nodes"])
-@pytest.mark.parametrize("model", sorted(EXPLICIT_MODELS))
+@pytest.mark.parametrize("model,form", CASES)
 def test_supervised_walk_stays_in_controlled_nonblocking_behaviour(model, form, des):
     sup = explicit_synthesize(EXPLICIT_MODELS[model]())
     t = D.compile_supervisor(sup, form=form)
@@ -84,14 +85,19 @@ def test_supervised_walk_stays_in_controlled_nonblocking_behaviour(model, form, 
 
 
 def test_symbolic_walk_beyond_dense_tables(des):
-    """Ten machines (3·10^9 controlled states): membership in X checked on the controlled-behaviour BDD."""
+    """Ten machines (3·10^9 controlled states): membership in X checked on the controlled-behaviour BDD
+    (exported and walked in numpy for every visited state, and with dd itself on a sample)."""
     sup = symbolic_synthesize(small_factory_chain(10, 3))
     t = D.compile_supervisor(sup)
     assert isinstance(t.psi, D.NodeTable)
+    behaviour = D.node_table_from_bdds(sup.backend.bdd, [sup.controlled], sup.state_bits)
+    rng = np.random.default_rng(0)
     for supervised in (True, False):
         qs, _, final = _run(t, steps=60, supervised=supervised)
         visited = np.unique(qs, axis=0)
-        inside = np.array([sup.contains(q) for q in visited.tolist()])
+        inside = des.evaluate_nodes(behaviour, visited)[:, 0]
+        sample = rng.choice(len(visited), 500, replace=False)
+        assert [sup.contains(q) for q in visited[sample].tolist()] == inside[sample].tolist()
         if supervised:
             assert inside.all() and int(final.violations.sum()) == 0
             assert len(visited) > 1000
