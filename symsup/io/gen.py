@@ -334,8 +334,8 @@ _VALID_SYMBOL = re.compile(r'^[^\s"<>%#+]+$')
 
 
 def _is_symbol(name: str) -> bool:
-    """libFAUDES accepts names that are non-empty, have no blanks or markup characters, and are not numbers."""
-    return bool(_VALID_SYMBOL.match(name)) and not name.isdigit()
+    """Names libFAUDES accepts (quoted): non-empty, without blanks, quotes, markup or index characters."""
+    return bool(_VALID_SYMBOL.match(name))
 
 
 def format_gen(a: Automaton) -> str:

@@ -1,0 +1,6 @@
+"""``python -m symsup``."""
+import sys
+
+from symsup.cli import main
+
+sys.exit(main())

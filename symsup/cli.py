@@ -1,0 +1,185 @@
+"""The ``symsup`` command line.
+
+  symsup synth --plant P.gen [...] --spec E.gen [...] [--method explicit|symbolic] [--json] [-o SUP.gen]
+  symsup synth MODEL.cif [--json] [-o CONTROLLED.cif]
+  symsup dot A.gen [-o A.dot]            symsup dot --plant ... --spec ... [-o S.dot]   (the supervisor, with Ψ)
+  symsup demo [--json OUT]
+
+Exit status: 0 success (an empty supervisor is a success), 1 internal failure, 2 bad input
+(``file:line: message``), 3 a resource budget ran out.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from symsup.errors import InputError, SymsupError
+from symsup.io.atomic import write_text_atomic
+from symsup.io.gen import read_gen, write_gen
+from symsup.model.problem import Problem
+
+
+def _stderr(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def load_problem(plants: Sequence[str], specs: Sequence[str]) -> Problem:
+    """Read plant and specification ``.gen`` files; plain-Generator specs take the plants' Σc."""
+    plant_automata = [read_gen(p) for p in plants]
+    flags = {e.name: e.controllable for a in plant_automata for e in a.events}
+    spec_automata = [read_gen(s, controllability=flags) for s in specs]
+    try:
+        return Problem(plant_automata, spec_automata)
+    except InputError as exc:
+        raise exc.located(", ".join(list(plants) + list(specs))) from None
+
+
+def _synthesize(problem: Problem, args: argparse.Namespace, progress: Callable[[str], None] | None):
+    if args.method == "explicit":
+        from symsup.explicit import synthesize
+        return synthesize(problem, progress=progress)
+    from symsup.symbolic import synthesize
+    return synthesize(problem, backend=args.backend, order=args.order, strategy=args.strategy,
+                      reorder=args.reorder, max_nodes=args.max_nodes, time_limit=args.time_limit,
+                      progress=progress)
+
+
+def _plant_states(problem: Problem, method: str) -> int:
+    if method == "symbolic":
+        from symsup import symbolic
+        if hasattr(symbolic, "plant_states"):
+            return int(symbolic.plant_states(problem))
+    from symsup.explicit import plant_states
+    return plant_states(problem)
+
+
+def cmd_synth(args: argparse.Namespace) -> int:
+    progress = None if args.quiet else _stderr
+    t0 = time.perf_counter()
+    if args.model:
+        if args.plant or args.spec:
+            raise InputError("give either a CIF model or --plant/--spec files, not both")
+        return _synth_cif(args, progress, t0)
+    if not args.plant:
+        raise InputError("no plant given (use --plant P.gen ... or a MODEL.cif)")
+    problem = load_problem(args.plant, args.spec or [])
+    sup = _synthesize(problem, args, progress)
+    seconds = time.perf_counter() - t0
+    result: dict[str, Any] = {"plant_states": _plant_states(problem, args.method), **sup.summary(),
+                              "seconds": round(seconds, 6)}
+    if args.output:
+        write_gen(sup.to_automaton(Path(args.output).stem), args.output)
+    _report(result, args.json)
+    return 0
+
+
+def _synth_cif(args: argparse.Namespace, progress, t0: float) -> int:
+    from symsup import cif
+    model = cif.load(args.model)
+    sup = cif.synthesize(model, method=args.method, max_nodes=args.max_nodes, time_limit=args.time_limit,
+                         progress=progress)
+    result = {**sup.summary(), "seconds": round(time.perf_counter() - t0, 6)}
+    if args.output:
+        cif.write_controlled(model, sup, args.output)
+    _report(result, args.json)
+    return 0
+
+
+def _report(result: dict[str, Any], as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(result, default=str))
+        return
+    width = max(len(k) for k in result)
+    for k, v in result.items():
+        print(f"{k:<{width}}  {v}")
+
+
+def cmd_dot(args: argparse.Namespace) -> int:
+    from symsup.io.dot import automaton_to_dot, supervisor_to_dot
+    if args.automaton:
+        text = automaton_to_dot(read_gen(args.automaton))
+    elif args.plant:
+        from symsup.explicit import synthesize
+        text = supervisor_to_dot(synthesize(load_problem(args.plant, args.spec or [])))
+    else:
+        raise InputError("give an automaton A.gen or --plant/--spec files")
+    if args.output:
+        write_text_atomic(args.output, text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    from symsup.demo import run
+    return run(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="symsup", description="Supervisory control synthesis (Ramadge–Wonham), "
+                                "explicit and BDD-based symbolic, with a JAX simulator.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("synth", help="synthesize supC(E, G)")
+    s.add_argument("model", nargs="?", help="a CIF model (instead of --plant/--spec)")
+    s.add_argument("--plant", nargs="+", metavar="P.gen", help="plant components (.gen)")
+    s.add_argument("--spec", nargs="+", metavar="E.gen", help="specification components (.gen)")
+    s.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic")
+    s.add_argument("--backend", choices=("cudd", "autoref"), default="cudd", help="BDD package (symbolic)")
+    s.add_argument("--order", default="force", help="static variable order: model, force, cuthill-mckee")
+    s.add_argument("--strategy", default="chaining", help="exploration: chaining or saturation")
+    s.add_argument("--reorder", action="store_true", help="enable CUDD's dynamic sifting")
+    s.add_argument("--max-nodes", type=int, help="live BDD node budget (exit 3 when exceeded)")
+    s.add_argument("--time-limit", type=float, help="time budget in seconds (exit 3 when exceeded)")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("-o", "--output", help="write the supervisor (.gen, or .cif for a CIF model)")
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    s.set_defaults(func=cmd_synth)
+
+    d = sub.add_parser("dot", help="Graphviz drawing of an automaton or of a synthesized supervisor")
+    d.add_argument("automaton", nargs="?", help="an automaton (.gen)")
+    d.add_argument("--plant", nargs="+", metavar="P.gen")
+    d.add_argument("--spec", nargs="+", metavar="E.gen")
+    d.add_argument("-o", "--output", help="output .dot file (default: stdout)")
+    d.set_defaults(func=cmd_dot)
+
+    m = sub.add_parser("demo", help="the seed's four-agent manipulation example, end to end")
+    m.add_argument("--agents", type=int, default=4)
+    m.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic")
+    m.add_argument("--json", metavar="OUT", help="also write the summary as JSON to OUT")
+    m.add_argument("--no-sim", action="store_true", help="synthesis only, no simulated rollouts")
+    m.add_argument("--envs", type=int, default=1024, help="simulated environments")
+    m.add_argument("--steps", type=int, default=200, help="steps per rollout")
+    m.add_argument("--seed", type=int, default=0)
+    m.add_argument("--out-dir", default="demo_out", help="where plots are written")
+    m.set_defaults(func=cmd_demo)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except SymsupError as exc:
+        _stderr(f"symsup: {exc}" if not isinstance(exc, InputError) else str(exc))
+        return exc.exit_status
+    except KeyboardInterrupt:
+        _stderr("symsup: interrupted")
+        return 130
+    except MemoryError:
+        _stderr("symsup: out of memory")
+        return 3
+    except Exception as exc:  # an internal failure: one line, no traceback (SYMSUP_DEBUG=1 shows it)
+        import os
+        if os.environ.get("SYMSUP_DEBUG"):
+            raise
+        _stderr(f"symsup: internal error: {type(exc).__name__}: {exc}")
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
