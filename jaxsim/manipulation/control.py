@@ -20,11 +20,11 @@ import jax.numpy as jnp
 from jaxsim.manipulation import model
 from jaxsim.manipulation.model import N_AGENTS, Params
 
-HOME, APPROACH, HOLD, RETRACT, LEAVE, MOVE, RETURN = range(7)
+HOME, APPROACH, HOLD, RETRACT, LEAVE, MOVE, RETURN, BLOCKED = range(8)
 
-COMMANDS: tuple[str, ...] = (("none",) + tuple(f"approach({i + 1})" for i in range(N_AGENTS))
-                             + tuple(f"retract({i + 1})" for i in range(N_AGENTS))
-                             + tuple(f"relocate({i + 1})" for i in range(N_AGENTS)) + ("adjust-grasp", "rotate"))
+_KINDS = ("approach", "retract", "relocate", "realign")
+COMMANDS: tuple[str, ...] = (("none",) + tuple(f"{k}_{i}" for k in _KINDS for i in range(1, N_AGENTS + 1))
+                             + ("adjust_grasp", "rotate"))
 """Physics command ids (agents numbered 1..4 as in the seed); 0 is no command."""
 CMD = {name: k for k, name in enumerate(COMMANDS)}
 
@@ -50,17 +50,28 @@ def init(theta: jax.Array) -> Controller:
                       theta_ref=jnp.asarray(theta), rotating=jnp.array(False), adjust=jnp.array(0, jnp.int32))
 
 
-def command(c: Controller, cmd: jax.Array, theta: jax.Array, p: Params) -> Controller:
-    """Start the controller of physics command ``cmd`` (0: none)."""
+def command(c: Controller, cmd: jax.Array, obj: jax.Array, p: Params) -> Controller:
+    """Start the controller of physics command ``cmd`` (0: none) with the object at pose ``obj``."""
     agent = (cmd - 1) % N_AGENTS
     mine = jnp.arange(N_AGENTS) == agent
-    kind = jnp.where(cmd == 0, 0, (cmd - 1) // N_AGENTS + 1)  # 1 approach, 2 retract, 3 relocate, 4 adjust/rotate
-    new_mode = jnp.select([kind == 1, kind == 2, kind == 3], [APPROACH, RETRACT, LEAVE], -1)
+    kind = jnp.where(cmd == 0, 0, (cmd - 1) // N_AGENTS + 1)  # 1..4 as _KINDS, 5: adjust_grasp or rotate
+    new_mode = jnp.select([kind == 1, kind == 2, kind == 3, kind == 4], [APPROACH, RETRACT, LEAVE, APPROACH], -1)
     mode = jnp.where(mine & (new_mode >= 0), new_mode, c.mode)
-    is_adjust, is_rotate = cmd == CMD["adjust-grasp"], cmd == CMD["rotate"]
-    return Controller(mode=mode.astype(jnp.int32), slot=c.slot, theta_ref=jnp.where(is_adjust, theta, c.theta_ref),
+    better = jnp.where(misalignment(obj, 1 - c.slot, p) < misalignment(obj, c.slot, p), 1 - c.slot, c.slot)
+    slot = jnp.where(mine & (kind == 4), better, c.slot)
+    is_adjust, is_rotate = cmd == CMD["adjust_grasp"], cmd == CMD["rotate"]
+    return Controller(mode=mode.astype(jnp.int32), slot=slot.astype(jnp.int32),
+                      theta_ref=jnp.where(is_adjust, obj[2], c.theta_ref),
                       rotating=(c.rotating | is_rotate) & ~is_adjust,
                       adjust=jnp.where(is_adjust, p.adjust_steps, c.adjust).astype(jnp.int32))
+
+
+def misalignment(obj: jax.Array, slot: jax.Array, p: Params) -> jax.Array:
+    """Angle between agent i's push direction (b_i → its slot) and the inward normal there: float[4]."""
+    pos, n = slot_world(obj, slot, p)
+    push = pos - jnp.asarray(model.bases(p))
+    push = push / jnp.maximum(jnp.linalg.norm(push, axis=1, keepdims=True), 1e-9)
+    return jnp.arccos(jnp.clip(jnp.sum(push * -n, axis=1), -1.0, 1.0))
 
 
 def rot(theta: jax.Array) -> jax.Array:
@@ -92,21 +103,22 @@ def setpoints(c: Controller, obj: jax.Array, p: Params):
     home = jnp.asarray(model.homes(p))
     m = c.mode[:, None]
     target = jnp.select(
-        [m == HOME, m == APPROACH, m == HOLD, m == RETRACT, m == LEAVE, m == MOVE],
-        [home, pos0 - n0 * p.approach_depth, hold, home, pos0 + n0 * p.clearance, pos0 + n0 * p.clearance],
+        [m == HOME, m == APPROACH, m == HOLD, m == RETRACT, (m == LEAVE) | (m == MOVE) | (m == BLOCKED)],
+        [home, pos0 - n0 * p.approach_depth, hold, home, pos0 + n0 * p.clearance],
         pos0 - n0 * p.approach_depth)  # RETURN
     return clip_ring(target, p)
 
 
-def advance(c: Controller, touching: jax.Array, fingers: jax.Array, target: jax.Array, clipped: jax.Array,
-            theta: jax.Array, p: Params):
-    """Mode changes after a physics step (legs end at their set-points ``target``), θ_ref ramp; also which
-    agents just finished a relocation (bool[4])."""
+def advance(c: Controller, touching: jax.Array, misaligned: jax.Array, fingers: jax.Array, target: jax.Array,
+            clipped: jax.Array, theta: jax.Array, p: Params):
+    """Mode changes after a physics step (legs end at their set-points ``target``; a misaligned approach or
+    return blocks), θ_ref ramp; also which agents just finished a relocation (bool[4])."""
     m = c.mode
     near = jnp.linalg.norm(fingers - target, axis=1) < 0.005
-    relocated = (m == RETURN) & touching
-    mode = jnp.select([(m == APPROACH) & touching, relocated, (m == RETRACT) & near, (m == LEAVE) & ~touching & near,
-                       (m == MOVE) & near], [HOLD, HOLD, HOME, MOVE, RETURN], m)
+    relocated = (m == RETURN) & touching & ~misaligned
+    mode = jnp.select([misaligned, (m == APPROACH) & touching, relocated, (m == HOLD) & ~touching,
+                       (m == RETRACT) & near, (m == LEAVE) & ~touching & near, (m == MOVE) & near],
+                      [BLOCKED, HOLD, HOLD, APPROACH, HOME, MOVE, RETURN], m)
     slot = jnp.where((m == LEAVE) & (mode == MOVE), 1 - c.slot, c.slot)
     rotating = c.rotating & ~jnp.any(clipped & (mode == HOLD)) & (theta < p.goal_angle)
     ramp = jnp.minimum(c.theta_ref + p.rotate_rate * p.timestep, theta + p.max_lead)

@@ -5,7 +5,12 @@ dist > ``break_dist``), force closure of the touching contacts (:func:`jaxsim.ma
 with the model's μ), unstable contact (some touching contact has f_t² > μ² f_n²), workspace(i) (agent i's
 desired set-point lies outside its ring), misaligned(i) (agent i pushes on its face, and the angle between its
 push direction b_i → finger and the inward surface normal exceeds ``misalign_angle``), goal (orientation within
-``goal_tol`` of the target, in force closure). Detected events (:data:`CHANNELS`) are the edges of these levels.
+``goal_tol`` of the target, in force closure). Detected events (:data:`CHANNELS`) are the rising edges of these
+levels (contact_break_i and no_force_closure: falling edges of touching(i) and closure), restricted to where the
+controllers' abstraction defines them: contact edges of an agent that is relocating are part of the commanded
+relocation (its end is relocated_i), misalignment is judged while approaching or returning, and the work-space
+limit while holding. Force closure is reported with at least ``min_closure_contacts`` contacts (two antipodal
+frictional contacts are already closed; the plant model counts closure from three).
 """
 from __future__ import annotations
 
@@ -14,17 +19,17 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
-from jaxsim.manipulation import control, grasp, model
+from jaxsim.manipulation import control, grasp
 from jaxsim.manipulation.contacts import Contacts
 from jaxsim.manipulation.model import N_AGENTS, Params
 
 _A = range(1, N_AGENTS + 1)
-CHANNELS: tuple[str, ...] = (tuple(f"contact-made({i})" for i in _A) + tuple(f"contact-break({i})" for i in _A)
-                             + ("no-force-closure", "force-closure", "unstable-contact", "stable-contact")
-                             + tuple(f"constraint-work-space({i})" for i in _A)
-                             + tuple(f"misaligned({i})" for i in _A) + tuple(f"relocated({i})" for i in _A)
-                             + ("orientation-reached",))
-"""Detection channels, in the fixed order in which their events are applied to the DES each step."""
+CHANNELS: tuple[str, ...] = (tuple(f"contact_made_{i}" for i in _A) + tuple(f"contact_break_{i}" for i in _A)
+                             + tuple(f"relocated_{i}" for i in _A) + tuple(f"misaligned_{i}" for i in _A)
+                             + tuple(f"workspace_{i}" for i in _A)
+                             + ("force_closure", "no_force_closure", "unstable_contact", "reoriented"))
+"""Detection channels (the uncontrollable events of :mod:`symsup.examples.manipulation`), in the fixed order in
+which they are applied to the DES each step."""
 
 
 @jax.tree_util.register_dataclass
@@ -44,28 +49,26 @@ def init_levels() -> Levels:
                   misaligned=f4, goal=jnp.array(False))
 
 
-def levels(prev: Levels, con: Contacts, obj: jax.Array, fingers: jax.Array, ctrl: control.Controller,
+def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller,
            clipped: jax.Array, p: Params) -> Levels:
     """The detection levels after a physics step."""
     touching = jnp.where(prev.touching, con.dist <= p.break_dist, (con.dist <= 0) & (con.f_n > p.touch_force))
     closure = grasp.force_closure(con.pos, con.normal, touching, obj[:2], p.mu_model, p.half_size, p.fc_margin)
     unstable = jnp.any(touching & (con.f_t ** 2 > p.mu_model ** 2 * con.f_n ** 2) & (con.f_n > p.touch_force))
-    _, n_out = control.slot_world(obj, ctrl.slot, p)
-    push = fingers - jnp.asarray(model.bases(p))
-    push = push / jnp.maximum(jnp.linalg.norm(push, axis=1, keepdims=True), 1e-9)
-    pushing = (ctrl.mode == control.APPROACH) | (ctrl.mode == control.HOLD) | (ctrl.mode == control.RETURN)
-    misaligned = pushing & (jnp.sum(push * -n_out, axis=1) < jnp.cos(p.misalign_angle))
+    closure = closure & (jnp.sum(touching) >= p.min_closure_contacts)
+    pushing = (ctrl.mode == control.APPROACH) | (ctrl.mode == control.RETURN)
+    misaligned = pushing & (control.misalignment(obj, ctrl.slot, p) > p.misalign_angle)
     goal = closure & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol)
-    return Levels(touching=touching, closure=closure, unstable=unstable, workspace=clipped, misaligned=misaligned,
-                  goal=goal)
+    return Levels(touching=touching, closure=closure, unstable=unstable, workspace=clipped & (ctrl.mode == control.HOLD),
+                  misaligned=misaligned, goal=goal)
 
 
-def edges(prev: Levels, new: Levels, relocated: jax.Array) -> jax.Array:
-    """The detected events of this step, bool[len(CHANNELS)]."""
+def edges(prev: Levels, new: Levels, relocating: jax.Array, relocated: jax.Array) -> jax.Array:
+    """The detected events of this step, bool[len(CHANNELS)]; ``relocating``: agents in a relocation leg."""
     up = lambda a, b: b & ~a  # noqa: E731
+    free = ~relocating
     return jnp.concatenate([
-        up(prev.touching, new.touching), up(new.touching, prev.touching),
-        jnp.stack([up(new.closure, prev.closure), up(prev.closure, new.closure),
-                   up(prev.unstable, new.unstable), up(new.unstable, prev.unstable)]),
-        up(prev.workspace, new.workspace), up(prev.misaligned, new.misaligned), relocated,
-        up(prev.goal, new.goal)[None]])
+        up(prev.touching, new.touching) & free, up(new.touching, prev.touching) & free, relocated,
+        up(prev.misaligned, new.misaligned), up(prev.workspace, new.workspace),
+        jnp.stack([up(prev.closure, new.closure), up(new.closure, prev.closure), up(prev.unstable, new.unstable),
+                   up(prev.goal, new.goal)])])

@@ -3,7 +3,8 @@
 ``reset(rng)`` puts the object near the origin (small random pose) and the fingers at home; ``step(state, cmd)``
 starts the controller of physics command ``cmd`` (:data:`jaxsim.manipulation.control.COMMANDS`, 0: none), steps
 the physics ``n_frames`` times toward the set-points and returns the detected events of the step
-(``state.detected``, bool over :data:`jaxsim.manipulation.detect.CHANNELS`).
+(``state.detected``, bool over :data:`jaxsim.manipulation.detect.CHANNELS`). ``adjust_grasp`` re-arms the
+unstable-contact detector, so a slip that persists after an adjustment is detected again.
 """
 from __future__ import annotations
 
@@ -47,12 +48,14 @@ class ManipulationEnv(PipelineEnv):
     def step(self, state: State, cmd: jax.Array) -> State:
         p = self.params
         q = state.pipeline_state.q
-        ctrl = control.command(state.ctrl, cmd, q[2], p)
+        ctrl = control.command(state.ctrl, cmd, q[:3], p)
+        prev = dataclasses.replace(state.levels, unstable=state.levels.unstable & (cmd != control.CMD["adjust_grasp"]))
         target, clipped = control.setpoints(ctrl, q[:3], p)
         ps = self.pipeline_step(state.pipeline_state, target.reshape(-1))
         con = contacts.decode(ps)
         obj, fingers = ps.q[:3], ps.q[3:].reshape(-1, 2)
-        lv = detect.levels(state.levels, con, obj, fingers, ctrl, clipped, p)
-        ctrl, relocated = control.advance(ctrl, lv.touching, fingers, target, clipped, obj[2], p)
-        return State(pipeline_state=ps, ctrl=ctrl, levels=lv, detected=detect.edges(state.levels, lv, relocated),
-                     contact=con)
+        lv = detect.levels(prev, con, obj, ctrl, clipped, p)
+        relocating = (ctrl.mode == control.LEAVE) | (ctrl.mode == control.MOVE) | (ctrl.mode == control.RETURN)
+        new_ctrl, relocated = control.advance(ctrl, lv.touching, lv.misaligned, fingers, target, clipped, obj[2], p)
+        return State(pipeline_state=ps, ctrl=new_ctrl, levels=lv, contact=con,
+                     detected=detect.edges(prev, lv, relocating, relocated))

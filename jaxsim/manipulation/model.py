@@ -52,6 +52,7 @@ class Params:
     touch_force: float = 0.05       # N: contact-made threshold on f_n
     break_dist: float = 0.002       # m: contact-break threshold on dist (hysteresis)
     fc_margin: float = 1e-3         # force-closure margin on normalised wrenches
+    min_closure_contacts: int = 3
     adjust_steps: int = 20
 
 
