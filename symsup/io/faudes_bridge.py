@@ -34,7 +34,12 @@ def to_faudes(a: Automaton):
 
 
 def from_faudes(g, controllability: Mapping[str, bool] | None = None) -> Automaton:
-    """A deterministic ``faudes`` generator as an :class:`Automaton`, through its ``.gen`` text."""
+    """A deterministic ``faudes`` generator as an :class:`Automaton`, through its ``.gen`` text.
+
+    An empty generator (an empty supervisor) becomes a one-state automaton with no transitions or marking.
+    """
+    if g.InitStatesEmpty():
+        return Automaton(g.Name(), (), ("empty",), 0, frozenset(), (), True)
     return parse_gen(g.ToString(), f"<faudes {g.Name()}>", controllability)
 
 

@@ -115,7 +115,7 @@ def _parse_tokens(text: str, file: str) -> tuple[str, list[tuple[str, bool | Non
     def take() -> _Tok:
         nonlocal pos
         if pos >= len(toks):
-            raise InputError("unexpected end of file", file, toks[-1].line if toks else 1)
+            raise InputError("unexpected end of file", file, text.count("\n") + 1)
         pos += 1
         return toks[pos - 1]
 

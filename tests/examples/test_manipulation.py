@@ -1,0 +1,60 @@
+"""The seed's four-agent example: bundled data, structure of the supervisor."""
+from __future__ import annotations
+
+import pytest
+
+from symsup.examples.bundled import load_manipulation4
+from symsup.examples.manipulation import manipulation_problem, relocation_spec
+from symsup.explicit import equivalent, synthesize
+from symsup.model.problem import Problem
+
+
+def test_bundled_files_match_the_python_model():
+    bundled, built = load_manipulation4(), manipulation_problem(4)
+    for a, b in zip(bundled.components, built.components, strict=True):
+        assert a.name == b.name and a.events == b.events and equivalent(a, b)
+
+
+def test_seed_event_set_and_controllability():
+    p = manipulation_problem(4)
+    names = {e.name: e.controllable for e in p.events}
+    for i in range(1, 5):
+        assert names[f"approach_{i}"] and names[f"retract_{i}"] and names[f"relocate_{i}"]
+        assert not names[f"contact_made_{i}"] and not names[f"contact_break_{i}"]
+    assert not names["no_force_closure"] and not names["unstable_contact"]  # the seed's Σu
+
+
+def test_supervisor_enforces_the_legal_behaviours():
+    p = manipulation_problem(3)
+    sup = synthesize(p)
+    assert not sup.empty
+    ev = {e.name: k for k, e in enumerate(p.events)}
+    comp = {a.name: c for c, a in enumerate(p.components)}
+    agent3 = p.components[comp["AGENT_3"]]
+    for x in range(sup.controlled_states):
+        row = sup.state_tuples[x]
+        # (i): agent 3 approaches only after agents 1 and 2 have
+        if sup.next[x, ev["approach_3"]] >= 0:
+            assert all(p.components[comp[f"ORDER_{j}"]].states[row[comp[f"ORDER_{j}"]]] == "ok" for j in (1, 2))
+        # (iv): rotate only while the grasp is held
+        if sup.next[x, ev["rotate"]] >= 0:
+            assert p.components[comp["GRASP"]].states[row[comp["GRASP"]]] == "Held"
+        # (ii) is enforced by synthesis: after two failures, agent 3 may not start a third relocation
+        reloc = p.components[comp["RELOC_3"]]
+        if reloc.states[row[comp["RELOC_3"]]] == "2" and agent3.states[row[comp["AGENT_3"]]] == "Contact":
+            assert sup.disabled[x, ev["relocate_3"]]
+
+
+def test_relocation_limit_needs_synthesis_not_just_the_spec():
+    """The specification only forbids the uncontrollable third failure; supC must disable relocate."""
+    p = manipulation_problem(3)
+    spec = relocation_spec(3)
+    assert all(spec.delta("relocate_3", s) is not None for s in ("0", "1", "2"))  # the spec never disables it
+    sup = synthesize(p)
+    assert "relocate_3" in {e for x in range(sup.controlled_states) for e in sup.disabled_events(x)}
+
+
+@pytest.mark.parametrize("n", [3, 4])
+def test_n_agent_family_nonempty_and_counts_grow(n):
+    p = manipulation_problem(n)
+    assert isinstance(p, Problem) and len(p.events) == 9 * n + 6

@@ -1,0 +1,67 @@
+"""The supervisor's defining properties, checked independently of how the fixpoint computed it."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from symsup import Automaton, Problem
+from symsup.examples.random_models import random_problem
+from symsup.examples.textbook import small_factory
+from symsup.explicit import (accessible, coaccessible, is_controllable, is_nonblocking, synchronous_product,
+                             synthesize, trim)
+from symsup.explicit.product import global_table
+
+
+def test_accessible_coaccessible_trim():
+    a = Automaton.build("A", {"a": True, "b": True},
+                        [("0", "a", "1"), ("1", "b", "2"), ("3", "a", "0"), ("1", "a", "4")], "0", ["2"],
+                        states=["0", "1", "2", "3", "4"])
+    assert accessible(a).tolist() == [True, True, True, False, True]
+    assert coaccessible(a).tolist() == [True, True, True, True, False]
+    assert trim(a).states == ("0", "1", "2")
+    assert not is_nonblocking(a) and is_nonblocking(trim(a))
+
+
+def test_controllability_check():
+    plant = Automaton.build("G", {"c": True, "u": False}, [("0", "c", "1"), ("1", "u", "2")], "0", ["0"])
+    forbids_u = Automaton.build("E", {"u": False}, [], "0", ["0"])
+    allows_u_once = Automaton.build("E", {"u": False}, [("0", "u", "1")], "0", ["0"])
+    assert not is_controllable([plant], [forbids_u])
+    assert is_controllable([plant], [allows_u_once])
+
+
+def test_synchronous_product_counts():
+    p = small_factory()
+    g = synchronous_product(p.plants)
+    assert g.num_states == 9 and g.num_transitions == 24
+
+
+@pytest.mark.parametrize("seed", range(150))
+def test_supervisor_is_controllable_nonblocking_and_within_spec(seed):
+    problem = random_problem(seed, plants=1 + seed % 3, specs=1 + seed % 2)
+    sup = synthesize(problem)
+    if sup.empty:
+        return
+    s = sup.to_automaton()
+    assert is_nonblocking(s) and np.all(accessible(s))
+    events = problem.events
+    plants = [global_table(a, events) for a in problem.plants]
+    specs = [global_table(a, events) for a in problem.specs]
+    k = len(problem.plants)
+    for x in range(sup.controlled_states):
+        row = sup.state_tuples[x]
+        for e, ev in enumerate(events):
+            plant_ok = all(t[row[c], e] >= 0 for c, t in enumerate(plants))
+            spec_ok = all(t[row[k + c], e] >= 0 for c, t in enumerate(specs))
+            in_s = sup.next[x, e] >= 0
+            assert not in_s or (plant_ok and spec_ok)           # L(S/G) ⊆ E ∩ L(G)
+            if plant_ok and not ev.controllable:
+                assert in_s                                      # controllable: Σu never disabled
+            assert sup.disabled[x, e] == (ev.controllable and plant_ok and not in_s)  # Ψ
+
+
+def test_empty_supervisor():
+    plant = Automaton.build("G", {"u": False}, [("0", "u", "1")], "0", ["0", "1"])
+    spec = Automaton.build("E", {"u": False}, [], "0", ["0"])
+    sup = synthesize(Problem([plant], [spec]))
+    assert sup.empty and sup.controlled_transitions == 0 and sup.to_automaton().num_transitions == 0

@@ -1,0 +1,139 @@
+"""The .gen reader and writer: libFAUDES' token and XML formats, round trips with faudes, clean errors."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from symsup import InputError
+from symsup.examples.random_models import random_automaton
+from symsup.explicit import equivalent
+from symsup.io.gen import format_gen, parse_gen, read_gen, write_gen
+from symsup.model.automaton import Event
+
+TOKEN = """% a comment
+<Generator> "M1"
+<Alphabet>
+a +C+ "b" c +O+
+</Alphabet>
+<States>
+idle "busy" s3#7 9
+<Consecutive> 10 12 </Consecutive>
+</States>
+<TransRel>
+idle a busy   % trailing comment
+busy b idle
+"busy" c 9
+</TransRel>
+<InitStates> idle </InitStates>
+<MarkedStates> idle 11 </MarkedStates>
+</Generator>
+"""
+
+XML = """<?xml version="1.0" encoding="ISO-8859-1" standalone="no"?>
+<Generator name="M1" ftype="System">
+<Alphabet>
+<Event name="a"><Controllable/></Event>
+<Event name="b"/>
+</Alphabet>
+<StateSet>
+<State id="1" name="idle"><Initial/><Marked/></State>
+<State id="2" name="busy"/>
+<State id="5"/>
+</StateSet>
+<TransitionRelation>
+<Transition x1="1" event="a" x2="2"/>
+<Transition x1="2" event="b" x2="5"/>
+</TransitionRelation>
+</Generator>
+"""
+
+
+def test_token_format_features():
+    a = parse_gen(TOKEN, "m.gen")
+    assert a.name == "M1"
+    assert a.event_names == ("a", "b", "c") and a.controllable == {"a"}
+    assert a.states == ("idle", "busy", "s3", "9", "10", "11", "12")
+    assert a.initial == 0 and {a.states[q] for q in a.marked} == {"idle", "11"}
+    assert a.delta("c", "busy") == "9" and a.delta("b", "busy") == "idle"
+
+
+def test_xml_format():
+    a = parse_gen(XML, "m.gen")
+    assert a.name == "M1" and a.controllable == {"a"} and a.states == ("idle", "busy", "5")
+    assert a.delta("b", "busy") == "5" and a.marked == {0}
+
+
+def test_plain_generator_takes_controllability_from_plants():
+    text = '<Generator name="E"> <Alphabet> a b </Alphabet> <States> x </States> <TransRel> x a x </TransRel>' \
+           ' <InitStates> x </InitStates> <MarkedStates/> </Generator>'
+    assert parse_gen(text).controllable == frozenset()
+    assert parse_gen(text, controllability={"a": True, "b": False}).controllable == {"a"}
+
+
+@pytest.mark.parametrize("text, where, message", [
+    ("<Generator>\n<Alphabet> a </Alphabet>\n<States> x </States>\n<TransRel>\nx a y\n</TransRel>\n"
+     "<InitStates> x </InitStates></Generator>", ":5:", "undeclared state 'y'"),
+    ("<Generator>\n<Alphabet> a </Alphabet>\n<States> x y </States>\n<TransRel>\nx a y\nx a x\n</TransRel>\n"
+     "<InitStates> x </InitStates></Generator>", ":6:", "nondeterministic"),
+    ("<Generator>\n<Alphabet> a </Alphabet>\n<States> x </States>\n<TransRel>\nx b x\n</TransRel>\n"
+     "<InitStates> x </InitStates></Generator>", ":5:", "undeclared event 'b'"),
+    ("<Generator>\n<Alphabet> a </Alphabet>\n<States> x </States>\n</Generator>", "bad.gen", "no initial state"),
+    ("<Generator>\n<Alphabet> a \n", ":3:", "unexpected end of file"),
+    ("<?xml version='1.0'?>\n<Generator>\n<Alphabet>\n</Generator>", ":4:", "malformed XML"),
+])
+def test_errors_name_file_and_line(text, where, message):
+    with pytest.raises(InputError) as info:
+        parse_gen(text, "bad.gen")
+    assert message in str(info.value) and where in str(info.value) and str(info.value).startswith("bad.gen")
+
+
+def test_missing_file_is_input_error(tmp_path):
+    with pytest.raises(InputError, match="cannot read"):
+        read_gen(tmp_path / "nope.gen")
+
+
+def _random(seed: int):
+    rng = np.random.default_rng(seed)
+    events = [Event(f"e{k}", bool(rng.random() < 0.5)) for k in range(int(rng.integers(1, 6)))]
+    return random_automaton(rng, f"A{seed}", events, int(rng.integers(1, 9)), 0.5, 0.4)
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_round_trip_through_our_writer(seed, tmp_path):
+    a = _random(seed)
+    write_gen(a, tmp_path / "a.gen")
+    b = read_gen(tmp_path / "a.gen")
+    assert b.states == a.states and b.events == a.events and b.marked == a.marked
+    assert equivalent(a, b) and set(a.transitions) == set(b.transitions)
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_round_trip_with_libfaudes_both_formats(seed, tmp_path):
+    faudes = pytest.importorskip("faudes")
+    from symsup.io.faudes_bridge import to_faudes
+    a = _random(seed)
+    # faudes → our reader, token and XML formats
+    g = to_faudes(a)
+    g.Write(str(tmp_path / "w.gen"))
+    g.XWrite(str(tmp_path / "x.gen"))
+    for f in ("w.gen", "x.gen"):
+        b = read_gen(tmp_path / f)
+        assert b.controllable == a.controllable and equivalent(a, b)
+    # our writer → faudes reader
+    write_gen(a, tmp_path / "ours.gen")
+    h = faudes.System(str(tmp_path / "ours.gen"))
+    assert h.Size() == a.num_states and h.TransRelSize() == a.num_transitions
+    assert {h.EventName(e) for e in h.ControllableEvents()} == a.controllable
+    assert equivalent(a, read_gen_from_faudes(h, tmp_path))
+
+
+def read_gen_from_faudes(g, tmp_path):
+    g.Write(str(tmp_path / "again.gen"))
+    return read_gen(tmp_path / "again.gen")
+
+
+def test_writer_output_is_stable_text():
+    a = parse_gen(TOKEN)
+    text = format_gen(a)
+    assert text.startswith('<Generator name="M1" ftype="System">') and '"a" +C+' in text
+    assert parse_gen(text).states == a.states

@@ -1,0 +1,87 @@
+"""The command line: JSON contract, output files, exit statuses, clean errors."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from symsup.cli import main
+from symsup.examples.textbook import small_factory
+from symsup.io.gen import read_gen, write_gen
+
+
+@pytest.fixture
+def factory_files(tmp_path):
+    p = small_factory()
+    plants, specs = [], []
+    for a in p.plants:
+        write_gen(a, tmp_path / f"{a.name}.gen")
+        plants.append(str(tmp_path / f"{a.name}.gen"))
+    for a in p.specs:
+        write_gen(a, tmp_path / f"{a.name}.gen")
+        specs.append(str(tmp_path / f"{a.name}.gen"))
+    return plants, specs
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_synth_json_and_output_file(capsys, factory_files, tmp_path):
+    plants, specs = factory_files
+    out_file = tmp_path / "sup.gen"
+    code, out, _ = run(capsys, "synth", "--plant", *plants, "--spec", *specs, "--method", "explicit", "--json",
+                       "-o", str(out_file))
+    assert code == 0
+    result = json.loads(out.strip().splitlines()[-1])
+    assert result["method"] == "explicit" and result["plant_states"] == 9
+    assert (result["controlled_states"], result["controlled_transitions"]) == (12, 24)
+    assert result["empty"] is False and result["seconds"] >= 0
+    s = read_gen(out_file)
+    assert s.num_states == 12 and s.num_transitions == 24 and s.controllable == {"a1", "a2", "m1", "m2"}
+
+
+def test_bad_input_exit_2_names_file_and_line(capsys, tmp_path, factory_files):
+    bad = tmp_path / "bad.gen"
+    bad.write_text("<Generator>\n<Alphabet> a </Alphabet>\n<States> x </States>\n<TransRel>\nx a y\n"
+                   "</TransRel>\n<InitStates> x </InitStates>\n</Generator>\n")
+    code, out, err = run(capsys, "synth", "--plant", str(bad), "--method", "explicit")
+    assert code == 2 and f"{bad}:5: undeclared state 'y'" in err and "Traceback" not in err
+
+
+def test_existing_output_survives_a_failed_run(capsys, tmp_path):
+    target = tmp_path / "sup.gen"
+    target.write_text("old")
+    code, _, _ = run(capsys, "synth", "--plant", str(tmp_path / "missing.gen"), "-o", str(target))
+    assert code == 2 and target.read_text() == "old"
+
+
+def test_dot_of_supervisor(capsys, factory_files, tmp_path):
+    plants, specs = factory_files
+    code, out, _ = run(capsys, "dot", "--plant", *plants, "--spec", *specs)
+    assert code == 0 and out.startswith("digraph") and out.count("doublecircle") >= 1
+    assert "color=red" in out  # Ψ's disablements are drawn
+    code, out, _ = run(capsys, "dot", plants[0])
+    assert code == 0 and "style=dashed" in out  # uncontrollable events dashed
+
+
+def test_module_entry_point_and_usage_error(factory_files):
+    plants, _ = factory_files
+    r = subprocess.run([sys.executable, "-m", "symsup", "synth", "--plant", plants[0], "--method", "explicit",
+                        "--json"], capture_output=True, text=True)
+    assert r.returncode == 0 and json.loads(r.stdout)["controlled_states"] == 3
+    r = subprocess.run([sys.executable, "-m", "symsup", "synth", "--method", "nope"], capture_output=True,
+                       text=True)
+    assert r.returncode == 2
+
+
+def test_demo_synthesis_only(capsys, tmp_path):
+    out_json = tmp_path / "demo.json"
+    code, out, _ = run(capsys, "demo", "--method", "explicit", "--no-sim", "--json", str(out_json))
+    summary = json.loads(out_json.read_text())
+    assert code == 0 and summary["controlled_states"] > 0 and not summary["empty"]
+    assert "rotate" in out  # Ψ disables rotate somewhere: it is only legal in force closure
