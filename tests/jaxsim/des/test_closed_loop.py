@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from jaxsim import des as D
+from symsup.examples.manipulation import manipulation_problem
 from symsup.examples.textbook import dining_philosophers, small_factory_chain, transfer_line_chain
 from symsup.explicit import synthesize as explicit_synthesize
 from symsup.symbolic import synthesize as symbolic_synthesize
@@ -55,11 +56,14 @@ def _explicit_index(sup, des):
     return index
 
 
-EXPLICIT_MODELS = {"factory_chain_4_2": lambda: small_factory_chain(4, 2),
+EXPLICIT_MODELS = {"seed_manipulation_4": manipulation_problem,
+                   "factory_chain_4_2": lambda: small_factory_chain(4, 2),
                    "philosophers_6": lambda: dining_philosophers(6),
                    "transfer_line_2": lambda: transfer_line_chain(2)}
-CASES = [("factory_chain_4_2", "dense"), ("factory_chain_4_2", "nodes"), ("philosophers_6", "dense"),
-         ("transfer_line_2", "nodes")]
+SLOW = pytest.mark.slow
+CASES = [("seed_manipulation_4", "nodes"), ("factory_chain_4_2", "dense"),
+         pytest.param("factory_chain_4_2", "nodes", marks=SLOW), pytest.param("philosophers_6", "dense", marks=SLOW),
+         pytest.param("transfer_line_2", "nodes", marks=SLOW)]
 
 
 @pytest.mark.parametrize("model,form", CASES)
@@ -68,7 +72,8 @@ def test_supervised_walk_stays_in_controlled_nonblocking_behaviour(model, form, 
     t = D.compile_supervisor(sup, form=form)
     index = _explicit_index(sup, des)
     coreachable = des.closed_loop_coreachable(sup)
-    qs, es, final = _run(t, steps=200, supervised=True)
+    steps = 100 if model.startswith("seed") else 200
+    qs, es, final = _run(t, steps=steps, supervised=True)
     x = index(qs)
     assert (x >= 0).all(), "left the controlled behaviour"
     assert coreachable[x].all(), "reached a blocking state"
@@ -78,16 +83,19 @@ def test_supervised_walk_stays_in_controlled_nonblocking_behaviour(model, form, 
         assert np.asarray(sup.marked)[x.reshape(es.shape)[stuck]].all()
     assert len(np.unique(x)) > min(50, sup.controlled_states // 2)
 
-    qs_u, _, final_u = _run(t, steps=200, supervised=False)
+    qs_u, _, final_u = _run(t, steps=steps, supervised=False)
     left = index(qs_u) < 0
     assert left.any(), "the unsupervised walk never left X: the check could not fail"
     assert int(final_u.mismatches.sum()) == 0
 
 
-def test_symbolic_walk_beyond_dense_tables(des):
-    """Ten machines (3·10^9 controlled states): membership in X checked on the controlled-behaviour BDD
-    (exported and walked in numpy for every visited state, and with dd itself on a sample)."""
-    sup = symbolic_synthesize(small_factory_chain(10, 3))
+@pytest.mark.parametrize("model", ["seed_manipulation_6", pytest.param("factory_chain_10_3", marks=SLOW)])
+def test_symbolic_walk_beyond_dense_tables(model, des):
+    """Symbolic supervisors too large for dense tables (3.5·10^7 and 3·10^9 controlled states): membership
+    in X checked on the controlled-behaviour BDD (exported and walked in numpy for every visited state, and
+    with dd itself on a sample)."""
+    problem = manipulation_problem(6) if model == "seed_manipulation_6" else small_factory_chain(10, 3)
+    sup = symbolic_synthesize(problem)
     t = D.compile_supervisor(sup)
     assert isinstance(t.psi, D.NodeTable)
     behaviour = D.node_table_from_bdds(sup.backend.bdd, [sup.controlled], sup.state_bits)

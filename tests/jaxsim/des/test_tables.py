@@ -85,7 +85,7 @@ def test_dense_nodes_direct_agree_on_every_state(model, engine, des):
         assert (des.jax_psi(t, q) == expected).all(), form
 
 
-@pytest.mark.parametrize("engine", ["explicit", "cudd"])
+@pytest.mark.parametrize("engine", ["explicit", pytest.param("cudd", marks=pytest.mark.slow)])
 def test_large_supervisor_agrees_on_random_states(engine, des):
     """10^5 random product states plus every state of X; the dense table is 22 MB so ``auto`` picks nodes
     (symbolic guards tabulated densely are checked on the small models)."""
