@@ -33,6 +33,20 @@ def global_table(a: Automaton, events: Sequence[Event]) -> np.ndarray:
     return t
 
 
+def local_tables(components: Sequence[Automaton], events: Sequence[Event]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per component: (global indices of its events, its δ table ``next[q, local event]``)."""
+    position = {e.name: i for i, e in enumerate(events)}
+    return [(np.array([position[n] for n in a.event_names], dtype=np.int64), a.table()) for a in components]
+
+
+def enabled(local: Sequence[tuple[np.ndarray, np.ndarray]], rows: np.ndarray, num_events: int) -> np.ndarray:
+    """``bool[len(rows), |Σ|]``: σ is enabled at a row iff every component whose alphabet has σ enables it."""
+    ok = np.ones((len(rows), num_events), dtype=bool)
+    for c, (glob, tab) in enumerate(local):
+        ok[:, glob] &= tab[rows[:, c]] >= 0
+    return ok
+
+
 class _CodeIndex:
     """Map mixed-radix product codes to dense state indices 0, 1, 2, … in order of discovery."""
 
@@ -88,7 +102,7 @@ def explore(components: Sequence[Automaton], events: Sequence[Event], *, num_pla
     comps = tuple(components)
     k = len(comps)
     num_plants = k if num_plants is None else num_plants
-    tables = [global_table(c, events) for c in comps]
+    local = local_tables(comps, events)
     radix = np.array([c.num_states for c in comps], dtype=np.int64)
     total = 1
     for r in radix.tolist():
@@ -111,21 +125,18 @@ def explore(components: Sequence[Automaton], events: Sequence[Event], *, num_pla
         new_rows = []
         for lo in range(0, len(frontier), CHUNK):
             f = frontier[lo:lo + CHUNK]
-            nxt = [tables[c][f[:, c]] for c in range(k)]          # each (f, |Σ|)
-            plant_ok = np.ones(nxt[0].shape, dtype=bool)
-            for c in range(num_plants):
-                plant_ok &= nxt[c] >= 0
-            spec_ok = np.ones_like(plant_ok)
-            for c in range(num_plants, k):
-                spec_ok &= nxt[c] >= 0
+            plant_ok = enabled(local[:num_plants], f[:, :num_plants], len(events))
+            spec_ok = enabled(local[num_plants:], f[:, num_plants:], len(events))
             ok = plant_ok & spec_ok
             bads.append(np.any(plant_ok & ~spec_ok & uncontrollable, axis=1))
             s_loc, e = np.nonzero(ok)
             if not len(s_loc):
                 continue
-            codes = np.zeros(len(s_loc), dtype=np.int64)
-            for c in range(k):
-                codes += nxt[c][s_loc, e].astype(np.int64) * weights[c]
+            # successor code = own code + Σ over the components that take part in σ of (q'_c − q_c)·w_c
+            dcode = np.zeros(ok.shape, dtype=np.int64)
+            for c, (glob, tab) in enumerate(local):
+                dcode[:, glob] += (tab[f[:, c]] - f[:, c, None]).astype(np.int64) * weights[c]
+            codes = (f.astype(np.int64) @ weights)[s_loc] + dcode[s_loc, e]
             d = index.lookup(codes)
             unseen = d < 0
             if unseen.any():

@@ -7,7 +7,7 @@ from typing import Callable
 import numpy as np
 
 from symsup.explicit.fixpoint import supremal
-from symsup.explicit.product import explore, global_table, product_graph
+from symsup.explicit.product import enabled, explore, local_tables, product_graph
 from symsup.model.problem import Problem
 from symsup.supervisor import ExplicitSupervisor
 
@@ -33,9 +33,7 @@ def synthesize(problem: Problem, progress: Callable[[str], None] | None = None) 
     nxt = np.full((len(old), num_events), -1, dtype=np.int32)
     nxt[new_of_old[graph.src[inside]], graph.event[inside]] = new_of_old[graph.dst[inside]]
     states = prod.states[old]
-    plant_enabled = np.ones((len(old), num_events), dtype=bool)
-    for c, plant in enumerate(problem.plants):
-        plant_enabled &= global_table(plant, problem.events)[states[:, c]] >= 0
+    plant_enabled = enabled(local_tables(problem.plants, problem.events), states, num_events)
     controllable = np.array([e.controllable for e in problem.events], dtype=bool)
     disabled = plant_enabled & (nxt < 0) & controllable[None, :]
     stats.update(product_states=int(graph.num_states), product_transitions=int(graph.num_edges),
