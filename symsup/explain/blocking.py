@@ -1,0 +1,98 @@
+"""Why G ‖ E is blocking: a reachable state from which no marked state is reachable, and what happens there.
+
+With N = {q reachable : no marked state reachable from q} (forward closed), the witness is a shortest run
+x0 → z into N, continued inside N either to a *deadlock* (a state where no event is defined) or, when N holds
+none reachable from z, around a cycle (a *livelock*: events keep occurring but never reach Qm).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import breadth_first_order
+
+from symsup.explain.result import Explanation
+from symsup.explain.system import ProductSystem
+from symsup.explicit.fixpoint import reach
+from symsup.explicit.product import explore, marked_mask
+from symsup.model.problem import Problem
+
+
+def why_blocking(problem: Problem) -> Explanation:
+    """A deadlock or livelock witness of G ‖ E (``nonblocking`` when every reachable state is coreachable)."""
+    system = ProductSystem(problem)
+    prod, _ = explore(problem.components, problem.events, num_plants=len(problem.plants))
+    n = len(prod.states)
+    marked = marked_mask(problem.components, prod.states)
+    stuck = ~reach(n, prod.dst, prod.src, marked)
+    if not stuck.any():
+        return Explanation("nonblocking", "G ‖ E is nonblocking: a marked state is reachable from every "
+                                          "reachable state")
+    adj = _adjacency(n, prod.src, prod.event, prod.dst)
+    z, prefix = _shortest(adj, 0, stuck)
+    deadlocks = stuck & (np.bincount(prod.src, minlength=n) == 0)
+    found = _shortest(adj, z, deadlocks, within=stuck)
+    rows = [tuple(r) for r in prod.states.tolist()]
+    if found is not None:
+        _, tail = found
+        steps = [(e, rows[d]) for e, d in prefix + tail]
+        trace = system.trace(rows[0], steps)
+        end = steps[-1][1] if steps else rows[0]
+        return Explanation("deadlock", f"G ‖ E is blocking: after {_word(trace.events)} it reaches "
+                                       f"{system.label(end)}, where no event is possible and not every "
+                                       f"component is marked", trace)
+    seen = {z: 0}
+    loop = []
+    cur = z
+    while True:  # every state of N has a successor in N here (no deadlock is reachable from z)
+        lo, hi = adj.indptr[cur], adj.indptr[cur + 1]
+        e, d = int(adj.data[lo] - 1), int(adj.indices[lo])
+        assert hi > lo
+        loop.append((e, d))
+        if d in seen:
+            break
+        seen[d] = len(loop)
+        cur = d
+    steps = [(e, rows[d]) for e, d in prefix + loop]
+    trace = system.trace(rows[0], steps)
+    start = len(prefix) + seen[loop[-1][1]]
+    cycle = trace.events[start:]
+    return Explanation("livelock", f"G ‖ E is blocking: after {_word(trace.events[:len(prefix)])} it reaches "
+                                   f"{system.label(rows[z])}, from which no marked state is reachable; the events "
+                                   f"can go on forever, e.g. around the cycle {' '.join(cycle)}", trace,
+                       loop_from=start)
+
+
+def _word(events: tuple[str, ...]) -> str:
+    return " ".join(events) if events else "ε"
+
+
+def _adjacency(n: int, src: np.ndarray, event: np.ndarray, dst: np.ndarray) -> csr_matrix:
+    """CSR over (src, dst) pairs, data = 1 + the smallest event of the pair, each row ordered by that event."""
+    order = np.lexsort((event, src))
+    s, e, d = src[order], event[order], dst[order]
+    keep = np.sort(np.unique(s * n + d, return_index=True)[1])  # first (= smallest-event) edge of each pair
+    s, e, d = s[keep], e[keep], d[keep]
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(s, minlength=n))])
+    return csr_matrix((e + 1, d, indptr), shape=(n, n))
+
+
+def _shortest(adj: csr_matrix, start: int, goal: np.ndarray, within: np.ndarray | None = None
+              ) -> tuple[int, list[tuple[int, int]]] | None:
+    """(nearest goal state, run to it as [(event, state)]) by breadth-first search from ``start``."""
+    g = adj
+    if within is not None:
+        coo = adj.tocoo()
+        inside = within[coo.row] & within[coo.col]
+        g = csr_matrix((coo.data[inside], (coo.row[inside], coo.col[inside])), shape=adj.shape)
+    order, pred = breadth_first_order(g, start, directed=True, return_predecessors=True)
+    hits = order[goal[order]]
+    if not len(hits):
+        return None
+    target = int(hits[0])
+    run = []
+    d = target
+    while d != start:
+        p = int(pred[d])
+        run.append((int(adj[p, d]) - 1, d))
+        d = p
+    return target, run[::-1]
