@@ -75,18 +75,21 @@ def _force(inc: sp.csr_matrix, start: list[int], rounds: int = 100) -> list[int]
     return best
 
 
-def component_order(problem: Problem, method: str) -> list[int]:
-    """A permutation of ``range(len(problem.components))``, top of the BDD first."""
-    n = len(problem.components)
+def hypergraph_order(inc: sp.csr_matrix, method: str) -> list[int]:
+    """A permutation of the vertices (columns) of the hyperedge × vertex incidence ``inc``, top of the BDD
+    first; ``model`` is the column order."""
+    if method not in ORDERS:
+        raise ValueError(f"unknown variable order {method!r} (choose from {', '.join(ORDERS)})")
+    n = inc.shape[1]
     model = list(range(n))
     if method == "model" or n <= 2:
-        if method not in ORDERS:
-            raise ValueError(f"unknown variable order {method!r} (choose from {', '.join(ORDERS)})")
         return model
-    inc = incidence(problem)
     if method == "cuthill-mckee":
         return _cuthill_mckee(inc)
-    if method == "force":
-        start = min((model, _cuthill_mckee(inc)), key=lambda o: span(inc, o))
-        return _force(inc, start)
-    raise ValueError(f"unknown variable order {method!r} (choose from {', '.join(ORDERS)})")
+    start = min((model, _cuthill_mckee(inc)), key=lambda o: span(inc, o))
+    return _force(inc, start)
+
+
+def component_order(problem: Problem, method: str) -> list[int]:
+    """A permutation of ``range(len(problem.components))``, top of the BDD first."""
+    return hypergraph_order(incidence(problem), method)
