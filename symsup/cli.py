@@ -4,6 +4,7 @@
   symsup synth MODEL.cif [--json] [-o CONTROLLED.cif]
   symsup dot A.gen [-o A.dot]            symsup dot --plant ... --spec ... [-o S.dot]   (the supervisor, with Ψ)
   symsup demo [--json OUT]
+  symsup synth ... --minimal A.gen [...]      symsup explain --plant ... --spec ... --state q1.q2... --event e
 
 Exit status: 0 success (an empty supervisor is a success), 1 internal failure, 2 bad input
 (``file:line: message``), 3 a resource budget ran out.
@@ -71,6 +72,9 @@ def cmd_synth(args: argparse.Namespace) -> int:
     seconds = time.perf_counter() - t0
     result: dict[str, Any] = {"plant_states": _plant_states(problem, args.method), **sup.summary(),
                               "seconds": round(seconds, 6)}
+    if args.minimal:  # A ⊆ L(S/G)? (symsup.explain)
+        from symsup.explain.command import minimal_fields
+        result.update(minimal_fields(problem, sup, args.minimal))
     if args.output:
         write_gen(sup.to_automaton(Path(args.output).stem), args.output)
     _report(result, args.json)
@@ -114,6 +118,13 @@ def cmd_dot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_explain(args: argparse.Namespace) -> int:
+    from symsup.explain.command import run
+    args.backend, args.order, args.strategy, args.reorder, args.max_nodes, args.time_limit = \
+        "cudd", "force", "chaining", False, None, None
+    return run(args, load_problem, lambda problem, a: _synthesize(problem, a, None))
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from symsup.demo import run
     return run(args)
@@ -138,7 +149,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("-o", "--output", help="write the supervisor (.gen, or .cif for a CIF model)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    s.add_argument("--minimal", nargs="+", metavar="A.gen", help="minimal behaviour A: check A ⊆ L(S/G)")
     s.set_defaults(func=cmd_synth)
+
+    x = sub.add_parser("explain", help="why an event is disabled, why A ⊄ L(S/G), why G ‖ E blocks")
+    from symsup.explain.command import add_arguments
+    add_arguments(x)
+    x.set_defaults(func=cmd_explain)
 
     d = sub.add_parser("dot", help="Graphviz drawing of an automaton or of a synthesized supervisor")
     d.add_argument("automaton", nargs="?", help="an automaton (.gen)")

@@ -1,0 +1,101 @@
+"""Answers as text (event names and every component's state along the run) and as Graphviz drawings.
+
+The drawing puts each component in its own cluster and marks the run through it: the visited states are
+filled, the transitions taken are bold and labelled with their step numbers, so a counterexample can be
+followed automaton by automaton.  Components with more than ``max_states`` states show only the visited ones.
+"""
+from __future__ import annotations
+
+from symsup.explain.result import Explanation, MinimalResult, Trace
+from symsup.model.problem import Problem
+
+
+def trace_text(trace: Trace, controllable: dict[str, bool], mark: dict[int, str] | None = None) -> list[str]:
+    """One line per state (``[k] C1=q1 C2=q2 …``) and one per event (``--σ (c|u)-->``, plus ``mark`` notes)."""
+    lines = []
+    for k, names in enumerate(trace.states):
+        lines.append(f"  [{k}] " + "  ".join(f"{c}={q}" for c, q in names))
+        if k < len(trace.events):
+            ev = trace.events[k]
+            note = (mark or {}).get(k + 1, "")
+            kind = "controllable" if controllable.get(ev, True) else "uncontrollable"
+            lines.append(f"      --{ev}--> ({kind}{', ' + note if note else ''})")
+    return lines
+
+
+def explanation_text(ex: Explanation, problem: Problem) -> str:
+    flags = {e.name: e.controllable for e in problem.events}
+    out = [f"{ex.kind}: {ex.summary}"]
+    if ex.trace is not None and ex.trace.events:
+        notes = {}
+        if ex.uncontrollable_from:
+            notes[ex.uncontrollable_from] = "disabled by Ψ"
+        if ex.loop_from is not None:
+            notes[ex.loop_from + 1] = "cycle starts"
+        out.append("run:")
+        out += trace_text(ex.trace, flags, notes)
+    elif ex.trace is not None:
+        out.append("state:")
+        out += trace_text(ex.trace, flags)
+    if ex.violation:
+        out.append(f"  then: {ex.violation['event']} (uncontrollable) is possible in the plant but forbidden by "
+                   f"{', '.join(ex.violation['specifications'])}")
+    return "\n".join(out) + "\n"
+
+
+def minimal_text(res: MinimalResult, problem: Problem) -> str:
+    flags = {e.name: e.controllable for e in problem.events}
+    if res.admitted:
+        return f"minimal behaviour admitted: {res.reason}\n"
+    word = " ".join(res.counterexample) if res.counterexample else "ε"
+    out = [f"minimal behaviour NOT admitted; shortest counterexample: {word}", f"reason ({res.reason_kind}): "
+           f"{res.reason}"]
+    if res.trace is not None:
+        n = len(res.counterexample or ())
+        out.append("run:")
+        out += trace_text(res.trace, flags, {n: "disabled by Ψ"} if res.reason_kind == "disabled" else None)
+    return "\n".join(out) + "\n"
+
+
+def _q(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def trace_dot(trace: Trace, problem: Problem, name: str = "run", max_states: int = 40) -> str:
+    """DOT: every component as a cluster, the run's states filled and its transitions bold with step numbers."""
+    out = [f"digraph {_q(name)} {{", "  rankdir=LR;", '  node [shape=circle, fontname="Helvetica"];',
+           '  edge [fontname="Helvetica"];']
+    for c, a in enumerate(problem.components):
+        visited = [dict(s)[a.name] for s in trace.states]
+        taken: dict[tuple[str, str, str], list[int]] = {}
+        for k, ev in enumerate(trace.events):
+            if ev in a.event_index:
+                taken.setdefault((visited[k], ev, visited[k + 1]), []).append(k + 1)
+        shown = set(a.states) if a.num_states <= max_states else set(visited)
+        kind = "plant" if c < len(problem.plants) else "specification"
+        out.append(f"  subgraph cluster_{c} {{")
+        out.append(f"    label={_q(f'{a.name} ({kind})')};")
+        for q, s in enumerate(a.states):
+            if s not in shown:
+                continue
+            attrs = [f"label={_q(s)}", f"shape={'doublecircle' if q in a.marked else 'circle'}"]
+            if s in visited:
+                attrs.append('style=filled, fillcolor="#ffd27f"')
+            out.append(f"    c{c}_{q} [{', '.join(attrs)}];")
+        out.append(f'    c{c}_init [shape=point, width=0.05, label=""];')
+        out.append(f"    c{c}_init -> c{c}_{a.initial};")
+        for s, e, d in a.transitions:
+            src, ev, dst = a.states[s], a.events[e], a.states[d]
+            if src not in shown or dst not in shown:
+                continue
+            steps = taken.get((src, ev.name, dst))
+            style = "solid" if ev.controllable else "dashed"
+            if steps:
+                label = f"{ev.name} #{','.join(map(str, steps))}"
+                out.append(f"    c{c}_{s} -> c{c}_{d} [label={_q(label)}, style={style}, penwidth=2.5, "
+                           f"color=red, fontcolor=red];")
+            else:
+                out.append(f"    c{c}_{s} -> c{c}_{d} [label={_q(ev.name)}, style={style}, color=gray];")
+        out.append("  }")
+    out.append("}")
+    return "\n".join(out) + "\n"
