@@ -13,8 +13,8 @@ events e = 0..|Σ|−1 are ``problem.events``. A product state is q = (q_0, …,
     L), one root per event; variable v is bit ``var_bit[v]`` of q_{var_comp[v]}. Every root-to-terminal path
     tests each variable at most once, so L steps reach a terminal.
 
-For an explicit supervisor with controlled states X, Ψ(σ, q) for σ ∈ Σc is 1 iff q ∈ X and σ is not disabled
-at q (``ExplicitSupervisor.psi``); outside X every controllable event is disabled. For BDD guards Ψ is the guard.
+Ψ is exact on the controlled states X (``ExplicitSupervisor.psi``, or the symbolic engine's guards); off X it
+is either left free, for the smallest tables (``care="controlled"``), or 0 for every σ ∈ Σc (``care="all"``).
 """
 from __future__ import annotations
 
@@ -232,14 +232,19 @@ def state_bits(sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.array(comp, dtype=np.int64), np.array(bit, dtype=np.int64)
 
 
-def node_table_from_states(sizes: np.ndarray, states: np.ndarray, allowed: np.ndarray,
-                           always: np.ndarray) -> NodeTable:
+def node_table_from_states(sizes: np.ndarray, states: np.ndarray, allowed: np.ndarray, always: np.ndarray,
+                           care: Literal["all", "listed"] = "all") -> NodeTable:
     """Ψ(σ_e, q) = always[e] ∨ (q = states[i] ∧ allowed[i, e]) as a shared ROBDD (see :func:`state_bits`).
 
-    Built level by level in numpy: the prefixes of the state codes give the BDD's decision tree restricted to
-    the listed states; bottom-up, each prefix's node is its 0-child if both children agree, else the unique node
-    (v, low, high) of its level.
+    ``care="all"``: exactly that function, so Ψ(σ_e, q) = always[e] off the listed states. ``care="listed"``:
+    equal to it on the listed states only; wherever one branch of the code tree holds no listed state the
+    test is dropped and the other branch taken (a restrict to the listed states: fewer nodes, shorter paths).
+    Built level by level in numpy: the prefixes of the state codes form the code tree of the listed states;
+    bottom-up, a prefix's node is its child when both children agree, else the unique node (v, low, high) of
+    its level.
     """
+    if care not in ("all", "listed"):
+        raise ValueError(f"unknown care set {care!r} (choose from all, listed)")
     var_comp, var_bit = state_bits(sizes)
     nv, n, ne = var_comp.shape[0], states.shape[0], always.shape[0]
     var, low, high = [np.full(2, nv)], [np.arange(2)], [np.arange(2)]
@@ -255,13 +260,15 @@ def node_table_from_states(sizes: np.ndarray, states: np.ndarray, allowed: np.nd
         parents.append(keys)
     node = np.zeros((ne, prefix.max() + 1), dtype=np.int64)
     node[:, prefix] = member
+    absent = 0 if care == "all" else -1
     count = 2
     for d in reversed(range(nv)):
         keys = parents[d]
         width = int(keys[-1] // 2) + 1
-        lo, hi = np.zeros((ne, width), dtype=np.int64), np.zeros((ne, width), dtype=np.int64)
+        lo, hi = np.full((ne, width), absent, dtype=np.int64), np.full((ne, width), absent, dtype=np.int64)
         zero = keys % 2 == 0
         lo[:, keys[zero] // 2], hi[:, keys[~zero] // 2] = node[:, zero], node[:, ~zero]
+        lo, hi = np.where(lo < 0, hi, lo), np.where(hi < 0, lo, hi)
         split = lo != hi
         pair, inverse = np.unique(lo[split] * count + hi[split], return_inverse=True)
         node = lo.copy()
@@ -331,12 +338,17 @@ def pad_nodes(nodes: NodeTable, num_nodes: int, num_vars: int) -> NodeTable:
 
 # -- supervisors ---------------------------------------------------------------------------------------------------
 def compile_supervisor(sup: Supervisor, form: Literal["auto", "dense", "nodes"] = "auto",
+                       care: Literal["controlled", "all"] = "controlled",
                        dense_max_bytes: int = DENSE_MAX_BYTES) -> DESTables:
-    """The :class:`DESTables` of an explicit or symbolic supervisor.
+    """The :class:`DESTables` of an explicit or symbolic supervisor with controlled states X.
 
     ``form="auto"`` picks the dense table when its words take at most ``dense_max_bytes``, else the node table.
-    A symbolic supervisor's guards are exported as they are; a dense table tabulates them on every code.
+    ``care="controlled"``: Ψ is exact on X, where the closed loop lives, and free elsewhere (explicit: the node
+    table is restricted to X, the dense table disables Σc off X; symbolic: the engine's guards as they are).
+    ``care="all"``: Ψ(σ, q) = 0 for σ ∈ Σc and q ∉ X, in both forms (symbolic: the guards conjoined with X).
     """
+    if care not in ("controlled", "all"):
+        raise ValueError(f"unknown care set {care!r} (choose from controlled, all)")
     arrays = component_arrays(sup.problem)
     sizes = state_sizes(sup.problem)
     if form == "auto":
@@ -344,11 +356,16 @@ def compile_supervisor(sup: Supervisor, form: Literal["auto", "dense", "nodes"] 
     if form not in ("dense", "nodes"):
         raise ValueError(f"unknown table form {form!r} (choose from auto, dense, nodes)")
     if isinstance(sup, ExplicitSupervisor):
-        build = dense_from_states if form == "dense" else node_table_from_states
-        psi = build(sizes, np.asarray(sup.state_tuples, dtype=np.int64), ~np.asarray(sup.disabled, dtype=bool),
-                    ~arrays["controllable"])
+        args = (sizes, np.asarray(sup.state_tuples, dtype=np.int64), ~np.asarray(sup.disabled, dtype=bool),
+                ~arrays["controllable"])
+        psi = dense_from_states(*args) if form == "dense" else \
+            node_table_from_states(*args, care="all" if care == "all" else "listed")
     elif isinstance(sup, SymbolicSupervisor):
-        psi = node_table_from_bdds(sup.backend.bdd, sup.psi_functions(), sup.state_bits)
+        functions = sup.psi_functions()
+        if care == "all":
+            functions = [f & sup.controlled if e.controllable else f
+                         for f, e in zip(functions, sup.problem.events)]
+        psi = node_table_from_bdds(sup.backend.bdd, functions, sup.state_bits)
         if form == "dense":
             psi = dense_from_nodes(sizes, psi)
     else:

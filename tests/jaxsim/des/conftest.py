@@ -59,13 +59,25 @@ def bdd_truth(bdd, f, bits, q: np.ndarray) -> np.ndarray:
     return truth[index]
 
 
-def symbolic_psi(sup: SymbolicSupervisor, q: np.ndarray) -> np.ndarray:
+def in_states(sizes: np.ndarray, listed: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """q ∈ listed, row-wise."""
+    return np.isin(state_codes(sizes, q), state_codes(sizes, listed))
+
+
+def symbolic_psi(sup: SymbolicSupervisor, q: np.ndarray, care: str = "controlled") -> np.ndarray:
+    """The guards at q via dd; with ``care="all"`` conjoined with X (enumerated by dd's ``pick_iter``)."""
     bdd = sup.backend.bdd
-    return np.stack([bdd_truth(bdd, f, sup.state_bits, q) for f in sup.psi_functions()], axis=1)
+    out = np.stack([bdd_truth(bdd, f, sup.state_bits, q) for f in sup.psi_functions()], axis=1)
+    if care == "all":
+        controllable = np.array([e.controllable for e in sup.problem.events])
+        inside = in_states(tables.state_sizes(sup.problem), sup.state_tuples(), q)
+        out[:, controllable] &= inside[:, None]
+    return out
 
 
-def direct_psi(sup, q: np.ndarray) -> np.ndarray:
-    return explicit_psi(sup, q) if isinstance(sup, ExplicitSupervisor) else symbolic_psi(sup, q)
+def direct_psi(sup, q: np.ndarray, care: str = "controlled") -> np.ndarray:
+    """Ψ at q straight from the supervisor; explicit supervisors always disable Σc off X."""
+    return explicit_psi(sup, q) if isinstance(sup, ExplicitSupervisor) else symbolic_psi(sup, q, care)
 
 
 _jit_psi = jax.jit(jax.vmap(runtime.psi, in_axes=(None, 0)))
@@ -104,6 +116,6 @@ def closed_loop_coreachable(sup: ExplicitSupervisor) -> np.ndarray:
 @pytest.fixture
 def des() -> types.SimpleNamespace:
     """The helpers above, for the test modules of this directory."""
-    return types.SimpleNamespace(all_states=all_states, random_states=random_states, state_codes=state_codes,
+    return types.SimpleNamespace(all_states=all_states, random_states=random_states, in_states=in_states, state_codes=state_codes,
                                  explicit_psi=explicit_psi, bdd_truth=bdd_truth, direct_psi=direct_psi,
                                  jax_psi=jax_psi, evaluate_nodes=evaluate_nodes, closed_loop_coreachable=closed_loop_coreachable)

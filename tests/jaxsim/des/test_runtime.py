@@ -96,7 +96,7 @@ def _factory_with_priority(first: int, second: int) -> Problem:
 @pytest.mark.parametrize("form", ["dense", "nodes"])
 def test_new_supervisor_with_same_shapes_does_not_recompile(form, des):
     sups = [explicit_synthesize(_factory_with_priority(2, 1)), explicit_synthesize(_factory_with_priority(1, 2))]
-    tabs = [D.compile_supervisor(s, form=form) for s in sups]
+    tabs = [D.compile_supervisor(s, form=form, care="all") for s in sups]
     if form == "nodes":
         n = max(t.psi.num_nodes for t in tabs)
         v = max(t.psi.num_vars for t in tabs)

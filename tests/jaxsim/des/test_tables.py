@@ -73,16 +73,35 @@ def _supervisor(engine: str, problem):
 @pytest.mark.parametrize("engine", ["explicit", "cudd", "autoref"])
 @pytest.mark.parametrize("model", sorted(SMALL))
 def test_dense_nodes_direct_agree_on_every_state(model, engine, des):
+    """care="all" (Σc disabled off X): one function on every product state."""
     sup = _supervisor(engine, SMALL[model]())
     assert not sup.empty
     q = des.all_states(T.state_sizes(sup.problem))
-    expected = des.direct_psi(sup, q)
+    expected = des.direct_psi(sup, q, care="all")
     controllable = np.array([e.controllable for e in sup.problem.events])
     assert (~expected[:, controllable]).any() and expected[:, controllable].any()
     for form in ("dense", "nodes"):
-        t = D.compile_supervisor(sup, form=form)
+        t = D.compile_supervisor(sup, form=form, care="all")
         assert isinstance(t.psi, {"dense": D.DenseTable, "nodes": D.NodeTable}[form])
         assert (des.jax_psi(t, q) == expected).all(), form
+
+
+@pytest.mark.parametrize("engine", ["explicit", "cudd"])
+@pytest.mark.parametrize("model", sorted(SMALL))
+def test_controlled_care_is_exact_on_x(model, engine, des):
+    """care="controlled": both forms equal Ψ on X (symbolic: the guards on every state); the explicit node
+    table restricted to X is no larger than the exact one."""
+    sup = _supervisor(engine, SMALL[model]())
+    sizes = T.state_sizes(sup.problem)
+    x = np.asarray(sup.state_tuples if engine == "explicit" else sup.state_tuples())
+    q = x if engine == "explicit" else des.all_states(sizes)
+    expected = des.direct_psi(sup, q)
+    for form in ("dense", "nodes"):
+        assert (des.jax_psi(D.compile_supervisor(sup, form=form), q) == expected).all(), form
+    if engine == "explicit":
+        small = D.compile_supervisor(sup, form="nodes").psi
+        exact = D.compile_supervisor(sup, form="nodes", care="all").psi
+        assert small.num_nodes <= exact.num_nodes and int(small.depth) <= int(exact.depth)
 
 
 @pytest.mark.parametrize("engine", ["explicit", pytest.param("cudd", marks=pytest.mark.slow)])
@@ -94,13 +113,16 @@ def test_large_supervisor_agrees_on_random_states(engine, des):
     q = des.random_states(sizes, 100_000, seed=2)
     if engine == "explicit":
         q = np.concatenate([q, np.asarray(sup.state_tuples)])
+    care = "all" if engine == "explicit" else "controlled"
     expected = des.direct_psi(sup, q)
-    auto = D.compile_supervisor(sup)
+    auto = D.compile_supervisor(sup, care=care)
     assert isinstance(auto.psi, D.NodeTable)
     assert (des.jax_psi(auto, q) == expected).all()
     if engine == "explicit":
         dense = D.compile_supervisor(sup, form="dense")
         assert (des.jax_psi(dense, q) == expected).all()
+        x = np.asarray(sup.state_tuples)
+        assert (des.jax_psi(D.compile_supervisor(sup), x) == des.direct_psi(sup, x)).all()
 
 
 def test_symbolic_beyond_dense_agrees_on_random_states(des):
@@ -115,13 +137,15 @@ def test_symbolic_beyond_dense_agrees_on_random_states(des):
 
 
 def test_explicit_node_table_beyond_dense(des):
-    """Philosophers(8): 4·10^8 product codes, node table from the explicit supervisor's states."""
+    """Philosophers(8): 4·10^8 product codes, node tables from the explicit supervisor's states."""
     sup = explicit_synthesize(dining_philosophers(8))
     sizes = T.state_sizes(sup.problem)
-    q = np.concatenate([des.random_states(sizes, 100_000, seed=4), np.asarray(sup.state_tuples)])
-    t = D.compile_supervisor(sup)
+    x = np.asarray(sup.state_tuples)
+    q = np.concatenate([des.random_states(sizes, 100_000, seed=4), x])
+    t = D.compile_supervisor(sup, care="all")
     assert isinstance(t.psi, D.NodeTable)
     assert (des.jax_psi(t, q) == des.explicit_psi(sup, q)).all()
+    assert (des.jax_psi(D.compile_supervisor(sup), x) == des.explicit_psi(sup, x)).all()
 
 
 def test_auto_form_threshold():
@@ -130,6 +154,8 @@ def test_auto_form_threshold():
     assert isinstance(D.compile_supervisor(sup, dense_max_bytes=16).psi, D.NodeTable)
     with pytest.raises(ValueError):
         D.compile_supervisor(sup, form="sparse")
+    with pytest.raises(ValueError):
+        D.compile_supervisor(sup, care="some")
 
 
 def test_pad_nodes_keeps_the_function(des):
