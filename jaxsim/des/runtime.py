@@ -81,6 +81,9 @@ def step(tables: DESTables, state: DESState, events: jax.Array) -> DESState:
 
 
 def sample_event(key: jax.Array, allowed: jax.Array) -> jax.Array:
-    """An event drawn uniformly from those with ``allowed[e]``, or −1 when there is none."""
-    e = jax.random.categorical(key, jnp.where(allowed, 0.0, -jnp.inf))
-    return jnp.where(jnp.any(allowed), e, NO_EVENT).astype(jnp.int32)
+    """An event drawn uniformly from those with ``allowed[e]`` (the (r+1)-th one, r ~ U{0..n−1}), or −1 when
+    there is none."""
+    n = jnp.sum(allowed, dtype=jnp.int32)
+    r = jax.random.randint(key, (), 0, jnp.maximum(n, 1))
+    e = jnp.argmax(jnp.cumsum(allowed, dtype=jnp.int32) > r)
+    return jnp.where(n > 0, e, NO_EVENT).astype(jnp.int32)
