@@ -54,6 +54,10 @@ def minimal_text(res: MinimalResult, problem: Problem) -> str:
         n = len(res.counterexample or ())
         out.append("run:")
         out += trace_text(res.trace, flags, {n: "disabled by Ψ"} if res.reason_kind == "disabled" else None)
+    if res.explanation is not None and res.explanation.violation:
+        v = res.explanation.violation
+        out.append(f"  then: {v['event']} (uncontrollable) is possible in the plant but forbidden by "
+                   f"{', '.join(v['specifications'])}")
     return "\n".join(out) + "\n"
 
 

@@ -57,7 +57,8 @@ class MinimalResult:
     Since supC(E, G) contains every controllable, nonblocking sublanguage of E, A ⊄ L(S/G) means that no
     nonblocking supervisor solves A ⊆ L(S/G) ⊆ E.  For s = tσ (t ∈ L(S/G)), ``reason_kind`` says why σ cannot
     follow t: ``plant`` (σ ∉ L(G) after t: A ⊄ L(G)), ``specification`` (A ⊄ E), ``disabled`` (Ψ disables σ;
-    ``explanation`` gives the uncontrollable continuation), or ``empty`` (supC is empty: s = ε).
+    ``explanation`` gives the uncontrollable continuation), or ``empty`` (supC is empty: s = ε).  ``trace`` is
+    the run of s through G ‖ E as far as G ‖ E defines it, followed (``disabled``) by that continuation.
     """
 
     admitted: bool
