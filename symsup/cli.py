@@ -44,9 +44,9 @@ def _synthesize(problem: Problem, args: argparse.Namespace, progress: Callable[[
         from symsup.explicit import synthesize
         return synthesize(problem, progress=progress)
     from symsup.symbolic import synthesize
-    return synthesize(problem, backend=args.backend, order=args.order, strategy=args.strategy,
-                      reorder=args.reorder, max_nodes=args.max_nodes, time_limit=args.time_limit,
-                      progress=progress)
+    options = {k: getattr(args, k) for k in ("backend", "order", "strategy", "reorder", "max_nodes", "time_limit")
+               if getattr(args, k, None) is not None}  # subcommands without engine flags use the defaults
+    return synthesize(problem, progress=progress, **options)
 
 
 def _plant_states(problem: Problem, method: str) -> int:
@@ -120,8 +120,6 @@ def cmd_dot(args: argparse.Namespace) -> int:
 
 def cmd_explain(args: argparse.Namespace) -> int:
     from symsup.explain.command import run
-    args.backend, args.order, args.strategy, args.reorder, args.max_nodes, args.time_limit = \
-        "cudd", "force", "chaining", False, None, None
     return run(args, load_problem, lambda problem, a: _synthesize(problem, a, None))
 
 
