@@ -1,40 +1,51 @@
 """ESCET benchmark models through the CIF front end: controlled states, seconds, peak BDD nodes, and the
 explicit engine's count where the controlled system is small.
 
-    .venv/bin/python benchmarks/cif_models.py [--time-limit S] [--explicit-limit N] [--json]
+    .venv/bin/python benchmarks/cif_models.py [--time-limit S] [--explicit-limit N] [--order O] [--reorder]
+                                              [--only SUBSTRING ...]
 
-Writes benchmarks/results/cif_models.{json,md}. Models live in ../shared/models/cif/benchmarks.
+Every ``.cif`` file under ../shared/models/cif/benchmarks is run in its own process (files that are only
+parts of a model are listed with the error they give on their own). ``--time-limit`` bounds each engine's
+synthesis (the process is killed at twice the limit plus 60 s, which also bounds loading and encoding).
+Writes benchmarks/results/cif_models.{json,md}; ``--render`` rewrites the table from the JSON.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import platform
+import re
+import subprocess
+import sys
 import time
 from pathlib import Path
 
-from symsup.cif import load, synthesize
-from symsup.errors import BudgetExceeded, InputError
+from symsup.cif.ordering import DEFAULT_ORDER, ORDERS
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT.parent / "shared" / "models" / "cif" / "benchmarks"
 RESULTS = ROOT / "benchmarks" / "results"
 
 
-def run(path: Path, time_limit: float, explicit_limit: int) -> dict:
+def run(path: Path, time_limit: float, explicit_limit: int, order: str, reorder: bool) -> dict:
+    """One model, in this process: a result row."""
+    from symsup.cif import load, synthesize
+    from symsup.errors import BudgetExceeded, InputError
+
     row: dict = {"model": str(path.relative_to(MODELS))}
     t = time.perf_counter()
     try:
         model = load(path)
-        sup = synthesize(model, method="symbolic", time_limit=time_limit)
+        sup = synthesize(model, method="symbolic", time_limit=time_limit, order=order, reorder=reorder)
     except InputError as exc:
         row["status"] = f"rejected: {exc.message}"
         return row
     except BudgetExceeded as exc:
-        row["status"] = f"budget: {exc}"
-        row["seconds"] = round(time.perf_counter() - t, 2)
+        row.update(status=f"limit: {exc}", seconds=round(time.perf_counter() - t, 2))
         return row
     row.update(status="ok", controlled_states=sup.controlled_states, seconds=round(time.perf_counter() - t, 2),
-               peak_nodes=sup.stats["peak_nodes"])
+               peak_nodes=sup.stats["peak_nodes"], bdd_vars=sup.stats["bdd_vars"])
     if sup.controlled_states <= explicit_limit:
         try:
             row["explicit_states"] = synthesize(model, method="explicit", time_limit=time_limit,
@@ -44,27 +55,98 @@ def run(path: Path, time_limit: float, explicit_limit: int) -> dict:
     return row
 
 
+def run_isolated(path: Path, args: argparse.Namespace) -> dict:
+    """:func:`run` in a child process, killed past twice the time limit plus 60 s."""
+    cmd = [sys.executable, __file__, "--one", str(path), "--time-limit", str(args.time_limit),
+           "--explicit-limit", str(args.explicit_limit), "--order", args.order] + ["--reorder"] * args.reorder
+    t = time.perf_counter()
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=2 * args.time_limit + 60,
+                           env={**os.environ, "PYTHONPATH": str(ROOT)})
+    except subprocess.TimeoutExpired:
+        return {"model": str(path.relative_to(MODELS)), "status": "killed: process time-out",
+                "seconds": round(time.perf_counter() - t, 2)}
+    lines = p.stdout.strip().splitlines()
+    if p.returncode != 0 or not lines:
+        return {"model": str(path.relative_to(MODELS)),
+                "status": f"crashed (exit {p.returncode}): {p.stderr.strip().splitlines()[-1:]}"}
+    return json.loads(lines[-1])
+
+
+def importers() -> dict[str, list[str]]:
+    """For each benchmark file that another one imports, the files importing it (relative paths)."""
+    out: dict[str, list[str]] = {}
+    for p in sorted(MODELS.rglob("*.cif")):
+        for name in re.findall(r'^\s*import\s+"([^"]+)"', p.read_text(), flags=re.M):
+            target = (p.parent / name).resolve()
+            if target.is_relative_to(MODELS.resolve()):
+                out.setdefault(str(target.relative_to(MODELS.resolve())), []).append(p.name)
+    return out
+
+
+def write_results(rows: list[dict], settings: dict) -> None:
+    parts = importers()
+    for r in rows:
+        if r["model"] in parts:
+            r["imported_by"] = parts[r["model"]]
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "cif_models.json").write_text(json.dumps({"settings": settings, "models": rows}, indent=1) + "\n")
+    (RESULTS / "cif_models.md").write_text(markdown(rows, settings))
+
+
+def markdown(rows: list[dict], settings: dict) -> str:
+    lines = [f"ESCET benchmark models (`{settings['command']}`): symbolic engine, static variable order "
+             f"`{settings['order']}`{' with dynamic reordering' if settings['reorder'] else ''}, time limit "
+             f"{settings['time_limit']:g} s per model and engine, on {settings['machine']}. Seconds include "
+             "loading; explicit: the explicit engine's count where the controlled system has at most "
+             f"{settings['explicit_limit']} states; files that other files import are marked (imported by ...): "
+             "parts of a model, not all of them standalone.", "",
+             "| model | controlled states | seconds | peak nodes | explicit | status |",
+             "|---|---:|---:|---:|---:|---|"]
+    for r in rows:
+        explicit = r.get("explicit_states")
+        lines.append(f"| {r['model']} | {r.get('controlled_states', '')} | {r.get('seconds', '')} | "
+                     f"{r.get('peak_nodes', '')} | {'' if explicit is None else explicit} | "
+                     f"{r['status'].replace('|', '/')}{_imported(r)} |")
+    return "\n".join(lines) + "\n"
+
+
+def _imported(row: dict) -> str:
+    return f" (imported by {', '.join(row['imported_by'])})" if row.get("imported_by") else ""
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--explicit-limit", type=int, default=200_000)
-    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--order", choices=ORDERS, default=DEFAULT_ORDER)
+    ap.add_argument("--reorder", action="store_true")
+    ap.add_argument("--only", nargs="*", default=None, help="run only the models whose path contains one of these")
+    ap.add_argument("--one", type=Path, help=argparse.SUPPRESS)
+    ap.add_argument("--render", action="store_true", help="only rewrite the results from cif_models.json")
     args = ap.parse_args()
+    if args.render:
+        data = json.loads((RESULTS / "cif_models.json").read_text())
+        write_results(data["models"], data["settings"])
+        return
+    if args.one is not None:
+        print(json.dumps(run(args.one, args.time_limit, args.explicit_limit, args.order, args.reorder)))
+        return
+    paths = [p for p in sorted(MODELS.rglob("*.cif"))
+             if args.only is None or any(s in str(p.relative_to(MODELS)) for s in args.only)]
     rows = []
-    for path in sorted(MODELS.rglob("*.cif")):
-        row = run(path, args.time_limit, args.explicit_limit)
-        rows.append(row)
-        print(json.dumps(row), flush=True)
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "cif_models.json").write_text(json.dumps(rows, indent=1) + "\n")
-    lines = ["| model | controlled states | seconds | peak nodes | explicit | status |", "|---|---:|---:|---:|---:|---|"]
-    for r in rows:
-        lines.append(f"| {r['model']} | {r.get('controlled_states', '')} | {r.get('seconds', '')} | "
-                     f"{r.get('peak_nodes', '')} | {r.get('explicit_states', '') if r.get('explicit_states') is not None else ''} | "
-                     f"{r['status']} |")
-    (RESULTS / "cif_models.md").write_text("\n".join(lines) + "\n")
-    if args.json:
-        print(json.dumps(rows))
+    t = time.perf_counter()
+    for path in paths:
+        rows.append(run_isolated(path, args))
+        print(json.dumps(rows[-1]), flush=True)
+    settings = {"command": "python " + " ".join([Path(sys.argv[0]).as_posix()] + sys.argv[1:]),
+                "time_limit": args.time_limit, "explicit_limit": args.explicit_limit, "order": args.order,
+                "reorder": args.reorder, "total_seconds": round(time.perf_counter() - t, 1),
+                "machine": f"{platform.machine()}, {os.cpu_count()} cores shared with other jobs"}
+    if args.only is None:
+        write_results(rows, settings)
+    else:
+        print(markdown(rows, settings))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """Symbolic encoding of an EFA for the BDD engine, and synthesis with its fixpoints.
 
 Each variable (location, discrete, input) is a block of ⌈log2 n⌉ BDD variables holding ``value - low`` (MSB
-first), current and next copies interleaved; unused codes are excluded. Integer and enumeration expressions
+first), current and next copies interleaved, the blocks in a static order from :mod:`symsup.cif.ordering`;
+unused codes are excluded. Integer and enumeration expressions
 become partitions ``{value: BDD}``. Each event gets one relation over the variables of the automata that take
 part (its edges' guards, updates and the frame of the participants' own variables); updates that leave a
 range are runtime errors. The relations, initial, marked and bad-state BDDs feed
@@ -13,7 +14,8 @@ import time
 from collections import defaultdict
 from typing import Callable
 
-from symsup.cif.efa import Const, Efa, Expr, Op, VarRef, trunc_div, trunc_mod
+from symsup.cif.efa import Const, Efa, Expr, VarRef, trunc_div, trunc_mod
+from symsup.cif.ordering import DEFAULT_ORDER, conjuncts, support, variable_order
 from symsup.cif.semantics import options
 from symsup.errors import InputError
 from symsup.symbolic.backend import Backend, Node, make_backend
@@ -26,23 +28,12 @@ _CMP = {"eq": lambda a, b: a == b, "ne": lambda a, b: a != b, "lt": lambda a, b:
         "le": lambda a, b: a <= b, "gt": lambda a, b: a > b, "ge": lambda a, b: a >= b}
 
 
-def variable_order(efa: Efa) -> list[int]:
-    """Model order: per automaton its location variable then its own variables; input variables last."""
-    order: list[int] = []
-    for a in efa.automata:
-        if a.loc_var is not None:
-            order.append(a.loc_var)
-        order.extend(a.variables)
-    order.extend(i for i in range(len(efa.variables)) if i not in set(order))
-    return order
-
-
 class SymbolicEfa:
     """The BDD encoding of an EFA."""
 
-    def __init__(self, efa: Efa, backend: str = "cudd") -> None:
+    def __init__(self, efa: Efa, backend: str = "cudd", order: str = DEFAULT_ORDER) -> None:
         self.efa = efa
-        self.order = variable_order(efa)
+        self.order = variable_order(efa, order)
         self.bits = [max(0, (v.size - 1).bit_length()) for v in efa.variables]
         self.cur = [[f"v{i}_{j}" for j in range(self.bits[i])] for i in range(len(efa.variables))]
         self.nxt = [[f"v{i}_{j}'" for j in range(self.bits[i])] for i in range(len(efa.variables))]
@@ -176,29 +167,6 @@ def _clean(b: Backend, d: dict[int, Node]) -> dict[int, Node]:
     return {k: v for k, v in d.items() if v != b.false}
 
 
-def _support(e: Expr) -> set[int]:
-    if isinstance(e, VarRef):
-        return {e.var}
-    if isinstance(e, Op):
-        out: set[int] = set()
-        for a in e.args:
-            out |= _support(a)
-        return out
-    return set()
-
-
-def _conjuncts(es: list[Expr]) -> list[Expr]:
-    out = []
-    stack = list(es)
-    while stack:
-        e = stack.pop()
-        if isinstance(e, Op) and e.op == "and":
-            stack.extend(e.args)
-        elif not (isinstance(e, Const) and e.value):
-            out.append(e)
-    return out
-
-
 class EventEncoding:
     """Per event: the allowed relation, its support and, for uncontrollable events, the bad states."""
 
@@ -231,13 +199,13 @@ class EventEncoding:
                     stay_ok, stay_bad = not o.violates, o.violates
                     continue
                 e = o.edge
-                read |= _support(e.guard) | ({aut.loc_var} if aut.loc_var is not None else set())
+                read |= support(e.guard) | ({aut.loc_var} if aut.loc_var is not None else set())
                 g = self._at(s, aut, e.source) & s.pred(e.guard)
                 en = en | g
                 rel, error = g, b.false
                 assigned = set()
                 for var, val in e.updates:
-                    read |= _support(val)
+                    read |= support(val)
                     assigned.add(var)
                     v = efa.variables[var]
                     r = b.false
@@ -272,11 +240,11 @@ class EventEncoding:
         plant_se = b.true
         for c in efa.plant_needs.get(event, []):
             plant_se = plant_se & s.pred(c)
-            read |= _support(c)
+            read |= support(c)
         req_se = b.true
         for c in efa.requirement_needs.get(event, []):
             req_se = req_se & s.pred(c)
-            read |= _support(c)
+            read |= support(c)
         inv = b.true
         for sup, u in plant_invs:
             if sup & self.written:
@@ -298,23 +266,23 @@ class EventEncoding:
 class Encoded:
     """Everything the fixpoints need: clusters, valid, initial, marked and bad-state BDDs."""
 
-    def __init__(self, efa: Efa, backend: str = "cudd") -> None:
-        s = self.s = SymbolicEfa(efa, backend)
+    def __init__(self, efa: Efa, backend: str = "cudd", order: str = DEFAULT_ORDER) -> None:
+        s = self.s = SymbolicEfa(efa, backend, order)
         b = s.b
         check_determinism(s)
-        plant_invs = [(_support(c), s.pred(c)) for c in _conjuncts(efa.plant_invariants)]
+        plant_invs = [(support(c), s.pred(c)) for c in conjuncts(efa.plant_invariants)]
         self.events = [EventEncoding(s, e, plant_invs) for e in range(len(efa.events))]
         self.valid = s.valid()
         init = self.valid
-        for c in _conjuncts(efa.initial) + _conjuncts(efa.plant_invariants):
+        for c in conjuncts(efa.initial) + conjuncts(efa.plant_invariants):
             init = init & s.pred(c)
         self.initial = init
         marked = b.true
-        for c in _conjuncts(efa.marked):
+        for c in conjuncts(efa.marked):
             marked = marked & s.pred(c)
         self.marked = marked
         bad = b.false
-        for c in _conjuncts(efa.requirement_invariants):
+        for c in conjuncts(efa.requirement_invariants):
             bad = bad | ~s.pred(c)
         for ev in self.events:
             bad = bad | ev.bad
@@ -359,23 +327,33 @@ def check_determinism(s: SymbolicEfa) -> None:
                                          f"in automaton {aut.name!r}{where} (overlapping guards)")
 
 
-def synthesize_symbolic(efa: Efa, *, backend: str = "cudd", max_nodes: int | None = None,
-                        time_limit: float | None = None, progress: Callable[[str], None] | None = None,
+def synthesize_symbolic(efa: Efa, *, backend: str = "cudd", order: str = DEFAULT_ORDER, reorder: bool = False,
+                        max_nodes: int | None = None, time_limit: float | None = None,
+                        progress: Callable[[str], None] | None = None,
                         fixpoint_order: str = "reach-ctrl-nb-reach", strategy: str = "saturation"):
-    """supC of the EFA with BDDs; returns a :class:`symsup.cif.supervisor.SymbolicCifSupervisor`."""
+    """supC of the EFA with BDDs; returns a :class:`symsup.cif.supervisor.SymbolicCifSupervisor`.
+
+    ``order``: the static variable order (:data:`symsup.cif.ordering.ORDERS`); ``reorder``: also let the BDD
+    package sift variables dynamically during the fixpoints."""
     from symsup.cif.supervisor import SymbolicCifSupervisor
 
     t0 = time.perf_counter()
-    enc = Encoded(efa, backend)
+    enc = Encoded(efa, backend, order)
     b = enc.s.b
+    if reorder:
+        b.configure_reordering(True)
     budget = Budget(b, max_nodes, time_limit, progress)
     seconds = {"encode": time.perf_counter() - t0}
     budget.tick("encoding", 0, force=True, image=False)
     explorer = Explorer(b, strategy, budget)
-    reach, _, rounds = supc(b, explorer, enc.clusters, enc.valid, enc.initial, enc.marked, enc.bad,
-                            fixpoint_order, seconds)
+    try:
+        reach, _, rounds = supc(b, explorer, enc.clusters, enc.valid, enc.initial, enc.marked, enc.bad,
+                                fixpoint_order, seconds)
+    finally:
+        if reorder:
+            b.configure_reordering(False)
     stats = {"peak_nodes": max(budget.peak, b.peak_nodes()), "images": budget.images,
              "iterations": {"supc": rounds, **explorer.iterations}, "phase_seconds": seconds,
              "bdd_vars": len(b.variables), "clusters": len(enc.clusters), "backend": b.name,
-             "fixpoint_order": fixpoint_order, "strategy": strategy}
+             "order": order, "reorder": reorder, "fixpoint_order": fixpoint_order, "strategy": strategy}
     return SymbolicCifSupervisor(efa, enc, reach, stats)

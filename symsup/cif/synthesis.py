@@ -3,12 +3,14 @@ reachability on, so ``controlled_states`` is exact)."""
 from __future__ import annotations
 
 import time
+import traceback
 from typing import Callable
 
 import numpy as np
 
 from symsup.cif.explicit import DEFAULT_MAX_STATES, explore
 from symsup.cif.model import CifModel
+from symsup.cif.ordering import DEFAULT_ORDER
 from symsup.cif.supervisor import CifSupervisor, ExplicitCifSupervisor
 from symsup.cif.symbolic import SymbolicEfa, check_determinism, synthesize_symbolic
 from symsup.explicit.fixpoint import supremal
@@ -18,17 +20,27 @@ METHODS = ("symbolic", "explicit")
 
 def synthesize(model: CifModel, *, method: str = "symbolic", max_nodes: int | None = None,
                time_limit: float | None = None, progress: Callable[[str], None] | None = None,
-               backend: str = "cudd") -> CifSupervisor:
-    """The supervisor of ``model``; ``max_nodes`` bounds live BDD nodes (symbolic) or states (explicit)."""
+               backend: str = "cudd", order: str = DEFAULT_ORDER, reorder: bool = False) -> CifSupervisor:
+    """The supervisor of ``model``; ``max_nodes`` bounds live BDD nodes (symbolic) or states (explicit).
+
+    Symbolic only: ``order`` is the static BDD variable order (one of :data:`symsup.cif.ordering.ORDERS`),
+    ``reorder`` enables the BDD package's dynamic reordering (sifting) during the fixpoints."""
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r} (choose from {', '.join(METHODS)})")
     t0 = time.perf_counter()
-    if method == "symbolic":
-        sup = synthesize_symbolic(model.efa, backend=backend, max_nodes=max_nodes, time_limit=time_limit,
-                                  progress=progress)
-    else:
-        check_determinism(SymbolicEfa(model.efa, backend))
-        sup = _explicit(model, max_nodes, time_limit, progress)
+    try:
+        if method == "symbolic":
+            sup = synthesize_symbolic(model.efa, backend=backend, order=order, reorder=reorder,
+                                      max_nodes=max_nodes, time_limit=time_limit, progress=progress)
+        else:
+            check_determinism(SymbolicEfa(model.efa, backend, "model"))
+            sup = _explicit(model, max_nodes, time_limit, progress)
+    except BaseException as exc:
+        # The failed call's frames hold BDD nodes and their manager. Left to the cycle collector (when the caller
+        # keeps the exception, as pytest.raises does), the manager may go first: dd then reports "Still N nodes
+        # referenced upon shutdown" and leaks it. Dropping the frames' locals now frees them in reference order.
+        traceback.clear_frames(exc.__traceback__)
+        raise
     sup.stats["seconds"] = time.perf_counter() - t0
     return sup
 
