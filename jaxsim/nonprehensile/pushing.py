@@ -12,7 +12,6 @@ import jax.numpy as jnp
 import numpy as np
 from scipy.optimize import linprog
 
-from .body import point_wrench
 
 
 def positively_spans(W: np.ndarray, tol: float = 1e-9) -> bool:
@@ -92,7 +91,8 @@ def contact_wrenches(boundary: Boundary, mu: float) -> np.ndarray:
     """Wrenches of the friction-cone edges (or the normals if μ = 0) at every sampled contact, (m·k, 3)."""
     dirs = boundary.normals[:, None] if mu == 0 else cone_edges(boundary.normals, mu)
     pts = np.broadcast_to(boundary.points[:, None], dirs.shape)
-    return np.asarray(point_wrench(jnp.asarray(pts), jnp.asarray(dirs))).reshape(-1, 3)
+    tau = pts[..., 0] * dirs[..., 1] - pts[..., 1] * dirs[..., 0]  # as body.point_wrench, in float64
+    return np.concatenate([dirs, tau[..., None]], -1).reshape(-1, 3)
 
 
 def two_sided_torque_points(boundary: Boundary, mu: float, tol: float = 1e-12) -> np.ndarray:

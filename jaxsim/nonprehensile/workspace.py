@@ -52,9 +52,9 @@ def _contacts(d: float, r: float, half: float, n: int) -> tuple[np.ndarray, np.n
     return np.array([d, 0.0]) + r * e, -e  # points, inward normals
 
 
-def _rot(v: jnp.ndarray, a: float) -> jnp.ndarray:
-    c, s = jnp.cos(a), jnp.sin(a)
-    return jnp.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], -1)
+def _rot(v: np.ndarray, a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], -1)
 
 
 @jax.jit
@@ -80,7 +80,7 @@ def _span_margin(C: jnp.ndarray, pts: jnp.ndarray, nrm: jnp.ndarray, cos_a: jnp.
 
 def _edge_line_intersections(pts: np.ndarray, nrm: np.ndarray, alpha: float) -> np.ndarray:
     """All pairwise intersections of the friction-cone edge lines (normals when α = 0)."""
-    dirs = np.concatenate([np.asarray(_rot(jnp.asarray(nrm), alpha)), np.asarray(_rot(jnp.asarray(nrm), -alpha))])
+    dirs = np.concatenate([_rot(nrm, alpha), _rot(nrm, -alpha)])
     P = np.concatenate([pts, pts])
     i, j = np.triu_indices(len(P), 1)
     d1, d2, dp = dirs[i], dirs[j], P[j] - P[i]
@@ -110,7 +110,7 @@ def accessible(d: float, R: float, r: float, alpha: float, com: np.ndarray, n_co
     if arc is None:
         return False
     pts, nrm = _contacts(d, r, arc[1], n_contacts)
-    dirs = np.concatenate([np.asarray(_rot(jnp.asarray(nrm), a)) for a in (alpha, -alpha)])
+    dirs = np.concatenate([_rot(nrm, a) for a in (alpha, -alpha)])
     arm = np.concatenate([pts, pts]) - com
     tau = arm[:, 0] * dirs[:, 1] - arm[:, 1] * dirs[:, 0]
     return bool(np.max(np.abs(tau)) > 1e-9 * r)
