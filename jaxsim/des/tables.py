@@ -7,7 +7,8 @@ events e = 0..|Σ|−1 are ``problem.events``. A product state is q = (q_0, …,
   to max_c |Q_c|.
 - Ψ(σ, q) ∈ {0, 1}, 1 for every σ ∈ Σu, in one of two forms:
   - :class:`DenseTable`: bit-packed rows, bit e % 32 of ``words[code(q), e // 32]`` is Ψ(σ_e, q), with the
-    mixed-radix code code(q) = Σ_c q_c · stride_c, stride_c = Π_{c' > c} |Q_c'|;
+    mixed-radix code code(q) = Σ_c q_c · stride_c, stride_c = Π_{c' > c} |Q_c'| over the components Ψ reads
+    (stride 0 for the others);
   - :class:`NodeTable`: a shared reduced ordered BDD over the state bits, as flat arrays ``var``, ``low``,
     ``high`` (complemented edges resolved; node 0 is ⊥, node 1 is ⊤, both self-loops on the sentinel variable
     L), one root per event; variable v is bit ``var_bit[v]`` of q_{var_comp[v]}. Every root-to-terminal path
@@ -154,18 +155,28 @@ def dense_from_states(sizes: np.ndarray, states: np.ndarray, allowed: np.ndarray
     return DenseTable(words=jnp.asarray(words), strides=jnp.asarray(strides.astype(np.int32)))
 
 
+def read_sizes(sizes: np.ndarray, nodes: NodeTable) -> np.ndarray:
+    """|Q_c| for the components some node reads, 1 for the others (Ψ does not depend on them)."""
+    out = np.ones_like(sizes)
+    comps = np.unique(np.asarray(nodes.var_comp))
+    out[comps] = sizes[comps]
+    return out
+
+
 def dense_from_nodes(sizes: np.ndarray, nodes: NodeTable, chunk: int = 1 << 18) -> DenseTable:
-    """Tabulate a :class:`NodeTable` on every product state (codes in chunks, with :func:`psi_nodes`)."""
-    strides = mixed_radix_strides(sizes)
-    total = int(np.prod(sizes.astype(object)))
+    """Tabulate a :class:`NodeTable` on every combination of the components it reads (the others get stride
+    0), in chunks of codes, with :func:`psi_nodes`."""
+    radix = read_sizes(sizes, nodes)
+    strides = np.where(radix > 1, mixed_radix_strides(radix), 0)
+    total = int(np.prod(radix.astype(object)))
     if total >= 2 ** 31:
         raise ValueError("dense table: more than 2^31 codes; use form='nodes'")
     ne = int(nodes.roots.shape[0])
     words = np.zeros((total, -(-ne // 32)), dtype=np.uint32)
     for start in range(0, total, chunk):
         stop = min(total, start + chunk)
-        words[start:stop] = np.asarray(_tabulate(nodes, strides.astype(np.int32), sizes.astype(np.int32),
-                                                 start, chunk))[:stop - start]
+        words[start:stop] = np.asarray(_tabulate(nodes, mixed_radix_strides(radix).astype(np.int32),
+                                                 radix.astype(np.int32), start, chunk))[:stop - start]
     return DenseTable(words=jnp.asarray(words), strides=jnp.asarray(strides.astype(np.int32)))
 
 
@@ -342,32 +353,39 @@ def compile_supervisor(sup: Supervisor, form: Literal["auto", "dense", "nodes"] 
                        dense_max_bytes: int = DENSE_MAX_BYTES) -> DESTables:
     """The :class:`DESTables` of an explicit or symbolic supervisor with controlled states X.
 
-    ``form="auto"`` picks the dense table when its words take at most ``dense_max_bytes``, else the node table.
     ``care="controlled"``: Ψ is exact on X, where the closed loop lives, and free elsewhere (explicit: the node
-    table is restricted to X, the dense table disables Σc off X; symbolic: the engine's guards as they are).
-    ``care="all"``: Ψ(σ, q) = 0 for σ ∈ Σc and q ∉ X, in both forms (symbolic: the guards conjoined with X).
+    table restricted to X; symbolic: the engine's guards as they are); a dense table then tabulates the node
+    table over the components it reads only. ``care="all"``: Ψ(σ, q) = 0 for σ ∈ Σc and q ∉ X (symbolic: the
+    guards conjoined with X), so Ψ reads every component. ``form="auto"`` picks the dense table when its words
+    take at most ``dense_max_bytes``, else the node table.
     """
     if care not in ("controlled", "all"):
         raise ValueError(f"unknown care set {care!r} (choose from controlled, all)")
     arrays = component_arrays(sup.problem)
     sizes = state_sizes(sup.problem)
-    if form == "auto":
-        form = "dense" if dense_bytes(sizes, len(sup.problem.events)) <= dense_max_bytes else "nodes"
-    if form not in ("dense", "nodes"):
+    if form not in ("auto", "dense", "nodes"):
         raise ValueError(f"unknown table form {form!r} (choose from auto, dense, nodes)")
-    if isinstance(sup, ExplicitSupervisor):
+    ne = len(sup.problem.events)
+    if isinstance(sup, ExplicitSupervisor) and care == "all":
         args = (sizes, np.asarray(sup.state_tuples, dtype=np.int64), ~np.asarray(sup.disabled, dtype=bool),
                 ~arrays["controllable"])
-        psi = dense_from_states(*args) if form == "dense" else \
-            node_table_from_states(*args, care="all" if care == "all" else "listed")
-    elif isinstance(sup, SymbolicSupervisor):
+        dense = form == "dense" or (form == "auto" and dense_bytes(sizes, ne) <= dense_max_bytes)
+        psi = dense_from_states(*args) if dense else node_table_from_states(*args, care="all")
+    else:
+        psi = _nodes(sup, arrays["controllable"], sizes, care)
+        if form == "dense" or (form == "auto" and dense_bytes(read_sizes(sizes, psi), ne) <= dense_max_bytes):
+            psi = dense_from_nodes(sizes, psi)
+    return DESTables(psi=psi, **{k: jnp.asarray(v) for k, v in arrays.items()})
+
+
+def _nodes(sup: Supervisor, controllable: np.ndarray, sizes: np.ndarray, care: str) -> NodeTable:
+    """The node table of Ψ (explicit with ``care="controlled"``, or symbolic)."""
+    if isinstance(sup, ExplicitSupervisor):
+        return node_table_from_states(sizes, np.asarray(sup.state_tuples, dtype=np.int64),
+                                      ~np.asarray(sup.disabled, dtype=bool), ~controllable, care="listed")
+    if isinstance(sup, SymbolicSupervisor):
         functions = sup.psi_functions()
         if care == "all":
-            functions = [f & sup.controlled if e.controllable else f
-                         for f, e in zip(functions, sup.problem.events)]
-        psi = node_table_from_bdds(sup.backend.bdd, functions, sup.state_bits)
-        if form == "dense":
-            psi = dense_from_nodes(sizes, psi)
-    else:
-        raise TypeError(f"compile_supervisor: unsupported supervisor type {type(sup).__name__}")
-    return DESTables(psi=psi, **{k: jnp.asarray(v) for k, v in arrays.items()})
+            functions = [f & sup.controlled if c else f for f, c in zip(functions, controllable)]
+        return node_table_from_bdds(sup.backend.bdd, functions, sup.state_bits)
+    raise TypeError(f"compile_supervisor: unsupported supervisor type {type(sup).__name__}")

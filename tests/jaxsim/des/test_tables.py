@@ -119,7 +119,7 @@ def test_large_supervisor_agrees_on_random_states(engine, des):
     assert isinstance(auto.psi, D.NodeTable)
     assert (des.jax_psi(auto, q) == expected).all()
     if engine == "explicit":
-        dense = D.compile_supervisor(sup, form="dense")
+        dense = D.compile_supervisor(sup, form="dense", care="all")
         assert (des.jax_psi(dense, q) == expected).all()
         x = np.asarray(sup.state_tuples)
         assert (des.jax_psi(D.compile_supervisor(sup), x) == des.direct_psi(sup, x)).all()
