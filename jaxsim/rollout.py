@@ -79,8 +79,8 @@ def make_bridge(problem) -> Bridge:
 @jax.tree_util.register_dataclass
 @dataclasses.dataclass(frozen=True)
 class Metrics:
-    """Per environment: task reached (orientation), violations, model mismatches, blocked (ever), steps to done
-    (−1 if never marked after reaching), commands issued, final orientation."""
+    """Per environment: task reached (orientation), violations, model mismatches, blocked (ever: nothing the loop
+    allows and not marked), steps to done (−1 if never marked after reaching), commands issued, final θ."""
 
     reached: jax.Array
     violations: jax.Array
@@ -113,28 +113,30 @@ def _rollout_one(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, ke
     m0 = Metrics(reached=jnp.array(False), violations=jnp.int32(0), mismatches=jnp.int32(0),
                  blocked=jnp.array(False), steps=jnp.int32(-1), commands=jnp.int32(0), theta=jnp.float32(0))
 
-    def body(carry, xs):
-        s, d, m = carry
-        t, k = xs
+    def allowed(d):
         plant = des.plant_enabled(tables, d.q)
-        allowed_all = plant & des.psi(tables, d.q) if supervised else plant
-        allowed = allowed_all & tables.controllable & (bridge.command > 0)
-        e = _policy(k, allowed, bridge, d.q, s.ctrl.rotating, epsilon, rate)
+        return plant & des.psi(tables, d.q) if supervised else plant
+
+    def body(carry, xs):
+        s, d, en, m = carry
+        t, k = xs
+        e = _policy(k, en & tables.controllable & (bridge.command > 0), bridge, d.q, s.ctrl.rotating, epsilon,
+                    rate)
         d = des.apply(tables, d, e)
         s: State = env.step(s, bridge.command[jnp.maximum(e, 0)] * (e >= 0))
-        ev = jnp.where(s.detected & (bridge.event >= 0), bridge.event, -1)
-        d = des.step(tables, d, ev)
+        d = des.step(tables, d, jnp.where(s.detected & (bridge.event >= 0), bridge.event, -1))
+        en = allowed(d)
         marked = des.is_marked(tables, d)
         reached = m.reached | s.levels.goal
-        stuck = ~jnp.any(des.plant_enabled(tables, d.q) & des.psi(tables, d.q)) & ~marked
-        m = Metrics(reached=reached, violations=d.violations, mismatches=d.mismatches, blocked=m.blocked | stuck,
+        m = Metrics(reached=reached, violations=d.violations, mismatches=d.mismatches,
+                    blocked=m.blocked | (~jnp.any(en) & ~marked),
                     steps=jnp.where((m.steps < 0) & reached & marked, t + 1, m.steps),
                     commands=m.commands + (e >= 0), theta=s.pipeline_state.q[2])
         out = (s.pipeline_state.q[2], e, jnp.packbits(s.detected, bitorder="little")) if trace else None
-        return (s, d, m), out
+        return (s, d, en, m), out
 
     keys = jax.random.split(k_run, steps)
-    (_, _, m), out = jax.lax.scan(body, (s0, d0, m0), (jnp.arange(steps), keys))
+    (_, _, _, m), out = jax.lax.scan(body, (s0, d0, allowed(d0), m0), (jnp.arange(steps), keys))
     return m, out
 
 

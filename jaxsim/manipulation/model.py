@@ -34,8 +34,10 @@ class Params:
     kv: float = 5.0
     force_limit: float = 5.0        # actuator force range, N
     timestep: float = 0.005
-    solver_iterations: int = 4
-    ls_iterations: int = 6
+    solver_iterations: int = 10
+    solver: str = "CG"              # with jacobian="sparse": no LAPACK call in the step (see docs: the hang)
+    jacobian: str = "sparse"
+    ls_iterations: int = 10
     base_radius: float = 0.25
     r_min: float = 0.04
     r_max: float = 0.16
@@ -97,7 +99,7 @@ def mjcf_xml(p: Params) -> str:
                         f'forcerange="{-p.force_limit} {p.force_limit}"/>')
     return f"""<mujoco model="planar_grasp">
   <option timestep="{p.timestep}" iterations="{p.solver_iterations}" ls_iterations="{p.ls_iterations}"
-          gravity="0 0 0"/>
+          solver="{p.solver}" jacobian="{p.jacobian}" gravity="0 0 0"/>
   <default><geom contype="0" conaffinity="0"/></default>
   <worldbody>
     <body name="object">

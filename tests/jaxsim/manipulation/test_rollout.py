@@ -1,0 +1,82 @@
+"""Closed-loop rollouts under the synthesized supervisor: same seeds supervised (no violation) and not."""
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import jax
+import numpy as np
+import pytest
+
+from jaxsim import rollout
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), *[os.pardir] * 3))
+
+
+@pytest.fixture(scope="module")
+def loop():
+    from jaxsim.des import compile_supervisor
+    from symsup.examples.manipulation import manipulation_problem
+    from symsup.symbolic import synthesize
+
+    problem = manipulation_problem(4)
+    return problem, compile_supervisor(synthesize(problem)), rollout.make_bridge(problem)
+
+
+def test_bridge_matches_plant_events(loop):
+    problem, _, bridge = loop
+    names = [e.name for e in problem.events]
+    from jaxsim.manipulation.control import COMMANDS
+    from jaxsim.manipulation.detect import CHANNELS
+
+    assert all(e >= 0 for e in np.asarray(bridge.event)), "every detection is a plant event"
+    for e, c in zip(problem.events, np.asarray(bridge.command)):
+        assert (c > 0) == e.controllable
+        if c > 0:
+            assert COMMANDS[c] == e.name
+    assert set(CHANNELS) == {e.name for e in problem.events if not e.controllable}
+    assert len(names) == len(set(names))
+
+
+@pytest.mark.timeout(480)
+def test_supervised_has_no_violations_unsupervised_does(loop, env):
+    problem, tables, bridge = loop
+    keys = jax.random.split(jax.random.PRNGKey(3), 16)
+    out = {}
+    for supervised in (True, False):
+        m, _ = rollout.run(env, tables, bridge, keys, 300, supervised=supervised, epsilon=0.5, rate=0.2,
+                           chunk=8)
+        out[supervised] = jax.tree_util.tree_map(np.asarray, m)
+    assert out[True].violations.sum() == 0
+    assert out[False].violations.sum() > 0
+    assert out[True].reached.any()
+    assert out[True].commands.min() > 0 and out[False].commands.min() > 0
+
+
+_SHARDED = textwrap.dedent("""
+    import json, jax, numpy as np
+    from jaxsim import rollout
+    from jaxsim.des import compile_supervisor
+    from jaxsim.manipulation.env import ManipulationEnv
+    from symsup.examples.manipulation import manipulation_problem
+    from symsup.symbolic import synthesize
+    problem = manipulation_problem(4)
+    tables, bridge = compile_supervisor(synthesize(problem)), rollout.make_bridge(problem)
+    m, _ = rollout.run(ManipulationEnv(), tables, bridge, jax.random.split(jax.random.PRNGKey(0), 4), 150,
+                       epsilon=0.0, chunk=1)
+    print(json.dumps({"devices": len(jax.devices()), "shards": len(m.violations.sharding.device_set),
+                      "violations": int(m.violations.sum()), "reached": np.asarray(m.reached).tolist()}))
+""")
+
+
+@pytest.mark.timeout(480)
+def test_batch_sharded_over_two_host_devices():
+    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2", PYTHONPATH=ROOT)
+    res = subprocess.run([sys.executable, "-c", _SHARDED], capture_output=True, text=True, env=env, cwd=ROOT,
+                         timeout=450)
+    assert res.returncode == 0, res.stderr[-2000:]
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    assert out["devices"] == 2 and out["shards"] == 2
+    assert out["violations"] == 0
+    assert len(out["reached"]) == 4
