@@ -8,9 +8,10 @@ is the best of ``--repeats`` runs after one warm-up (compilation) run.
 
     python benchmarks/lut.py --json --out benchmarks/results/lut.json
 
-Dense and node table are measured on the same supervisor (the seed's four-agent manipulation example, explicit
-engine: its dense table still fits in memory), plus the node table of supervisors far beyond any dense table
-(symbolic engine). The last line of ``--json`` output is one JSON object.
+The headline figures are dense and node table of the same supervisor: the seed's four-agent manipulation
+example (explicit engine, Ψ exact on X: ``care="controlled"``). Further rows: the same with ``care="all"`` (Σc
+disabled off X, so the dense table spans the whole 3·10^7-state product), the symbolic engine's guards, and
+supervisors with 10^9–10^12 controlled states. The last line of ``--json`` output is one JSON object.
 """
 from __future__ import annotations
 
@@ -93,21 +94,24 @@ def time_closed_loop(tables: D.DESTables, envs: int, steps: int, repeats: int) -
     return best
 
 
-def measure(name: str, sup, form: str, envs: int, batches: int, repeats: int) -> dict[str, Any]:
+def measure(name: str, sup, form: str, care: str, envs: int, batches: int, repeats: int) -> dict[str, Any]:
     t0 = time.perf_counter()
-    tables = D.compile_supervisor(sup, form=form)
+    tables = D.compile_supervisor(sup, form=form, care=care)
     compile_s = time.perf_counter() - t0
     states = visited_states(tables, envs, batches)
     seconds = time_psi(tables, states, repeats)
     controllable = int(np.asarray(tables.controllable).sum())
     evals = batches * envs
-    row = {"model": name, "engine": sup.method, "form": form, "controlled_states": int(sup.controlled_states),
+    row = {"model": name, "engine": sup.method, "form": form, "care": care,
+           "controlled_states": int(sup.controlled_states),
            "events": int(tables.controllable.shape[0]), "controllable_events": controllable,
            "components": int(tables.next.shape[0]), "table_bytes": D.table_bytes(tables.psi),
            "compile_seconds": round(compile_s, 3), "evals_per_s": evals / seconds,
            "lookups_per_s": evals * controllable / seconds}
     if form == "nodes":
         row.update(nodes=tables.psi.num_nodes, vars=tables.psi.num_vars, depth=int(tables.psi.depth))
+    else:
+        row.update(rows=int(tables.psi.words.shape[0]), components_read=int(np.count_nonzero(tables.psi.strides)))
     row["closed_loop_steps_per_s"] = envs * batches / time_closed_loop(tables, envs, batches, repeats)
     return row
 
@@ -122,16 +126,19 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     seed = explicit_synthesize(manipulation_problem(4))
-    cases = [("manipulation_4", seed, "dense"), ("manipulation_4", seed, "nodes"),
-             ("manipulation_4", symbolic_synthesize(manipulation_problem(4)), "nodes"),
-             ("manipulation_10", symbolic_synthesize(manipulation_problem(10)), "nodes"),
-             ("factory_chain_10_3", symbolic_synthesize(small_factory_chain(10, 3)), "nodes")]
+    agents10 = symbolic_synthesize(manipulation_problem(10))
+    cases = [("manipulation_4", seed, "dense", "controlled"), ("manipulation_4", seed, "nodes", "controlled"),
+             ("manipulation_4", seed, "dense", "all"), ("manipulation_4", seed, "nodes", "all"),
+             ("manipulation_4", symbolic_synthesize(manipulation_problem(4)), "nodes", "controlled"),
+             ("manipulation_10", agents10, "dense", "controlled"),
+             ("manipulation_10", agents10, "nodes", "controlled"),
+             ("factory_chain_10_3", symbolic_synthesize(small_factory_chain(10, 3)), "nodes", "controlled")]
     rows = []
-    for name, sup, form in cases:
-        row = measure(name, sup, form, args.envs, args.batches, args.repeats)
+    for name, sup, form, care in cases:
+        row = measure(name, sup, form, care, args.envs, args.batches, args.repeats)
         rows.append(row)
-        print(f"{name:20s} {row['engine']:9s} {form:6s} |X|={row['controlled_states']:<14d} "
-              f"{row['table_bytes']:>11d} B  {row['lookups_per_s']:.3e} lookups/s  {row['evals_per_s']:.3e} "
+        print(f"{name:18s} {row['engine']:8s} {form:5s} {care:10s} |X|={row['controlled_states']:<13d} "
+              f"{row['table_bytes']:>10d} B  {row['lookups_per_s']:.3e} lookups/s  {row['evals_per_s']:.3e} "
               f"evals/s  {row['closed_loop_steps_per_s']:.3e} closed-loop steps/s", file=sys.stderr)
     dense, nodes = rows[0], rows[1]
     dev = jax.devices()[0]

@@ -295,9 +295,10 @@ def node_table_from_states(sizes: np.ndarray, states: np.ndarray, allowed: np.nd
 def node_table_from_bdds(bdd: Any, functions: Sequence[Any], bits: Sequence[Sequence[str]]) -> NodeTable:
     """Export BDDs of ``dd.cudd`` or ``dd.autoref`` as one shared :class:`NodeTable`.
 
-    ``functions[e]`` is Ψ(σ_e, ·); ``bits[c]`` names the variables of q_c's binary code, most significant first
-    (``symsup.symbolic``'s ``ComponentVars.current``). A node f with variable v and children (low, high) denotes ite(v, high, low), negated when
-    ``f.negated`` (CUDD's complemented edge); each exported node is one such resolved function.
+    ``functions[e]`` is Ψ(σ_e, ·); ``bits[c]`` names the variables of q_c's binary code, most significant
+    first (``symsup.symbolic``'s ``ComponentVars.current``). A node f with variable v and children (low, high)
+    denotes ite(v, high, low), negated when ``f.negated`` (a complemented edge); each exported node is one such
+    resolved function.
     """
     where = {name: (c, len(names) - 1 - j) for c, names in enumerate(bits) for j, name in enumerate(names)}
     names = sorted(where, key=bdd.level_of_var)

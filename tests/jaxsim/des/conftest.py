@@ -116,6 +116,7 @@ def closed_loop_coreachable(sup: ExplicitSupervisor) -> np.ndarray:
 @pytest.fixture
 def des() -> types.SimpleNamespace:
     """The helpers above, for the test modules of this directory."""
-    return types.SimpleNamespace(all_states=all_states, random_states=random_states, in_states=in_states, state_codes=state_codes,
-                                 explicit_psi=explicit_psi, bdd_truth=bdd_truth, direct_psi=direct_psi,
-                                 jax_psi=jax_psi, evaluate_nodes=evaluate_nodes, closed_loop_coreachable=closed_loop_coreachable)
+    return types.SimpleNamespace(all_states=all_states, random_states=random_states, in_states=in_states,
+                                 state_codes=state_codes, explicit_psi=explicit_psi, bdd_truth=bdd_truth,
+                                 direct_psi=direct_psi, jax_psi=jax_psi, evaluate_nodes=evaluate_nodes,
+                                 closed_loop_coreachable=closed_loop_coreachable)
