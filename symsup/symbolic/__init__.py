@@ -24,7 +24,7 @@ __all__ = ["synthesize", "SymbolicSupervisor", "Encoding", "BACKENDS", "ORDERS",
            "FIXPOINT_ORDERS"]
 
 
-def synthesize(problem: Problem, *, backend: str = "cudd", order: str = "force", strategy: str = "chaining",
+def synthesize(problem: Problem, *, backend: str = "cudd", order: str = "force", strategy: str = "saturation",
                fixpoint_order: str = "reach-ctrl-nb-reach", reorder: bool = False,
                max_nodes: int | None = None, time_limit: float | None = None,
                progress: Callable[[str], None] | None = None) -> SymbolicSupervisor:

@@ -11,9 +11,10 @@ supC is the greatest fixpoint of the first two, started from C0 = S ∧ ¬Bad0 w
 ``fixpoint_order`` names the phases, e.g. ``ctrl-nb-reach``; a leading ``reach`` first restricts the search
 space S to the reachable states of G ‖ E (S is the set of valid codes otherwise).
 
-Each least fixpoint runs over the clusters with a worklist: a cluster is re-applied only when a cluster it
-depends on has changed Z.  Without a constraint W those are the clusters sharing a component with it (events
-on disjoint components commute, so the others cannot fire anew); under W, every cluster.  ``chaining`` takes dirty clusters round-robin in a fixed order, one image each of the states added since
+Each least fixpoint runs over the clusters with a worklist: a cluster is re-applied only when a cluster
+sharing a component with it has changed Z.  Without a constraint W that is exact (events on disjoint
+components commute, so the others cannot fire anew); under W it is not (W may admit a state along one
+interleaving only), so the worklist run is repeated from all clusters until a run adds nothing.  ``chaining`` takes dirty clusters round-robin in a fixed order, one image each of the states added since
 the previous pass began, and unions it in at once; ``saturation`` always takes the dirty cluster lowest in the BDD (largest top level) and applies it to a
 local fixpoint before moving up, the bottom-up discipline of saturation.
 """
@@ -89,10 +90,20 @@ class Explorer:
 
     def _fix(self, z: Node, within: Node | None, clusters: list[Cluster], phase: str,
              step: Callable[[Cluster, Node], Node]) -> Node:
+        deps = _dependencies(clusters)
+        rounds, changed = 0, True
+        while changed:  # under W the worklist is a heuristic: repeat full sweeps until one adds nothing
+            z, changed, rounds = self._worklist(z, within, clusters, deps, step, phase, rounds)
+            if within is None:
+                break
+        self.iterations[phase] = self.iterations.get(phase, 0) + rounds
+        return z
+
+    def _worklist(self, z: Node, within: Node | None, clusters: list[Cluster], deps: list[list[int]],
+                  step: Callable[[Cluster, Node], Node], phase: str, rounds: int) -> tuple[Node, bool, int]:
+        """One worklist run from every cluster dirty; returns (Z, whether Z grew, rounds so far)."""
+        b = self.b
         n = len(clusters)
-        # Disjoint clusters commute only without a constraint W: W ∧ Img may admit a state via one
-        # interleaving and not the other, so under W every change makes every cluster dirty.
-        deps = _dependencies(clusters) if within is None else [list(range(n))] * n
         if self.strategy == "saturation":
             rank = sorted(range(n), key=lambda i: (-clusters[i].top, -clusters[i].bottom))
         else:
@@ -100,8 +111,7 @@ class Explorer:
         pos = {c: k for k, c in enumerate(rank)}
         dirty = [True] * n
         heap = list(range(n))  # positions in ``rank``
-        rounds = 0
-        b = self.b
+        grew = False
         if self.strategy == "chaining":
             prev = z  # states added during the previous pass: the only ones whose successors may be new
             while heap:
@@ -117,7 +127,7 @@ class Explorer:
                     self.budget.tick(phase, rounds)
                     new = new & ~z
                     if new != b.false:
-                        z, added = z | new, added | new
+                        z, added, grew = z | new, added | new, True
                         for j in deps[i]:
                             if not dirty[j]:
                                 dirty[j] = True
@@ -138,14 +148,13 @@ class Explorer:
                     frontier = new & ~z
                     if frontier == b.false:
                         break
-                    z, changed = z | frontier, True
+                    z, changed, grew = z | frontier, True, True
                 if changed:
                     for j in deps[i]:
                         if j != i and not dirty[j]:
                             dirty[j] = True
                             heapq.heappush(heap, pos[j])
-        self.iterations[phase] = self.iterations.get(phase, 0) + rounds
-        return z
+        return z, grew, rounds
 
 
 def _dependencies(clusters: list[Cluster]) -> list[list[int]]:
