@@ -2,7 +2,7 @@
 explicit engine's count where the controlled system is small.
 
     .venv/bin/python benchmarks/cif_models.py [--time-limit S] [--explicit-limit N] [--order O] [--reorder]
-                                              [--only SUBSTRING ...]
+                                              [--total-limit S] [--only SUBSTRING ...]
 
 Every ``.cif`` file under ../shared/models/cif/benchmarks is run in its own process (files that are only
 parts of a model are listed with the error they give on their own). ``--time-limit`` bounds each engine's
@@ -73,12 +73,31 @@ def run_isolated(path: Path, args: argparse.Namespace) -> dict:
     return json.loads(lines[-1])
 
 
+def imports() -> dict[Path, list[Path]]:
+    """The files each benchmark file imports."""
+    out: dict[Path, list[Path]] = {}
+    for p in sorted(MODELS.rglob("*.cif")):
+        names = re.findall(r'^\s*import\s+"([^"]+)"', p.read_text(), flags=re.M)
+        out[p] = [(p.parent / n).resolve() for n in names]
+    return out
+
+
+def closure(path: Path, graph: dict[Path, list[Path]]) -> frozenset[Path]:
+    """``path`` and every file it imports, transitively."""
+    seen, todo = {path.resolve()}, [path.resolve()]
+    while todo:
+        for q in graph.get(todo.pop(), []):
+            if q not in seen:
+                seen.add(q)
+                todo.append(q)
+    return frozenset(seen)
+
+
 def importers() -> dict[str, list[str]]:
     """For each benchmark file that another one imports, the files importing it (relative paths)."""
     out: dict[str, list[str]] = {}
-    for p in sorted(MODELS.rglob("*.cif")):
-        for name in re.findall(r'^\s*import\s+"([^"]+)"', p.read_text(), flags=re.M):
-            target = (p.parent / name).resolve()
+    for p, targets in imports().items():
+        for target in targets:
             if target.is_relative_to(MODELS.resolve()):
                 out.setdefault(str(target.relative_to(MODELS.resolve())), []).append(p.name)
     return out
@@ -100,14 +119,15 @@ def markdown(rows: list[dict], settings: dict) -> str:
              f"{settings['time_limit']:g} s per model and engine, on {settings['machine']}. Seconds include "
              "loading; explicit: the explicit engine's count where the controlled system has at most "
              f"{settings['explicit_limit']} states; files that other files import are marked (imported by ...): "
-             "parts of a model, not all of them standalone.", "",
+             "parts of a model, not all of them standalone. Files that load the same model as an earlier one "
+             "(an import cycle) are not run again.", "",
              "| model | controlled states | seconds | peak nodes | explicit | status |",
              "|---|---:|---:|---:|---:|---|"]
     for r in rows:
         explicit = r.get("explicit_states")
+        status = r["status"].replace("|", "\\|") + _imported(r)
         lines.append(f"| {r['model']} | {r.get('controlled_states', '')} | {r.get('seconds', '')} | "
-                     f"{r.get('peak_nodes', '')} | {'' if explicit is None else explicit} | "
-                     f"{r['status'].replace('|', '/')}{_imported(r)} |")
+                     f"{r.get('peak_nodes', '')} | {'' if explicit is None else explicit} | {status} |")
     return "\n".join(lines) + "\n"
 
 
@@ -119,6 +139,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--explicit-limit", type=int, default=200_000)
+    ap.add_argument("--total-limit", type=float, default=900.0, help="seconds for the whole run")
     ap.add_argument("--order", choices=ORDERS, default=DEFAULT_ORDER)
     ap.add_argument("--reorder", action="store_true")
     ap.add_argument("--only", nargs="*", default=None, help="run only the models whose path contains one of these")
@@ -134,13 +155,24 @@ def main() -> None:
         return
     paths = [p for p in sorted(MODELS.rglob("*.cif"))
              if args.only is None or any(s in str(p.relative_to(MODELS)) for s in args.only)]
+    graph = {p.resolve(): q for p, q in imports().items()}
+    first: dict[frozenset[Path], Path] = {}
     rows = []
     t = time.perf_counter()
     for path in paths:
-        rows.append(run_isolated(path, args))
+        same = first.setdefault(closure(path, graph), path)
+        if same != path:  # files in one import cycle load the same model
+            rows.append({"model": str(path.relative_to(MODELS)),
+                         "status": f"same model as {same.relative_to(MODELS)} (import cycle)"})
+        elif time.perf_counter() - t > args.total_limit:
+            rows.append({"model": str(path.relative_to(MODELS)),
+                         "status": f"not run: total limit of {args.total_limit:g} s reached"})
+        else:
+            rows.append(run_isolated(path, args))
         print(json.dumps(rows[-1]), flush=True)
     settings = {"command": "python " + " ".join([Path(sys.argv[0]).as_posix()] + sys.argv[1:]),
-                "time_limit": args.time_limit, "explicit_limit": args.explicit_limit, "order": args.order,
+                "time_limit": args.time_limit, "total_limit": args.total_limit,
+                "explicit_limit": args.explicit_limit, "order": args.order,
                 "reorder": args.reorder, "total_seconds": round(time.perf_counter() - t, 1),
                 "machine": f"{platform.machine()}, {os.cpu_count()} cores shared with other jobs"}
     if args.only is None:

@@ -347,7 +347,7 @@ def synthesize_symbolic(efa: Efa, *, backend: str = "cudd", order: str = DEFAULT
     budget.tick("encoding", 0, force=True, image=False)
     explorer = Explorer(b, strategy, budget)
     try:
-        reach, _, rounds = supc(b, explorer, enc.clusters, enc.valid, enc.initial, enc.marked, enc.bad,
+        reach, *_, rounds = supc(b, explorer, enc.clusters, enc.valid, enc.initial, enc.marked, enc.bad,
                                 fixpoint_order, seconds)
     finally:
         if reorder:
