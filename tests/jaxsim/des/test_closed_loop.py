@@ -96,8 +96,8 @@ def test_symbolic_walk_beyond_dense_tables(model, des):
     with dd itself on a sample)."""
     problem = manipulation_problem(6) if model == "seed_manipulation_6" else small_factory_chain(10, 3)
     sup = symbolic_synthesize(problem)
-    t = D.compile_supervisor(sup)
-    assert isinstance(t.psi, D.NodeTable)
+    assert D.dense_bytes(D.state_sizes(problem), len(problem.events)) > 1 << 32
+    t = D.compile_supervisor(sup, form="nodes")
     behaviour = D.node_table_from_bdds(sup.backend.bdd, [sup.controlled], sup.state_bits)
     rng = np.random.default_rng(0)
     for supervised in (True, False):
