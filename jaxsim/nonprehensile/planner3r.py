@@ -397,3 +397,50 @@ def time_scale_plan(robot: Robot3R, result: PlanResult, n: int = 200) -> list[di
         x, T = time_scale(m[:, :2], c[:, :2], float(s[1] - s[0]), np.array(robot.tau_max))
         out.append({"s": s, "theta": th, "x": x, "T": T, "m": m, "c": c, "prim": seg.prim})
     return out
+
+
+# ------------------------------------------------------------------- Proposition 6: path following
+
+
+def link_fields(robot: Robot3R):
+    """The passive link's velocity fields X1', X2' on (x, y, φ) (as JAX callables, for brackets)."""
+    w = robot.tau
+    X1 = lambda q: jnp.stack([jnp.cos(q[2]), jnp.sin(q[2]), 0.0 * q[2]])  # noqa: E731
+    X2 = lambda q: jnp.stack([-jnp.sin(q[2]), jnp.cos(q[2]), w + 0.0 * q[2]])  # noqa: E731
+    return X1, X2
+
+
+def follow_path(robot: Robot3R, q_path: np.ndarray, n_sub: int = 4) -> np.ndarray:
+    """Track a link-3 path (from the fully actuated robot R_A) using only ±X1', ±X2' motions (R_U).
+
+    For every waypoint q_k → q_{k+1} solve Δ = a X1'(q) + b X2'(q) + c [X1', X2'](q) at the current q,
+    with [X1', X2'](q) = τ (sin φ, −cos φ, 0), and execute a·X1', b·X2' and the commutator
+    ε X1', ε X2', −ε X1', −ε X2' (net ε² [X1', X2'] + O(ε³), ε = |c|^½; X1' and X2' swapped when c < 0),
+    all as exact flows.  Feedback from the actual q keeps errors from accumulating, and the excursions
+    are O(|Δ|^½), so the R_U motion converges to the R_A path as the waypoint spacing shrinks (Prop. 6).
+    Returns the visited configurations (sampled with ``n_sub`` points per primitive).
+    """
+    q_path = np.asarray(q_path, float)
+    w = robot.tau
+    fr = np.arange(1, n_sub + 1) / n_sub
+    q = q_path[0].copy()
+    out = [q[None]]
+
+    def move(q, prim, t):
+        pts = flow(robot, q[None], np.full(n_sub, prim), t * fr)
+        out.append(pts)
+        return pts[-1]
+
+    for target in q_path[1:]:
+        d = target - q
+        d[2] = (d[2] + np.pi) % (2 * np.pi) - np.pi
+        c, s = np.cos(q[2]), np.sin(q[2])
+        M = np.array([[c, -s, w * s], [s, c, -w * c], [0.0, w, 0.0]])  # columns X1', X2', [X1', X2']
+        a, b, cc = np.linalg.solve(M, d)
+        q = move(q, 0 if a >= 0 else 1, abs(a))
+        q = move(q, 2 if b >= 0 else 3, abs(b))
+        eps = np.sqrt(abs(cc))
+        order = (0, 2, 1, 3) if cc >= 0 else (2, 0, 3, 1)
+        for p in order:
+            q = move(q, p, eps)
+    return np.concatenate(out)
