@@ -61,7 +61,7 @@ def _synthesize(problem: Problem, backend: str, order: str, strategy: str, fixpo
     seconds = {"encode": time.perf_counter() - t0}
     budget.tick("encoding", 0, force=True, image=False)
     explorer = Explorer(b, strategy, budget)
-    reach, _, rounds = supc(b, explorer, rels.clusters, enc.valid(), rels.initial, rels.marked, rels.bad,
+    reach, _, space, rounds = supc(b, explorer, rels.clusters, enc.valid(), rels.initial, rels.marked, rels.bad,
                             fixpoint_order, seconds)
     t = time.perf_counter()
     guards = compute_guards(b, rels, reach)
@@ -72,5 +72,7 @@ def _synthesize(problem: Problem, backend: str, order: str, strategy: str, fixpo
              "iterations": {"supc": rounds, **explorer.iterations}, "phase_seconds": seconds,
              "bdd_vars": len(enc.variables), "clusters": len(rels.clusters), "backend": b.name,
              "order": order, "strategy": strategy, "fixpoint_order": fixpoint_order}
+    if parse_order(fixpoint_order)[0]:
+        stats["product_states"] = b.count(space, list(enc.current_vars))
     return SymbolicSupervisor(problem, b, enc, rels, reach, guards, stats,
                               reachable=parse_order(fixpoint_order)[2])

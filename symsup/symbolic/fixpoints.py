@@ -184,8 +184,9 @@ def parse_order(fixpoint_order: str) -> tuple[bool, tuple[str, ...], bool]:
 
 
 def supc(b: Backend, explorer: Explorer, clusters: list[Cluster], valid: Node, initial: Node, marked: Node,
-         bad: Node, fixpoint_order: str, phase_seconds: dict[str, float]) -> tuple[Node, Node, int]:
-    """(R, C, outer iterations): the supervisor's states R ⊆ C, C the supC fixpoint (R = C without reach)."""
+         bad: Node, fixpoint_order: str, phase_seconds: dict[str, float]) -> tuple[Node, Node, Node, int]:
+    """(R, C, S, outer iterations): the supervisor's states R ⊆ C, C the supC fixpoint (R = C without
+    reach), S the search space (reachable states of G ‖ E with a leading reach, else all valid codes)."""
     first, loop, last = parse_order(fixpoint_order)
     unc = [c for c in clusters if not c.controllable]
     t = time.perf_counter()
@@ -221,4 +222,4 @@ def supc(b: Backend, explorer: Explorer, clusters: list[Cluster], valid: Node, i
     else:
         r = c
     phase_seconds["reach"] = time.perf_counter() - t
-    return r, c, rounds
+    return r, c, space, rounds
