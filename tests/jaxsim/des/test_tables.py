@@ -106,22 +106,18 @@ def test_controlled_care_is_exact_on_x(model, engine, des):
 
 @pytest.mark.parametrize("engine", ["explicit", pytest.param("cudd", marks=pytest.mark.slow)])
 def test_large_supervisor_agrees_on_random_states(engine, des):
-    """10^5 random product states plus every state of X; the dense table is 22 MB so ``auto`` picks nodes
-    (symbolic guards tabulated densely are checked on the small models)."""
+    """10^5 random product states plus every state of X, both forms (explicit: care="all", whose 22 MB full
+    product table is over the ``auto`` limit; symbolic: the guards, dense over the components they read)."""
     sup = _supervisor(engine, small_factory_chain(6, 2))
     sizes = T.state_sizes(sup.problem)
-    q = des.random_states(sizes, 100_000, seed=2)
-    if engine == "explicit":
-        q = np.concatenate([q, np.asarray(sup.state_tuples)])
+    x = np.asarray(sup.state_tuples if engine == "explicit" else sup.state_tuples())
+    q = np.concatenate([des.random_states(sizes, 100_000, seed=2), x])
     care = "all" if engine == "explicit" else "controlled"
     expected = des.direct_psi(sup, q)
-    auto = D.compile_supervisor(sup, care=care)
-    assert isinstance(auto.psi, D.NodeTable)
-    assert (des.jax_psi(auto, q) == expected).all()
+    for form in ("nodes", "dense"):
+        assert (des.jax_psi(D.compile_supervisor(sup, form=form, care=care), q) == expected).all(), form
     if engine == "explicit":
-        dense = D.compile_supervisor(sup, form="dense", care="all")
-        assert (des.jax_psi(dense, q) == expected).all()
-        x = np.asarray(sup.state_tuples)
+        assert isinstance(D.compile_supervisor(sup, care="all").psi, D.NodeTable)
         assert (des.jax_psi(D.compile_supervisor(sup), x) == des.direct_psi(sup, x)).all()
 
 
