@@ -84,8 +84,10 @@ def cmd_synth(args: argparse.Namespace) -> int:
 def _synth_cif(args: argparse.Namespace, progress, t0: float) -> int:
     from symsup import cif
     model = cif.load(args.model)
+    options = {} if args.method == "explicit" else {"backend": args.backend, "order": args.order,
+                                                     "reorder": args.reorder}
     sup = cif.synthesize(model, method=args.method, max_nodes=args.max_nodes, time_limit=args.time_limit,
-                         progress=progress)
+                         progress=progress, **options)
     result = {**sup.summary(), "seconds": round(time.perf_counter() - t0, 6)}
     if args.output:
         cif.write_controlled(model, sup, args.output)
