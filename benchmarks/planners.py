@@ -32,19 +32,27 @@ def main() -> None:
     args = ap.parse_args()
     rb, qi, qg, obs = task_3r()
     t0 = time.perf_counter()
-    res = plan(rb, qi, qg, obs)
+    res1 = plan(rb, qi, qg, obs, batch=1)  # one node per expansion step (the plain best-first loop)
+    t_plan1 = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    res = plan(rb, qi, qg, obs)  # default: batched expansion + collision checks
     t_plan = time.perf_counter() - t0
     t0 = time.perf_counter()
     scaled = time_scale_plan(rb, res)
     t_scale = time.perf_counter() - t0
-    out = {"3r_planner": {"success": res.success, "expanded": res.expanded, "segments": len(res.segments),
-                          "plan_time_s": t_plan, "time_scaling_wall_s_incl_compile": t_scale,
+    out = {"3r_planner_unbatched": {"success": res1.success, "expanded": res1.expanded,
+                                    "segments": len(res1.segments), "plan_time_s": t_plan1,
+                                    "ms_per_expansion": 1e3 * t_plan1 / max(res1.expanded, 1)},
+           "3r_planner": {"success": res.success, "expanded": res.expanded, "segments": len(res.segments),
+                          "plan_time_s": t_plan, "ms_per_expansion": 1e3 * t_plan / max(res.expanded, 1),
+                          "time_scaling_wall_s_incl_compile": t_scale,
                           "trajectory_duration_s": float(sum(d["T"] for d in scaled))}}
     task = ThrowTask()
     goal = reference_goal(task, np.array([3.0, 4, 5, 6, 7, 8]))
     for exact in (True, False):
         r = optimise(task, goal, np.full(task.n_knots, 6.0), exact=exact)
         r.pop("x")
+        r.pop("history")
         out[f"one_joint_{r['method']}"] = r
     if args.json:
         print(json.dumps(out, indent=2))

@@ -110,11 +110,43 @@ def fig_3r_path(out: Path, robot, qi, qg, obstacles, margin=0.02):
     return res
 
 
+def fig_trajopt(out: Path):
+    """SLSQP convergence on the one-joint throwing task: exact JAX Jacobians vs finite differences."""
+    from .trajopt import ThrowTask, optimise, reference_goal
+
+    task = ThrowTask()
+    goal = reference_goal(task, np.array([3.0, 4, 5, 6, 7, 8]))
+    runs = [optimise(task, goal, np.full(task.n_knots, 6.0), exact=e) for e in (True, False)]
+    fig, axs = plt.subplots(1, 3, figsize=(11, 3.4))
+    for r, st in zip(runs, ["b-o", "r--s"]):
+        h = r["history"]
+        lab = f"{r['method']}: {r['nit']} it, {r['nfev']} f-evals, {r['time_s']:.2f} s"
+        axs[0].plot(h["objective"], st, ms=3, label=lab)
+        axs[1].semilogy(np.maximum(h["goal_error"], 1e-16), st, ms=3)
+        axs[2].semilogy(np.maximum(h["max_violation"], 1e-16), st, ms=3)
+    axs[0].set(xlabel="SLSQP iteration", ylabel=r"objective $\int\ddot\theta^2/100$")
+    axs[1].set(xlabel="SLSQP iteration", ylabel="goal error |final − goal|")
+    axs[2].set(xlabel="SLSQP iteration", ylabel="worst ineq. violation (floor 1e-16)")
+    axs[0].legend(fontsize=7)
+    fig.suptitle("One-joint roll-and-throw: exact JAX Jacobians vs finite differences (same task, same start)")
+    fig.tight_layout()
+    fig.savefig(out / "nonprehensile_trajopt_convergence.png", dpi=120)
+    plt.close(fig)
+    return runs
+
+
 def main(argv=None):
     out = Path((argv or sys.argv[1:] or ["docs/figures"])[0])
     out.mkdir(parents=True, exist_ok=True)
-    fig_accessible(out)
-    fig_workspace(out)
+    only = (argv or sys.argv[1:])[1:] if len(argv or sys.argv[1:]) > 1 else ["accessible", "workspace", "3r", "trajopt"]
+    if "accessible" in only:
+        fig_accessible(out)
+    if "workspace" in only:
+        fig_workspace(out)
+    if "trajopt" in only:
+        fig_trajopt(out)
+    if "3r" not in only:
+        return
     sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
     from planners import task_3r  # type: ignore
 

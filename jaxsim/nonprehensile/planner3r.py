@@ -205,11 +205,17 @@ def plan(
     goal_tol: tuple[float, float] = (0.02, 0.1),
     n_sub: int = 3,
     max_expansions: int = 200_000,
+    batch: int = 8,
 ) -> PlanResult:
     """Best-first search over ±X1', ±X2' steps; OPEN ordered by (switches, distance to goal).
 
     A step is kept when all ``n_sub`` intermediate configurations respect the joint limits and are
     collision-free w.r.t. the obstacles grown by ``margin``; each grid cell of (x, y, φ) is entered once.
+
+    Up to ``batch`` nodes are expanded together: the head of OPEN and the following nodes *with the same
+    number of switches* (so OPEN's primary order is kept), their 4 × ``n_sub`` flows and the inverse
+    kinematics / joint-limit / collision checks evaluated as one array operation.  ``batch=1`` is the
+    plain one-node-at-a-time best-first search.
     """
     q_init, q_goal = np.asarray(q_init, float), np.asarray(q_goal, float)
     dts = np.array([step, step, rot_step / abs(robot.tau), rot_step / abs(robot.tau)])
@@ -231,24 +237,30 @@ def plan(
     seen = {key(q_init)}
     openl = [(0, h(q_init), 0)]
     expanded, goal_node = 0, None
-    while openl and expanded < max_expansions:
-        _, _, i = heapq.heappop(openl)
-        q, prim, _, sw = nodes[i]
-        expanded += 1
-        if at_goal(q):
-            goal_node = i
+    while openl and expanded < max_expansions and goal_node is None:
+        head = [heapq.heappop(openl)]
+        while openl and len(head) < min(batch, max_expansions - expanded) and openl[0][0] == head[0][0]:
+            head.append(heapq.heappop(openl))
+        idx = [e[2] for e in head]
+        Q = np.array([nodes[i][0] for i in idx])  # (B, 3)
+        expanded += len(idx)
+        goal = [at_goal(q) for q in Q]
+        if any(goal):
+            goal_node = idx[goal.index(True)]
             break
-        sub = flow(robot, q[None, None, :], prims[:, None], dts[:, None] * fr)  # (4, n_sub, 3)
-        ok = _free(robot, sub, obstacles, margin).all(-1)
-        for p in np.nonzero(ok)[0]:
-            qn = sub[p, -1]
-            k = key(qn)
-            if k in seen:
-                continue
-            seen.add(k)
-            swn = sw + (prim >= 0 and p != prim)
-            nodes.append((qn, int(p), i, swn))
-            heapq.heappush(openl, (swn, h(qn), len(nodes) - 1))
+        sub = flow(robot, Q[:, None, None, :], prims[None, :, None], (dts[:, None] * fr)[None])  # (B, 4, n_sub, 3)
+        ok = _free(robot, sub, obstacles, margin).all(-1)  # (B, 4)
+        for b, i in enumerate(idx):
+            prim, sw = nodes[i][1], nodes[i][3]
+            for p in np.nonzero(ok[b])[0]:
+                qn = sub[b, p, -1]
+                k = key(qn)
+                if k in seen:
+                    continue
+                seen.add(k)
+                swn = sw + (prim >= 0 and p != prim)
+                nodes.append((qn, int(p), i, swn))
+                heapq.heappush(openl, (swn, h(qn), len(nodes) - 1))
     if goal_node is None:
         return PlanResult([], expanded, False)
     chain = []

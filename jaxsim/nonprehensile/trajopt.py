@@ -120,15 +120,20 @@ def optimise(task: ThrowTask, goal: np.ndarray, a0: np.ndarray, exact: bool = Tr
         c["fun"](a0)
         if "jac" in c:
             c["jac"](a0)
+    hist: list[np.ndarray] = [np.asarray(a0, float)]
     t0 = time.perf_counter()
     res = minimize(np_(obj), np.asarray(a0, float), method="SLSQP", constraints=cons,
-                   options={"maxiter": maxiter, "ftol": 1e-10}, **kw)
+                   options={"maxiter": maxiter, "ftol": 1e-10}, callback=lambda xk: hist.append(np.array(xk)), **kw)
     wall = time.perf_counter() - t0
+    # per-iterate objective, goal error |eq| and worst inequality violation (evaluated after timing)
+    history = {"objective": [float(obj(jnp.asarray(x))) for x in hist],
+               "goal_error": [float(np.linalg.norm(cons[0]["fun"](x))) for x in hist],
+               "max_violation": [float(max(0.0, -np.min(cons[1]["fun"](x)))) for x in hist]}
     err = float(np.linalg.norm(cons[0]["fun"](res.x)))
     viol = float(max(0.0, -np.min(cons[1]["fun"](res.x))))
     return {"x": res.x, "success": bool(res.success and err < 1e-6 and viol < 1e-6), "nit": int(res.nit),
             "nfev": int(res.nfev), "time_s": wall, "goal_error": err, "max_violation": viol,
-            "method": "jax-exact" if exact else "finite-difference"}
+            "method": "jax-exact" if exact else "finite-difference", "history": history}
 
 
 @x64
