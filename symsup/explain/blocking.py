@@ -21,22 +21,36 @@ def why_blocking(problem: Problem) -> Explanation:
     """A deadlock or livelock witness of G ‖ E (``nonblocking`` when every reachable state is coreachable)."""
     system = ProductSystem(problem)
     prod, _ = explore(problem.components, problem.events, num_plants=len(problem.plants))
-    n = len(prod.states)
     marked = marked_mask(problem.components, prod.states)
-    stuck = ~reach(n, prod.dst, prod.src, marked)
+    return blocking_witness(system, [tuple(r) for r in prod.states.tolist()], prod.src, prod.event, prod.dst,
+                            marked, 0)
+
+
+def blocking_witness(system, rows: list, src: np.ndarray, event: np.ndarray, dst: np.ndarray,
+                     marked: np.ndarray, start: int, root: bool = False) -> Explanation:
+    """The witness on an explicit graph (states ``rows``, edges ``src --event--> dst``) from state ``start``.
+
+    ``root``: ``start`` is a virtual root (CIF: an edge to each initial state) that is left out of the run.
+    """
+    n = len(rows)
+    stuck = ~reach(n, dst, src, marked)
+    if root:
+        stuck[start] = False
     if not stuck.any():
         return Explanation("nonblocking", "G ‖ E is nonblocking: a marked state is reachable from every "
                                           "reachable state")
-    adj = _adjacency(n, prod.src, prod.event, prod.dst)
-    z, prefix = _shortest(adj, 0, stuck)
-    deadlocks = stuck & (np.bincount(prod.src, minlength=n) == 0)
+    adj = _adjacency(n, src, event, dst)
+    z, prefix = _shortest(adj, start, stuck)
+    first = rows[start]
+    if root:
+        first, prefix = rows[prefix[0][1]], prefix[1:]
+    deadlocks = stuck & (np.bincount(src, minlength=n) == 0)
     found = _shortest(adj, z, deadlocks, within=stuck)
-    rows = [tuple(r) for r in prod.states.tolist()]
     if found is not None:
         _, tail = found
         steps = [(e, rows[d]) for e, d in prefix + tail]
-        trace = system.trace(rows[0], steps)
-        end = steps[-1][1] if steps else rows[0]
+        trace = system.trace(first, steps)
+        end = steps[-1][1] if steps else first
         return Explanation("deadlock", f"G ‖ E is blocking: after {_word(trace.events)} it reaches "
                                        f"{system.label(end)}, where no event is possible and not every "
                                        f"component is marked", trace)
@@ -53,13 +67,13 @@ def why_blocking(problem: Problem) -> Explanation:
         seen[d] = len(loop)
         cur = d
     steps = [(e, rows[d]) for e, d in prefix + loop]
-    trace = system.trace(rows[0], steps)
-    start = len(prefix) + seen[loop[-1][1]]
-    cycle = trace.events[start:]
+    trace = system.trace(first, steps)
+    start_loop = len(prefix) + seen[loop[-1][1]]
+    cycle = trace.events[start_loop:]
     return Explanation("livelock", f"G ‖ E is blocking: after {_word(trace.events[:len(prefix)])} it reaches "
                                    f"{system.label(rows[z])}, from which no marked state is reachable; the events "
                                    f"can go on forever, e.g. around the cycle {' '.join(cycle)}", trace,
-                       loop_from=start)
+                       loop_from=start_loop)
 
 
 def _word(events: tuple[str, ...]) -> str:

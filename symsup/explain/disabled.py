@@ -30,8 +30,12 @@ def removal(system: ProductSystem, regions: Regions, q: State) -> Explanation:
            f"reaching {system.label(end)}; there " if steps else "")
     if target == "violation":
         event, specs = system.violations(end)[0]
-        summary = (f"from {system.label(q)}, {via}the plant can do the uncontrollable event {event}, which "
-                   f"{' and '.join(specs)} forbid{'s' if len(specs) == 1 else ''}")
+        if event is None:  # CIF: a requirement state invariant does not hold at ``end``
+            summary = (f"from {system.label(q)}, {via or 'at that state '}the requirement invariant "
+                       f"{' and '.join(specs)} does not hold")
+        else:
+            summary = (f"from {system.label(q)}, {via}the plant can do the uncontrollable event {event}, which "
+                       f"{' and '.join(specs)} forbid{'s' if len(specs) == 1 else ''}")
         return Explanation("violation", summary, trace, 0, violation={"event": event, "specifications": specs})
     absent = not regions.coreachable(end)
     summary = (f"from {system.label(q)}, {via or 'at that state '}no marked state can be reached "

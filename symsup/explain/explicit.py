@@ -10,13 +10,14 @@ breadth-first search backwards over the uncontrollable edges.
 """
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 from scipy.sparse import csr_matrix
 
 from symsup.explain.system import ProductSystem, State
 from symsup.explicit.fixpoint import reach, supremal
 from symsup.explicit.graph import ProductGraph
-from symsup.explicit.product import product_graph
 from symsup.supervisor import ExplicitSupervisor
 
 
@@ -57,16 +58,21 @@ def backward_layers(graph: ProductGraph, target: np.ndarray, edges: np.ndarray) 
 class ExplicitRegions:
     """X, C and the uncontrollable layers towards D_viol / D_block for an :class:`ExplicitSupervisor`."""
 
-    def __init__(self, system: ProductSystem, supervisor: ExplicitSupervisor) -> None:
+    def __init__(self, system: ProductSystem, supervisor: ExplicitSupervisor | None = None,
+                 contains: Callable[[State], bool] | None = None) -> None:
+        """X from ``supervisor``'s states, or given as the predicate ``contains`` (CIF supervisors)."""
         self.system = system
-        self._x = {tuple(r) for r in supervisor.state_tuples.tolist()}
+        if contains is None:
+            assert supervisor is not None
+            x = {tuple(r) for r in supervisor.state_tuples.tolist()}
+            contains = x.__contains__
+        self._contains = contains
         self._graph: ProductGraph | None = None
         self._dist: dict[str, np.ndarray] = {}
 
     def _build(self) -> ProductGraph:
         if self._graph is None:
-            prod, g = product_graph(self.system.problem)
-            self._index = {tuple(r): i for i, r in enumerate(prod.states.tolist())}
+            self._index, g = self.system.product_graph()
             self._c = fixpoint_states(g)
             self._coreach = reach(g.num_states, g.dst, g.src, g.marked)
             self._graph = g
@@ -78,7 +84,7 @@ class ExplicitRegions:
 
     def in_supervisor(self, q: State) -> bool:
         """q ∈ X."""
-        return tuple(q) in self._x
+        return bool(self._contains(tuple(q)))
 
     def in_fixpoint(self, q: State) -> bool:
         """q ∈ C (q must be reachable in G ‖ E to be in C)."""

@@ -26,7 +26,7 @@ def minimal_product(system: ProductSystem, minimal: Sequence[Automaton]) -> Auto
     if not minimal:
         raise InputError("no automaton of the minimal behaviour A given")
     for a in minimal:
-        extra = sorted(e.name for e in a.events if e.name not in system.problem.event_index)
+        extra = sorted(e.name for e in a.events if e.name not in system.event_index)
         if extra:
             raise InputError(f"minimal behaviour {a.name!r} uses events that no plant has: {', '.join(extra)}")
     return minimal[0] if len(minimal) == 1 else synchronous_product(minimal, "A")

@@ -27,9 +27,8 @@ def descend(system: ProductSystem, q: State, depth: Callable[[State], int | None
     assert k is not None
     steps: list[tuple[int, State]] = []
     while k > 0:
-        for e in system.uncontrollable:
-            d = system.step(q, e)
-            if d is not None and depth(d) == k - 1:
+        for e, d in ((e, d) for e in system.uncontrollable for d in system.steps(q, e)):
+            if depth(d) == k - 1:
                 steps.append((e, d))
                 q, k = d, k - 1
                 break

@@ -23,7 +23,15 @@ def trace_text(trace: Trace, controllable: dict[str, bool], mark: dict[int, str]
     return lines
 
 
+def violation_line(v: dict) -> str:
+    if v["event"] is None:  # CIF: a requirement state invariant
+        return f"  then: the requirement invariant {' and '.join(v['specifications'])} does not hold"
+    return (f"  then: {v['event']} (uncontrollable) is possible in the plant but forbidden by "
+            f"{', '.join(v['specifications'])}")
+
+
 def explanation_text(ex: Explanation, problem: Problem) -> str:
+    """``problem``: a :class:`Problem`, or anything with ``events`` (each with ``name`` and ``controllable``)."""
     flags = {e.name: e.controllable for e in problem.events}
     out = [f"{ex.kind}: {ex.summary}"]
     if ex.trace is not None and ex.trace.events:
@@ -38,8 +46,7 @@ def explanation_text(ex: Explanation, problem: Problem) -> str:
         out.append("state:")
         out += trace_text(ex.trace, flags)
     if ex.violation:
-        out.append(f"  then: {ex.violation['event']} (uncontrollable) is possible in the plant but forbidden by "
-                   f"{', '.join(ex.violation['specifications'])}")
+        out.append(violation_line(ex.violation))
     return "\n".join(out) + "\n"
 
 
@@ -55,14 +62,35 @@ def minimal_text(res: MinimalResult, problem: Problem) -> str:
         out.append("run:")
         out += trace_text(res.trace, flags, {n: "disabled by Ψ"} if res.reason_kind == "disabled" else None)
     if res.explanation is not None and res.explanation.violation:
-        v = res.explanation.violation
-        out.append(f"  then: {v['event']} (uncontrollable) is possible in the plant but forbidden by "
-                   f"{', '.join(v['specifications'])}")
+        out.append(violation_line(res.explanation.violation))
     return "\n".join(out) + "\n"
 
 
 def _q(s: str) -> str:
     return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def run_dot(trace: Trace, controllable: dict[str, bool], name: str = "run") -> str:
+    """DOT of the run alone, one node per step listing the state (for CIF models, whose components are not
+    automata over names): changed entries first and in bold; uncontrollable steps dashed."""
+    out = [f"digraph {_q(name)} {{", "  rankdir=TB;", '  node [shape=box, fontname="Helvetica"];',
+           '  edge [fontname="Helvetica"];']
+    prev: dict[str, str] = {}
+    for k, names in enumerate(trace.states):
+        cur = dict(names)
+        changed = [f"<B>{_h(c)}={_h(v)}</B>" for c, v in names if k and prev.get(c) != v]
+        rest = [f"{_h(c)}={_h(v)}" for c, v in names if not (k and prev.get(c) != v)]
+        out.append(f"  s{k} [label=<[{k}]<BR/>{'<BR/>'.join(changed + rest)}>];")
+        prev = cur
+    for k, ev in enumerate(trace.events):
+        style = "solid" if controllable.get(ev, True) else "dashed"
+        out.append(f"  s{k} -> s{k + 1} [label={_q(f'{ev} #{k + 1}')}, style={style}];")
+    out.append("}")
+    return "\n".join(out) + "\n"
+
+
+def _h(s: str) -> str:
+    return s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
 def trace_dot(trace: Trace, problem: Problem, name: str = "run", max_states: int = 40) -> str:

@@ -32,7 +32,7 @@ class SymbolicRegions:
 
     def _fixpoint(self) -> Node:
         if self._c is None:
-            _, self._c, _ = supc(self.b, self._explorer(), self.rels.clusters, self.enc.valid(), self.rels.initial,
+            _, self._c, *_ = supc(self.b, self._explorer(), self.rels.clusters, self.enc.valid(), self.rels.initial,
                                  self.rels.marked, self.rels.bad, "reach-ctrl-nb-reach", {})
         return self._c
 

@@ -11,7 +11,7 @@ from typing import Sequence
 
 from symsup.errors import InputError
 from symsup.explain.result import StateNames, Trace
-from symsup.explicit.product import global_table
+from symsup.explicit.product import global_table, product_graph
 from symsup.model.problem import Problem
 
 State = tuple[int, ...]
@@ -29,6 +29,12 @@ class ProductSystem:
         self.marks = [c.marked_mask() for c in self.components]
         self.initial: State = tuple(c.initial for c in self.components)
         self.uncontrollable = [e for e, ev in enumerate(self.events) if not ev.controllable]
+        self.event_index = problem.event_index
+
+    def product_graph(self):
+        """(index of each reachable product state, the reachable :class:`ProductGraph` of G ‖ E)."""
+        prod, g = product_graph(self.problem)
+        return {tuple(r): i for i, r in enumerate(prod.states.tolist())}, g
 
     def event(self, name: str) -> int:
         try:
@@ -54,6 +60,11 @@ class ProductSystem:
                 return None
             out.append(d)
         return tuple(out)
+
+    def steps(self, q: State, e: int) -> list[State]:
+        """Every δ(σ_e, q) (at most one here; CIF models may have several)."""
+        d = self.step(q, e)
+        return [] if d is None else [d]
 
     def successors(self, q: State) -> list[tuple[int, State]]:
         """(e, δ(σ_e, q)) for every σ_e defined at q, in Σ order."""
