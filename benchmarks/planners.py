@@ -46,7 +46,8 @@ def main() -> None:
            "3r_planner": {"success": res.success, "expanded": res.expanded, "segments": len(res.segments),
                           "plan_time_s": t_plan, "ms_per_expansion": 1e3 * t_plan / max(res.expanded, 1),
                           "time_scaling_wall_s_incl_compile": t_scale,
-                          "trajectory_duration_s": float(sum(d["T"] for d in scaled))}}
+                          "trajectory_duration_s": float(sum(d["T"] for d in scaled)),
+                          "time_scaling_max_torque_ratio": max(d["max_torque_ratio"] for d in scaled)}}
     task = ThrowTask()
     goal = reference_goal(task, np.array([3.0, 4, 5, 6, 7, 8]))
     for exact in (True, False):

@@ -407,7 +407,11 @@ def time_scale_plan(robot: Robot3R, result: PlanResult, n: int = 200) -> list[di
     for seg in result.segments:
         s, th, m, c = segment_coefficients(robot, seg, n)
         x, T = time_scale(m[:, :2], c[:, :2], float(s[1] - s[0]), np.array(robot.tau_max))
-        out.append({"s": s, "theta": th, "x": x, "T": T, "m": m, "c": c, "prim": seg.prim})
+        ds = float(s[1] - s[0])
+        sdd = np.diff(x) / (2 * ds)  # the profile's own s̈ on each interval (x linear in s there)
+        tau = m[:-1, :2] * sdd[:, None] + c[:-1, :2] * x[:-1, None]
+        ratio = float(np.max(np.abs(tau) / np.array(robot.tau_max))) if len(sdd) else 0.0
+        out.append({"s": s, "theta": th, "x": x, "T": T, "m": m, "c": c, "prim": seg.prim, "max_torque_ratio": ratio})
     return out
 
 
