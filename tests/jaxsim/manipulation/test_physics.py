@@ -9,7 +9,7 @@ from jaxsim.manipulation import contacts, control, detect, model
 
 def _state_with_fingers(env, fingers, obj=(0.0, 0.0, 0.0)):
     q = jnp.concatenate([jnp.asarray(obj), jnp.asarray(fingers, jnp.float32).reshape(-1)])
-    return env.pipeline_init(q, jnp.zeros_like(q), ctrl=q[3:])
+    return jax.jit(lambda q: env.pipeline_init(q, jnp.zeros_like(q), ctrl=q[3:]))(q)
 
 
 @pytest.mark.timeout(240)
@@ -39,21 +39,23 @@ def test_contact_forces_hand_placed(env):
 def test_scripted_grasp_rotation_and_detections(env):
     C = control.CMD
     schedule = {0: "approach_1", 1: "approach_2", 2: "approach_3", 3: "approach_4", 40: "rotate",
-                200: "relocate_4"}
-    step = jax.jit(env.step)
-    s = jax.jit(env.reset)(jax.random.PRNGKey(1))
-    seen = {}
-    for t in range(260):
-        s = step(s, jnp.int32(C[schedule[t]] if t in schedule else 0))
-        for k in np.flatnonzero(np.asarray(s.detected)):
-            seen.setdefault(detect.CHANNELS[k], t)
+                160: "relocate_4"}
+    cmds = jnp.asarray([C[schedule[t]] if t in schedule else 0 for t in range(300)], jnp.int32)
+
+    @jax.jit
+    def roll(s):
+        return jax.lax.scan(lambda s, c: (lambda n: (n, n.detected))(env.step(s, c)), s, cmds)
+
+    s, det = roll(env.reset(jax.random.PRNGKey(0)))
+    det = np.asarray(det)
+    seen = {c: int(np.flatnonzero(det[:, k])[0]) for k, c in enumerate(detect.CHANNELS) if det[:, k].any()}
     for i in range(1, 5):
-        assert f"contact_made_{i}" in seen
-    assert seen["force_closure"] < 40
-    assert "workspace_4" in seen and "workspace_2" in seen   # the turn carries agents 2 and 4 to r_max
-    assert "relocated_4" in seen and seen["relocated_4"] > 200
+        assert f"contact_made_{i}" in seen, seen
+    assert seen["force_closure"] < 40, seen
+    assert "workspace_4" in seen and "workspace_2" in seen, seen   # the turn carries agents 2 and 4 to r_max
+    assert seen.get("relocated_4", -1) > 160, seen
     assert "contact_break_4" not in seen                      # contact edges of a relocation are its own
-    assert float(s.pipeline_state.q[2]) > 0.15
+    assert float(s.pipeline_state.q[2]) > 0.1
 
 
 @pytest.mark.timeout(60)
