@@ -5,6 +5,7 @@
   symsup dot A.gen [-o A.dot]            symsup dot --plant ... --spec ... [-o S.dot]   (the supervisor, with Ψ)
   symsup demo [--json OUT]
   symsup synth ... --minimal A.gen [...]      symsup explain --plant ... --spec ... --state q1.q2... --event e
+  symsup synth MODEL.cif --minimal [NAME ...] symsup explain MODEL.cif --state p1=left,... --event e
 
 Exit status: 0 success (an empty supervisor is a success), 1 internal failure, 2 bad input
 (``file:line: message``), 3 a resource budget ran out.
@@ -72,7 +73,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
     seconds = time.perf_counter() - t0
     result: dict[str, Any] = {"plant_states": _plant_states(problem, args.method), **sup.summary(),
                               "seconds": round(seconds, 6)}
-    if args.minimal:  # A ⊆ L(S/G)? (symsup.explain)
+    if args.minimal is not None:  # A ⊆ L(S/G)? (symsup.explain)
         from symsup.explain.command import minimal_fields
         result.update(minimal_fields(problem, sup, args.minimal))
     if args.output:
@@ -83,12 +84,16 @@ def cmd_synth(args: argparse.Namespace) -> int:
 
 def _synth_cif(args: argparse.Namespace, progress, t0: float) -> int:
     from symsup import cif
-    model = cif.load(args.model)
+    from symsup.explain.cif import load_model  # cif.load, less the minimal_* automata (docs/explain.md)
+    model, _ = load_model(args.model, args.minimal)
     options = {} if args.method == "explicit" else {"backend": args.backend, "order": args.order,
                                                      "reorder": args.reorder}
     sup = cif.synthesize(model, method=args.method, max_nodes=args.max_nodes, time_limit=args.time_limit,
                          progress=progress, **options)
     result = {**sup.summary(), "seconds": round(time.perf_counter() - t0, 6)}
+    if args.minimal is not None:
+        from symsup.explain.command import cif_minimal_fields
+        result.update(cif_minimal_fields(args.model, model, sup, args.minimal))
     if args.output:
         cif.write_controlled(model, sup, args.output)
     _report(result, args.json)
@@ -149,7 +154,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("-o", "--output", help="write the supervisor (.gen, or .cif for a CIF model)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
-    s.add_argument("--minimal", nargs="+", metavar="A.gen", help="minimal behaviour A: check A ⊆ L(S/G)")
+    s.add_argument("--minimal", nargs="*", metavar="A.gen", help="minimal behaviour A: check A ⊆ L(S/G) "
+                   "(CIF: the model's minimal_* automata, or the automata NAME ...)")
     s.set_defaults(func=cmd_synth)
 
     x = sub.add_parser("explain", help="why an event is disabled, why A ⊄ L(S/G), why G ‖ E blocks")

@@ -3,6 +3,8 @@
   symsup explain --plant P.gen ... --spec E.gen ... --state q1.q2... --event e [--json] [--dot OUT.dot]
   symsup explain --plant ... --spec ... --blocking            (a deadlock / livelock witness of G ‖ E)
   symsup explain --plant ... --spec ...                       (for an empty supervisor: why x0 was removed)
+  symsup explain MODEL.cif --state p1=left,p2=neither,... --event p1.take_right   (CIF: see symsup.explain.cif)
+  symsup explain MODEL.cif --minimal [NAME ...]               (A: the automata minimal_* or NAME ... of the model)
 """
 from __future__ import annotations
 
@@ -39,20 +41,40 @@ def minimal_fields(problem: Problem, supervisor: Supervisor, paths: Sequence[str
             "reason": res.reason}
 
 
+def cif_minimal_fields(path: str, model, supervisor, names: Sequence[str]) -> dict[str, Any]:
+    """``synth MODEL.cif --minimal [NAME ...]``: the fields of :func:`minimal_fields` for a CIF model whose
+    minimal-behaviour automata were taken out by :func:`symsup.explain.cif.load_model`."""
+    from symsup.explain.cif import CifExplainer, load_model
+    _, automata = load_model(path, names)
+    res = CifExplainer(model, supervisor).check_minimal(automata)
+    return {"minimal_admitted": res.admitted,
+            "counterexample": None if res.counterexample is None else list(res.counterexample),
+            "reason": res.reason}
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("model", nargs="?", help="a CIF model (instead of --plant/--spec)")
     p.add_argument("--plant", nargs="+", metavar="P.gen", help="plant components (.gen)")
     p.add_argument("--spec", nargs="+", metavar="E.gen", help="specification components (.gen)")
     p.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic")
-    p.add_argument("--state", help="a state of S/G: q1.q2... (one name per component) or C1=q1,C2=q2,...")
+    p.add_argument("--state", help="a state of S/G: q1.q2... (one name per component) or C1=q1,C2=q2,...; "
+                   "CIF: name=value,... (automaton=location, variable=value; enough to pick one state)")
     p.add_argument("--event", help="the controllable event to explain")
     p.add_argument("--blocking", action="store_true", help="explain why G ‖ E is blocking")
-    p.add_argument("--minimal", nargs="+", metavar="A.gen", help="check A ⊆ L(S/G) and explain the answer")
+    p.add_argument("--minimal", nargs="*", metavar="A.gen", help="check A ⊆ L(S/G) and explain the answer "
+                   "(CIF: no files; the model's minimal_* automata, or the automata NAME ...)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--dot", metavar="OUT.dot", help="draw the witness run through the components")
 
 
 def run(args: argparse.Namespace, load_problem, synthesize) -> int:
     """``symsup explain``; ``load_problem(plants, specs)`` and ``synthesize(problem, args)`` come from the CLI."""
+    if args.model:
+        if args.plant or args.spec:
+            raise InputError("give either a CIF model or --plant/--spec files, not both")
+        return run_cif(args)
+    if args.minimal is not None and not args.minimal:
+        raise InputError("--minimal needs A.gen files for --plant/--spec problems")
     if not args.plant:
         raise InputError("no plant given (use --plant P.gen ...)")
     problem = load_problem(args.plant, args.spec or [])
@@ -75,5 +97,35 @@ def run(args: argparse.Namespace, load_problem, synthesize) -> int:
         if trace is None:
             raise InputError("there is no run to draw")
         write_text_atomic(args.dot, trace_dot(trace, problem))
+    sys.stdout.write(json.dumps(data) + "\n" if args.json else text)
+    return 0
+
+
+def run_cif(args: argparse.Namespace) -> int:
+    """``symsup explain MODEL.cif ...``: the same questions on the model's enumerated state graph."""
+    from symsup import cif
+    from symsup.explain.cif import CifExplainer, CifSystem, load_model, why_blocking_cif
+    from symsup.explain.render import run_dot
+    model, automata = load_model(args.model, args.minimal)
+    system = CifSystem(model)
+    trace: Trace | None
+    if args.blocking:
+        ex = why_blocking_cif(system)
+        data, text, trace = ex.to_dict(), explanation_text(ex, system), ex.trace
+    else:
+        sup = cif.synthesize(model, method=args.method)
+        explainer = CifExplainer(model, sup, system)
+        if args.minimal is not None:
+            res = explainer.check_minimal(automata)
+            data, text, trace = res.to_dict(), minimal_text(res, system), res.trace
+        else:
+            if not sup.empty and (args.state is None or args.event is None):
+                raise InputError("give --state and --event (or --blocking, or --minimal)")
+            ex = explainer.why_disabled(args.state, args.event)
+            data, text, trace = ex.to_dict(), explanation_text(ex, system), ex.trace
+    if args.dot:
+        if trace is None:
+            raise InputError("there is no run to draw")
+        write_text_atomic(args.dot, run_dot(trace, {e.name: e.controllable for e in system.events}))
     sys.stdout.write(json.dumps(data) + "\n" if args.json else text)
     return 0

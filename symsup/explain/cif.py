@@ -1,0 +1,411 @@
+"""Explanations for CIF models: the enumerated state graph of :mod:`symsup.cif.explicit` as the system.
+
+A state is one value per state variable of the flat EFA (location variables of automata with several
+locations, discrete and input variables), written ``name=value,...`` with absolute names: ``p1=left`` (an
+automaton and one of its locations), ``agv.x=3``, ``b=true``, ``e=LIT`` (an enumeration literal).  A partial
+assignment is enough when it matches exactly one reachable state.
+
+**Minimal behaviour in a CIF model**: top-level automata named ``minimal_*`` (and those named by
+``--minimal NAME ...``) are taken out of the specification before resolution; A is made of the named ones, or
+else of all the ``minimal_*`` ones, read as plain automata over
+the model's events (locations, ``initial;``/``marked;``, edges with events and ``goto``; no guards, updates
+or declarations); A is the closed language of their synchronous product.  Without them, the model is the
+same as for ``symsup synth``.
+
+The regions (supC's fixpoint C, the uncontrollable layers to D_viol / D_block) are computed on the enumerated
+graph for both engines; X, the states of S/G, comes from the supervisor itself (a set of rows, or the
+symbolic supervisor's BDD evaluated per state), so the two engines' supervisors are checked against each other
+whenever both are explained.
+"""
+from __future__ import annotations
+
+import itertools
+import sys
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from symsup.cif import ast
+from symsup.cif.efa import BoolT, Const, Efa, EnumT, Expr, Op, VarRef
+from symsup.cif.explicit import _all, evaluate, explore
+from symsup.cif.model import CifModel
+from symsup.cif.resolve import load_specification, resolve
+from symsup.cif.supervisor import CifSupervisor, ExplicitCifSupervisor
+from symsup.errors import InputError, SymsupError
+from symsup.explain import disabled, minimal
+from symsup.explain.blocking import blocking_witness
+from symsup.explain.explicit import ExplicitRegions
+from symsup.explain.result import Explanation, MinimalResult, StateNames, Trace
+from symsup.model.automaton import Automaton, Event
+
+State = tuple[int, ...]
+MINIMAL_PREFIX = "minimal_"
+
+
+# -- loading ---------------------------------------------------------------------------------------------------
+def load_model(path: str | Path, minimal_names: Sequence[str] | None = None
+               ) -> tuple[CifModel, list[Automaton]]:
+    """The model without its minimal-behaviour automata, and the automata of A (see the module docstring).
+
+    Every top-level automaton named ``minimal_*`` and every one in ``minimal_names`` is taken out; A is made of
+    those in ``minimal_names``, or (None or empty) of the ``minimal_*`` ones."""
+    path = Path(path)
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, 12_000))
+    try:
+        spec, files = load_specification(path)
+        names = set(minimal_names or ())
+        top = {d.name: d for d in spec.decls if isinstance(d, ast.Automaton) and d.params is None}
+        missing = sorted(names - set(top))
+        if missing:
+            raise InputError(f"--minimal: no top-level automaton named {', '.join(missing)} in the model", str(path))
+        chosen = [d for d in top.values() if (d.name in names if names else d.name.startswith(MINIMAL_PREFIX))]
+        removed = {id(d) for d in top.values() if d.name in names or d.name.startswith(MINIMAL_PREFIX)}
+        rest = ast.Specification(spec.file, spec.text, tuple(d for d in spec.decls if id(d) not in removed))
+        efa = resolve(rest)
+    except RecursionError:
+        raise InputError("model too deeply nested", str(path)) from None
+    finally:
+        sys.setrecursionlimit(old)
+    if not any(a.kind == "plant" for a in efa.automata):
+        raise InputError("unsupported: specification without plant automata", str(path))
+    flags = dict(efa.events)
+    return CifModel(path, rest, files, efa), [plain_automaton(a, flags) for a in chosen]
+
+
+def plain_automaton(a: ast.Automaton, flags: dict[str, bool]) -> Automaton:
+    """A CIF automaton without data as an :class:`Automaton` over the model's (absolute) event names."""
+    def err(msg: str, pos: ast.Pos) -> InputError:
+        return InputError(f"minimal automaton {a.name!r}: {msg}", pos.file, pos.line, pos.column)
+    if a.decls:
+        raise err("only locations and edges are allowed (no declarations)", a.pos)
+    names = [loc.name or "*" for loc in a.locations]
+    initial = [loc for loc in a.locations if loc.initial is not None]
+    if len(initial) != 1 or initial[0].initial:
+        raise err("needs exactly one location with a plain 'initial;'", a.pos)
+    trans, used = [], {}
+    for loc in a.locations:
+        if loc.marked:
+            raise err("'marked' with a predicate is not supported", loc.pos)
+        if loc.invariants:
+            raise err("invariants are not supported", loc.pos)
+        for edge in loc.edges:
+            if edge.guards or edge.updates:
+                raise err("guards and updates are not supported", edge.pos)
+            target = edge.target or loc.name or "*"
+            if target not in names:
+                raise err(f"unknown location {target!r}", edge.pos)
+            for ref in edge.events:
+                name = ref.name.lstrip(".")
+                if name not in flags:
+                    raise err(f"unknown event {ref.name!r} (give the absolute name of an event of the model)",
+                              ref.pos)
+                used[name] = flags[name]
+                trans.append((loc.name or "*", name, target))
+    try:
+        return Automaton.build(a.name, used, trans, initial[0].name or "*",
+                               [loc.name or "*" for loc in a.locations if loc.marked is not None], names)
+    except InputError as exc:
+        raise exc.located(a.pos.file) from None
+
+
+# -- the system --------------------------------------------------------------------------------------------------
+def expr_text(e: Expr, efa: Efa) -> str:
+    """A CIF-like rendering of an EFA expression (for requirement invariants in answers)."""
+    if isinstance(e, Const):
+        return value_text(e.type, int(e.value)) if isinstance(e.value, (int, np.integer)) else str(e.value)
+    if isinstance(e, VarRef):
+        return efa.variables[e.var].name
+    infix = {"and": "and", "or": "or", "=>": "=>", "<=>": "<=>", "eq": "=", "ne": "!=", "lt": "<", "le": "<=",
+             "gt": ">", "ge": ">=", "add": "+", "sub": "-", "mul": "*", "div": "div", "mod": "mod"}
+    args = [expr_text(x, efa) for x in e.args]
+    if e.op in infix and len(args) == 2:
+        return f"({args[0]} {infix[e.op]} {args[1]})"
+    if e.op == "not":
+        return f"not {args[0]}"
+    if e.op == "neg":
+        return f"-{args[0]}"
+    if e.op == "ite":
+        return f"(if {args[0]}: {args[1]} else {args[2]} end)"
+    return f"{e.op}({', '.join(args)})"
+
+
+def value_text(t, x: int) -> str:
+    if isinstance(t, BoolT):
+        return "true" if x else "false"
+    if isinstance(t, EnumT):
+        return t.literals[x]
+    return str(x)
+
+
+class CifSystem:
+    """The reachable states of a CIF model (plant and requirement moves that are allowed), stepped one state at
+    a time, with the same interface as :class:`symsup.explain.system.ProductSystem`."""
+
+    def __init__(self, model: CifModel, max_states: int | None = None) -> None:
+        efa = model.efa
+        self.model, self.efa = model, efa
+        self.events = [Event(n, c) for n, c in efa.events]
+        self.event_index = {n: i for i, (n, _) in enumerate(efa.events)}
+        self.uncontrollable = [e for e, (_, c) in enumerate(efa.events) if not c]
+        kwargs = {} if max_states is None else {"max_states": max_states}
+        self.enumeration, self.graph = explore(efa, **kwargs)
+        g = self.graph
+        self.root = g.num_states - 1
+        self.rows: list[State] = [tuple(r) for r in self.enumeration.states.tolist()]
+        self.index = {r: i for i, r in enumerate(self.rows)}
+        self._succ: dict[tuple[int, int], list[int]] = {}
+        for s, e, d in zip(g.src.tolist(), g.event.tolist(), g.dst.tolist()):
+            if s != self.root:
+                lst = self._succ.setdefault((s, e), [])
+                if d not in lst:
+                    lst.append(d)
+        self.initials = [int(i) for i in dict.fromkeys(self.enumeration.initial_index.tolist())]
+        self.initial: State | None = self.rows[self.initials[0]] if self.initials else None
+        self.names_of = [v.name for v in efa.variables]
+
+    # -- the graph the explicit regions work on -------------------------------------------------------------------
+    def product_graph(self):
+        return self.index, self.graph
+
+    # -- stepping ------------------------------------------------------------------------------------------------
+    def event(self, name: str) -> int:
+        try:
+            return self.event_index[name]
+        except KeyError:
+            raise InputError(f"unknown event {name!r} (not an event of the model; use absolute names)") from None
+
+    def _i(self, q: State) -> int:
+        try:
+            return self.index[tuple(q)]
+        except KeyError:
+            raise InputError(f"state {self.label(q)} is not reachable in the uncontrolled model") from None
+
+    def steps(self, q: State, e: int) -> list[State]:
+        return [self.rows[d] for d in self._succ.get((self._i(q), e), [])]
+
+    def step(self, q: State, e: int) -> State | None:
+        out = self.steps(q, e)
+        if len(out) > 1:
+            raise InputError(f"event {self.events[e].name!r} has several successors at {self.label(q)} "
+                             f"(an input variable or nondeterministic plant): not supported here")
+        return out[0] if out else None
+
+    def successors(self, q: State) -> list[tuple[int, State]]:
+        i = self._i(q)
+        return [(e, self.rows[d]) for e in range(len(self.events)) for d in self._succ.get((i, e), [])]
+
+    def marked(self, q: State) -> bool:
+        return bool(self.graph.marked[self._i(q)])
+
+    def _analyse(self, q: State, e: int) -> tuple[list[str], list[str]]:
+        """(why the plant cannot do σ_e at q, why the requirements forbid it) — both empty: allowed."""
+        efa, en = self.efa, self.enumeration
+        st = np.array([q], dtype=np.int64)
+        opts = en.event_options[e]
+        if not opts:
+            return ["no automaton has it in its alphabet"], []
+        plants: list[str] = []
+        specs: list[str] = []
+        if not _all(efa.plant_needs.get(e, []), st)[0]:
+            plants.append("a plant state/event exclusion invariant")
+        enabled: dict[int, bool] = {}
+        for per_aut in opts:
+            aut = efa.automata[per_aut[0].automaton]
+            any_edge = False
+            for o in per_aut:
+                if o.edge is not None:
+                    ok = bool(evaluate(aut.at(o.edge.source), st)[0]) and bool(evaluate(o.edge.guard, st)[0])
+                    enabled[id(o)] = ok
+                    any_edge |= ok
+            for o in per_aut:
+                if o.edge is None:
+                    enabled[id(o)] = not any_edge
+            if not any(enabled[id(o)] for o in per_aut):
+                plants.append(aut.name)
+            elif aut.kind == "requirement" and not any_edge and all(o.violates for o in per_aut
+                                                                      if enabled[id(o)]):
+                specs.append(aut.name)
+        if plants:
+            return plants, []
+        if not _all(efa.requirement_needs.get(e, []), st)[0]:
+            specs.append("a requirement state/event exclusion invariant")
+        low, high = en.low, en.low + en.size
+        exists = allowed = False
+        out_of_range = False
+        for combo in itertools.product(*opts):
+            if not all(enabled[id(o)] for o in combo):
+                continue
+            tgt = st.copy()
+            havoc = None
+            for o in combo:
+                if o.edge is None:
+                    continue
+                aut = efa.automata[o.automaton]
+                if aut.loc_var is not None:
+                    tgt[:, aut.loc_var] = o.edge.target
+                for var, val in o.edge.updates:
+                    tgt[:, var] = evaluate(val, st)
+                if o.edge.havoc is not None:
+                    havoc = o.edge.havoc
+            if havoc is not None:
+                v = efa.variables[havoc]
+                vals = [x for x in range(v.low, v.high + 1) if x != q[havoc]]
+                tgt = np.repeat(tgt, len(vals), axis=0)
+                tgt[:, havoc] = vals
+            error = ((tgt < low) | (tgt >= high)).any(axis=1)
+            ex = error | _all(efa.plant_invariants, tgt)
+            exists |= bool(ex.any())
+            ok = ex & ~error & (not any(o.violates for o in combo))
+            out_of_range |= bool((ex & error).any())
+            allowed |= bool(ok.any())
+        if not exists:
+            return ["a plant invariant (every target violates one)"], []
+        if not specs and not allowed:
+            specs.append("an update out of its variable's range" if out_of_range else "the requirements")
+        return [], specs
+
+    def plant_blockers(self, q: State, e: int) -> list[str]:
+        return self._analyse(q, e)[0]
+
+    def spec_blockers(self, q: State, e: int) -> list[str]:
+        return self._analyse(q, e)[1]
+
+    def violations(self, q: State) -> list[tuple[str | None, list[str]]]:
+        """(σ ∈ Σu the plant can do but the requirements forbid, why) …, then (None, [failed requirement
+        invariants]) when a requirement state invariant does not hold at q."""
+        out: list[tuple[str | None, list[str]]] = []
+        for e in self.uncontrollable:
+            plants, specs = self._analyse(q, e)
+            if not plants and specs:
+                out.append((self.events[e].name, specs))
+        st = np.array([q], dtype=np.int64)
+        failed = [expr_text(x, self.efa) for x in self.efa.requirement_invariants if not evaluate(x, st)[0]]
+        if failed:
+            out.append((None, failed))
+        return out
+
+    # -- names ---------------------------------------------------------------------------------------------------
+    def names(self, q: State) -> StateNames:
+        return tuple((v.name, value_text(v.type, x)) for v, x in zip(self.efa.variables, q))
+
+    def label(self, q: State) -> str:
+        return ",".join(f"{n}={s}" for n, s in self.names(q)) or "(the only state)"
+
+    def trace(self, start: State, steps: Sequence[tuple[int, State]]) -> Trace:
+        return Trace(tuple(self.events[e].name for e, _ in steps),
+                     tuple(self.names(q) for q in [start] + [d for _, d in steps]))
+
+    def parse_state(self, text: str) -> State:
+        """A reachable state from ``name=value,...`` (absolute variable or automaton names); a partial
+        assignment must match exactly one reachable state."""
+        variables = self.efa.variables
+        by_name = {v.name: i for i, v in enumerate(variables)}
+        given: dict[int, int] = {}
+        for part in (p.strip() for p in text.split(",")):
+            if not part:
+                continue
+            if "=" not in part:
+                raise InputError(f"state {text!r}: {part!r} is not name=value")
+            name, value = (s.strip() for s in part.split("=", 1))
+            if name not in by_name:
+                known = ", ".join(v.name for v in variables[:12]) + (", ..." if len(variables) > 12 else "")
+                raise InputError(f"state {text!r}: unknown variable or automaton {name!r} (the state variables "
+                                 f"are: {known or 'none'})")
+            i = by_name[name]
+            if i in given:
+                raise InputError(f"state {text!r}: {name} is given twice")
+            given[i] = self._value(variables[i], value, text)
+        rows = self.enumeration.states
+        match = np.ones(len(rows), dtype=bool)
+        for i, x in given.items():
+            match &= rows[:, i] == x
+        hits = np.flatnonzero(match)
+        if len(hits) == 0:
+            raise InputError(f"state {text!r}: no reachable state of the uncontrolled model has these values")
+        if len(hits) > 1:
+            free = [variables[i].name for i in range(len(variables))
+                    if i not in given and len(np.unique(rows[hits, i])) > 1]
+            raise InputError(f"state {text!r}: {len(hits)} reachable states match; also give "
+                             f"{', '.join(free[:8])}{', ...' if len(free) > 8 else ''}")
+        return self.rows[int(hits[0])]
+
+    @staticmethod
+    def _value(v, value: str, text: str) -> int:
+        t = v.type
+        if isinstance(t, BoolT):
+            if value not in ("true", "false"):
+                raise InputError(f"state {text!r}: {v.name} is a boolean (true or false), not {value!r}")
+            return int(value == "true")
+        if isinstance(t, EnumT):
+            if value not in t.literals:
+                what = "location" if v.kind == "loc" else "value"
+                raise InputError(f"state {text!r}: {v.name} has no {what} {value!r} (one of "
+                                 f"{', '.join(t.literals)})")
+            return t.literals.index(value)
+        try:
+            x = int(value)
+        except ValueError:
+            raise InputError(f"state {text!r}: {v.name} is an integer, not {value!r}") from None
+        if not v.low <= x <= v.high:
+            raise InputError(f"state {text!r}: {v.name}={x} is outside {v.low}..{v.high}")
+        return x
+
+
+# -- the explainer -----------------------------------------------------------------------------------------------
+def _contains(supervisor: CifSupervisor):
+    if isinstance(supervisor, ExplicitCifSupervisor):
+        kept = {tuple(r) for r in supervisor.states.tolist()}
+        return kept.__contains__
+    from symsup.cif.supervisor import SymbolicCifSupervisor
+    if isinstance(supervisor, SymbolicCifSupervisor):
+        s, b = supervisor.enc.s, supervisor.enc.s.b
+        efa = supervisor.efa
+
+        def contains(q: State) -> bool:
+            assignment = {}
+            for i, x in enumerate(q):
+                n = s.bits[i]
+                for j, name in enumerate(s.cur[i]):
+                    assignment[name] = bool(((x - efa.variables[i].low) >> (n - 1 - j)) & 1)
+            return b.evaluate(supervisor.reach, assignment)
+        return contains
+    raise SymsupError(f"cannot explain a supervisor of type {type(supervisor).__name__}")
+
+
+class CifExplainer:
+    """Questions about the supervisor of a CIF model (same answers as :class:`symsup.explain.Explainer`)."""
+
+    def __init__(self, model: CifModel, supervisor: CifSupervisor, system: CifSystem | None = None) -> None:
+        self.model, self.supervisor = model, supervisor
+        self.system = system or CifSystem(model)
+        self.regions = ExplicitRegions(self.system, contains=_contains(supervisor))  # type: ignore[arg-type]
+
+    def _single_initial(self) -> None:
+        if len(self.system.initials) != 1:
+            raise InputError(f"the model has {len(self.system.initials)} initial states; this question needs "
+                             f"exactly one")
+
+    def check_minimal(self, automata: Sequence[Automaton]) -> MinimalResult:
+        if not automata:
+            raise InputError(f"no minimal behaviour: the model has no top-level automaton named "
+                             f"{MINIMAL_PREFIX}* (or name them after --minimal)")
+        self._single_initial()
+        return minimal.check_minimal(self.system, self.regions, self.supervisor.empty, automata)  # type: ignore
+
+    def why_disabled(self, state: str | None, event: str | None) -> Explanation:
+        if self.supervisor.empty:
+            if not self.system.initials:
+                return Explanation("empty", "the model has no initial state")
+        return disabled.why_disabled(self.system, self.regions, self.supervisor.empty, state, event)  # type: ignore
+
+    def why_removed(self, state: str) -> Explanation:
+        return disabled.why_removed(self.system, self.regions, state)  # type: ignore
+
+
+def why_blocking_cif(system: CifSystem) -> Explanation:
+    """A deadlock or livelock witness of the uncontrolled model (plant and requirements together)."""
+    g = system.graph
+    rows: list = system.rows + [None]
+    return blocking_witness(system, rows, g.src, g.event, g.dst, g.marked, system.root, root=True)
