@@ -119,6 +119,8 @@ def expr_text(e: Expr, efa: Efa) -> str:
         return efa.variables[e.var].name
     infix = {"and": "and", "or": "or", "=>": "=>", "<=>": "<=>", "eq": "=", "ne": "!=", "lt": "<", "le": "<=",
              "gt": ">", "ge": ">=", "add": "+", "sub": "-", "mul": "*", "div": "div", "mod": "mod"}
+    if e.op in ("=>", "and") and isinstance(e.args[0], Const) and e.args[0].value == 1:
+        return expr_text(e.args[1], efa)  # an invariant of a location that always holds: "true => p"
     args = [expr_text(x, efa) for x in e.args]
     if e.op in infix and len(args) == 2:
         return f"({args[0]} {infix[e.op]} {args[1]})"
