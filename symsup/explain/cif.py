@@ -27,7 +27,7 @@ from typing import Sequence
 import numpy as np
 
 from symsup.cif import ast
-from symsup.cif.efa import BoolT, Const, Efa, EnumT, Expr, Op, VarRef
+from symsup.cif.efa import BoolT, Const, Efa, EnumT, Expr, VarRef
 from symsup.cif.explicit import _all, evaluate, explore
 from symsup.cif.model import CifModel
 from symsup.cif.resolve import load_specification, resolve
