@@ -102,7 +102,7 @@ def _plots(plot_dir: str, problem, results, goal: float, dt: float) -> list[str]
     os.makedirs(plot_dir, exist_ok=True)
     names = [e.name for e in problem.events]
     fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
-    marks = {"rotate": ("^", "tab:green"), "relocate": ("s", "tab:blue"), "adjust_grasp": ("D", "tab:orange"),
+    marks = {"rotate": ("^", "tab:green"), "relocate_": ("s", "tab:blue"), "adjust_grasp": ("D", "tab:orange"),
              "unstable_contact": ("x", "tab:red"), "no_force_closure": ("v", "tab:purple"),
              "reoriented": ("*", "gold")}
     for ax, label in zip(axes, ("supervised", "unsupervised")):

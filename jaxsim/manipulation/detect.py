@@ -2,7 +2,8 @@
 
 Levels (:class:`Levels`): touching(i) (hysteresis: on when dist ≤ 0 and f_n > ``touch_force``, off when
 dist > ``break_dist``), force closure of the touching contacts (:func:`jaxsim.manipulation.grasp.force_closure`
-with the model's μ), unstable contact (some touching contact has f_t² > μ² f_n²), workspace(i) (agent i's
+with the model's μ), unstable contact (some touching contact has f_t² > μ² f_n² for ``slip_steps`` steps in a row: impacts are
+transient), workspace(i) (agent i's
 desired set-point lies outside its ring), misaligned(i) (agent i pushes on its face, and the angle between its
 push direction b_i → finger and the inward surface normal exceeds ``misalign_angle``), goal (orientation within
 ``goal_tol`` of the target, in force closure). Detected events (:data:`CHANNELS`) are the rising edges of these
@@ -38,6 +39,7 @@ class Levels:
     touching: jax.Array     # bool[4]
     closure: jax.Array      # bool
     unstable: jax.Array     # bool
+    slip_steps: jax.Array   # int32: consecutive steps with a contact outside its friction cone
     workspace: jax.Array    # bool[4]
     misaligned: jax.Array   # bool[4]
     goal: jax.Array         # bool
@@ -45,7 +47,8 @@ class Levels:
 
 def init_levels() -> Levels:
     f4 = jnp.zeros(N_AGENTS, bool)
-    return Levels(touching=f4, closure=jnp.array(False), unstable=jnp.array(False), workspace=f4,
+    return Levels(touching=f4, closure=jnp.array(False), unstable=jnp.array(False),
+                  slip_steps=jnp.array(0, jnp.int32), workspace=f4,
                   misaligned=f4, goal=jnp.array(False))
 
 
@@ -54,12 +57,14 @@ def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller
     """The detection levels after a physics step."""
     touching = jnp.where(prev.touching, con.dist <= p.break_dist, (con.dist <= 0) & (con.f_n > p.touch_force))
     closure = grasp.force_closure(con.pos, con.normal, touching, obj[:2], p.mu_model, p.half_size, p.fc_margin)
-    unstable = jnp.any(touching & (con.f_t ** 2 > p.mu_model ** 2 * con.f_n ** 2) & (con.f_n > p.touch_force))
+    outside = jnp.any(touching & (con.f_t ** 2 > p.mu_model ** 2 * con.f_n ** 2) & (con.f_n > p.touch_force))
+    slip_steps = jnp.where(outside, prev.slip_steps + 1, 0).astype(jnp.int32)
     closure = closure & (jnp.sum(touching) >= p.min_closure_contacts)
     pushing = (ctrl.mode == control.APPROACH) | (ctrl.mode == control.RETURN)
     misaligned = pushing & (control.misalignment(obj, ctrl.slot, p) > p.misalign_angle)
     goal = closure & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol)
-    return Levels(touching=touching, closure=closure, unstable=unstable, workspace=clipped & (ctrl.mode == control.HOLD),
+    return Levels(touching=touching, closure=closure, unstable=slip_steps >= p.slip_steps, slip_steps=slip_steps,
+                  workspace=clipped & (ctrl.mode == control.HOLD),
                   misaligned=misaligned, goal=goal)
 
 

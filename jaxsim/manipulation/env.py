@@ -49,7 +49,9 @@ class ManipulationEnv(PipelineEnv):
         p = self.params
         q = state.pipeline_state.q
         ctrl = control.command(state.ctrl, cmd, q[:3], p)
-        prev = dataclasses.replace(state.levels, unstable=state.levels.unstable & (cmd != control.CMD["adjust_grasp"]))
+        keep = cmd != control.CMD["adjust_grasp"]
+        prev = dataclasses.replace(state.levels, unstable=state.levels.unstable & keep,
+                                   slip_steps=state.levels.slip_steps * keep)
         target, clipped = control.setpoints(ctrl, q[:3], p)
         ps = self.pipeline_step(state.pipeline_state, target.reshape(-1))
         con = contacts.decode(ps)

@@ -52,6 +52,7 @@ class Params:
     goal_tol: float = 0.05
     misalign_angle: float = 0.8     # rad: max angle between the agent's push direction and the surface normal
     touch_force: float = 0.05       # N: contact-made threshold on f_n
+    slip_steps: int = 3             # unstable contact must persist this many steps
     break_dist: float = 0.002       # m: contact-break threshold on dist (hysteresis)
     fc_margin: float = 1e-3         # force-closure margin on normalised wrenches
     min_closure_contacts: int = 3
