@@ -106,6 +106,8 @@ def measure(argv: list[str], cap: float, mem_cap_mb: float | None = None,
         tail = (text.splitlines() or [f"exit status {p.returncode}"])[-1]
         result.update(status="memory" if memory else "error", error=tail[:200], returncode=p.returncode)
         return result
+    if "status" not in result and p.returncode == 0 and len(result) > 1:
+        result["status"] = "ok"  # a child that reported a result without a status and exited cleanly
     if "status" not in result:
         result.update(status="error", error=((err.strip().splitlines() or ["no result reported"])[-1])[:200])
     return result

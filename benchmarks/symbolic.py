@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
-import subprocess
 import sys
 import time
 from typing import Any, Callable
@@ -70,17 +69,13 @@ def _worker(tool: str, family: str, index: int) -> None:
 
 
 def _measure(tool: str, family: str, index: int, cap: float) -> dict[str, Any]:
-    cmd = [sys.executable, "-W", "ignore", __file__, "--worker", tool, family, str(index)]
-    t = time.perf_counter()
-    try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=cap)
-    except subprocess.TimeoutExpired:
+    from runner import measure  # benchmarks/runner.py: child process, wall-clock cap, result parsing
+    m = measure([__file__, "--worker", tool, family, str(index)], cap)
+    if m["status"] == "ok":
+        return m
+    if m["status"] == "timeout":
         return {"status": "timeout", "seconds": cap}
-    lines = [ln for ln in p.stdout.splitlines() if ln.startswith("{")]
-    if p.returncode != 0 or not lines:
-        tail = (p.stderr.strip().splitlines() or ["?"])[-1]
-        return {"status": f"error: {tail[:120]}", "seconds": time.perf_counter() - t}
-    return {"status": "ok", **json.loads(lines[-1])}
+    return {"status": f"error: {m.get('error', '?')[:120]}", "seconds": m["wall_seconds"]}
 
 
 def _fmt_count(x: Any) -> str:

@@ -360,7 +360,7 @@ def check_and_fill(rows: list[dict[str, Any]]) -> list[str]:
         groups.setdefault(_key(r), []).append(r)
     for (family, params), rs in groups.items():
         ok = [r for r in rs if r["status"] == "ok"]
-        for field in ("controlled_states", "plant_states"):
+        for field in ("controlled_states", "plant_states", "product_states"):
             seen = {}
             for r in ok:
                 if r.get(field) is not None:
@@ -368,11 +368,11 @@ def check_and_fill(rows: list[dict[str, Any]]) -> list[str]:
             if len(seen) > 1:
                 problems.append(f"DISAGREEMENT on {field} for {family} {params}: " +
                                 "; ".join(f"{v}: {', '.join(t)}" for v, t in seen.items()))
-            elif seen and field == "plant_states":
+            elif seen and field != "controlled_states":
                 value = next(iter(seen))
                 for r in rs:
-                    if r.get("plant_states") is None:
-                        r["plant_states"] = value
+                    if r.get(field) is None:
+                        r[field] = value
         ref = next((r for r in ok if r["tool"] == "libfaudes"), None)
         for r in rs:
             r["ratio_to_libfaudes"] = round(r["seconds"] / ref["seconds"], 3) \
@@ -413,7 +413,7 @@ def markdown(data: dict[str, Any]) -> str:
         f"{s['mem_cap']} MB per child; after a tool exceeds a cap on a family it is not run on that family's "
         "larger sizes (–). Seconds: from the `Problem` to the supervisor's state count in a fresh process, "
         "including the tool's conversion (BDD encoding, `faudes.System`, TCT `.DES` files), excluding interpreter "
-        "start and imports. *plant*: reachable states of G = ‖ plants; *supC*: controlled states (all tools "
+        "start and imports. *plant*: reachable states of G = ‖ plants; *G‖E*: reachable states of the product with the specifications (the plot's x axis); *supC*: controlled states (all tools "
         "agree on every row where more than one finished, or the run fails). *best*: the fastest symbolic "
         "setting (static order/strategy/reordering) found by trying all of them at one size of the family "
         "(see the calibration list below), run from that size up; '= default' where the default won. "
@@ -423,9 +423,9 @@ def markdown(data: dict[str, Any]) -> str:
         "including the interpreter and its imports (~60–100 MB).", ""]
     if data["disagreements"]:
         lines += ["**DISAGREEMENTS:**", ""] + [f"- {d}" for d in data["disagreements"]] + [""]
-    head = ("| family | params | plant | supC | explicit s | symbolic s | peak nodes | best s (setting) | "
+    head = ("| family | params | plant | G‖E | supC | explicit s | symbolic s | peak nodes | best s (setting) | "
             "libFAUDES s | TCT s | sym/FAUDES | RSS MB e/s/f/t |")
-    lines += [head, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
+    lines += [head, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     order: list[tuple[str, str]] = []
     by: dict[tuple[str, str], dict[str, dict[str, Any]]] = {}
     for r in data["rows"]:
@@ -439,6 +439,7 @@ def markdown(data: dict[str, Any]) -> str:
         rs = list(t.values())
         ok = [r for r in rs if r["status"] == "ok"]
         plant = next((r["plant_states"] for r in rs if r.get("plant_states") is not None), None)
+        product = next((r["product_states"] for r in rs if r.get("product_states") is not None), None)
         sup = next((r["controlled_states"] for r in ok), None)
         sym, best, fau = t.get("symbolic"), t.get("symbolic:best"), t.get("libfaudes")
         cal = {c["family"]: c["best"] for c in data["calibration"]}
@@ -448,7 +449,7 @@ def markdown(data: dict[str, Any]) -> str:
         rss = "/".join("–" if t.get(x) is None or t[x].get("peak_rss_mb") is None else f"{t[x]['peak_rss_mb']:.0f}"
                        for x in TOOLS)
         params = k[1].strip('"') if k[0] == "escet" else ",".join(map(str, json.loads(k[1])))
-        lines.append(f"| {k[0]} | {params} | {_count(plant)} | {_count(sup)} | {_cell(t.get('explicit'))} | "
+        lines.append(f"| {k[0]} | {params} | {_count(plant)} | {_count(product)} | {_count(sup)} | {_cell(t.get('explicit'))} | "
                      f"{_cell(sym)} | {_count(sym.get('peak_nodes')) if sym else '–'} | {best_cell} | "
                      f"{_cell(fau)} | {_cell(t.get('tct'))} | {ratio} | {rss} |")
     if data["calibration"]:
@@ -460,7 +461,7 @@ def markdown(data: dict[str, Any]) -> str:
     if data.get("not_run"):
         lines += ["", "Not run (total budget): " + "; ".join(data["not_run"])]
     if data.get("plot"):
-        lines += ["", f"![time vs plant size]({data['plot']})"]
+        lines += ["", f"![time vs product size]({data['plot']})"]
     return "\n".join(lines) + "\n"
 
 
@@ -480,17 +481,17 @@ def plot(data: dict[str, Any], path: pathlib.Path) -> None:
         for series, (color, marker) in styles.items():
             tool, _, variant = series.partition(":")
             rs = [r for r in data["rows"] if r["family"] == fam and r["tool"] == tool
-                  and r["variant"] == (variant or "default") and r.get("plant_states")]
-            pts = sorted((r["plant_states"], r["seconds"]) for r in rs if r["status"] == "ok")
+                  and r["variant"] == (variant or "default") and r.get("product_states")]
+            pts = sorted((r["product_states"], r["seconds"]) for r in rs if r["status"] == "ok")
             if pts:
                 ax.plot(*zip(*pts), color=color, marker=marker, label=series.replace(":", " "), ms=4)
-            cut = [(r["plant_states"], r["cap_seconds"]) for r in rs if r["status"] in ("timeout", "memory")]
+            cut = [(r["product_states"], r["cap_seconds"]) for r in rs if r["status"] in ("timeout", "memory")]
             if cut:
                 ax.scatter(*zip(*cut), color=color, marker="x", s=50)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title(fam)
-        ax.set_xlabel("reachable plant states")
+        ax.set_xlabel("reachable states of G ‖ E")
         ax.set_ylabel("seconds")
         ax.grid(True, which="major", alpha=0.3)
         ax.legend(fontsize=7)
