@@ -42,13 +42,15 @@ def emit(record: dict[str, Any]) -> None:
 
 def worker(fn: Callable[[], None]) -> None:
     """Child side: run ``fn`` (which calls :func:`emit`), mapping resource failures to statuses."""
-    from symsup.errors import BudgetExceeded
+    from symsup.errors import BudgetExceeded, SymsupError
     try:
         fn()
     except MemoryError:
         emit({"status": "memory", "error": "MemoryError"})
     except BudgetExceeded as exc:
         emit({"status": "memory" if "node" in str(exc) else "timeout", "error": str(exc)[:200]})
+    except SymsupError as exc:  # a deliberate refusal, e.g. a product too large for the explicit engine's index
+        emit({"status": "unsupported", "error": str(exc)[:200]})
 
 
 def _vmhwm_mb(pid: int) -> float | None:

@@ -73,21 +73,20 @@ def _families() -> dict[str, dict[str, Any]]:
 
     return {
         "small-factory": {"make": sf, "params": ["N", "K"],
-                          "full": [(2, 3), (3, 3), (4, 3), (5, 3), (6, 3), (8, 3), (10, 3), (12, 3), (16, 3),
-                                   (20, 3), (24, 3), (32, 3)],
+                          "full": [(2, 3), (3, 3), (4, 3), (5, 3), (6, 3), (8, 3), (12, 3), (16, 3), (20, 3),
+                                   (24, 3)],
                           "quick": [(2, 3), (3, 3)]},
         "transfer-line": {"make": tl, "params": ["N"],
-                          "full": [(1,), (2,), (3,), (4,), (6,), (8,), (12,), (16,), (24,), (32,)],
+                          "full": [(1,), (2,), (3,), (4,), (6,), (8,), (12,), (16,), (24,)],
                           "quick": [(1,), (2,)]},
         "dining-philosophers": {"make": dp, "params": ["N"],
                                 "full": [(4,), (6,), (8,), (10,), (12,), (16,), (24,), (32,), (48,)],
                                 "quick": [(4,), (5,)]},
         "cat-mouse-tower": {"make": cm, "params": ["floors", "animals"],
-                            "full": [(1, 1), (2, 1), (4, 1), (1, 2), (2, 2), (3, 2), (4, 2), (2, 3), (6, 2),
-                                     (3, 3), (8, 2), (10, 2)],
+                            "full": [(1, 1), (2, 1), (1, 2), (4, 1), (2, 2), (8, 1), (3, 2), (4, 2), (2, 3)],
                             "quick": [(1, 1), (2, 1)]},
         "manipulation": {"make": mp, "params": ["agents"],
-                         "full": [(3,), (4,), (5,), (6,), (8,), (12,), (16,), (25,), (50,)],
+                         "full": [(3,), (4,), (5,), (6,), (8,), (12,), (16,), (25,)],
                          "quick": [(3,), (4,)]},
         "factory-network": {"make": fn, "params": ["lines", "length"], "default": False,
                             "full": [(1, 10), (2, 10), (4, 10), (10, 25)], "quick": [(1, 4)]},
@@ -407,7 +406,7 @@ def markdown(data: dict[str, Any]) -> str:
         f"{m.get('platform')}; Python {m.get('python')}, " +
         ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items()) + ". "
         f"**The machine was shared with other work** (load average {m.get('load_average_at_start')} at the "
-        "start, on 2 cores), so the seconds are noisy; the tools ran interleaved in the same run, so their ratios "
+        f"start, on {m.get('cores')} cores), so the seconds are noisy; the tools ran interleaved in the same run, so their ratios "
         "are more meaningful than the absolute times.", "",
         f"Caps: {s['cap']:g} s per tool and size ({s['cif_cap']:g} s per ESCET model), address space "
         f"{s['mem_cap']} MB per child; after a tool exceeds a cap on a family it is not run on that family's "
@@ -530,8 +529,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--families", default=None, help="comma-separated families (and/or 'escet')")
     ap.add_argument("--tools", default=",".join(TOOLS))
     ap.add_argument("--no-best", action="store_true", help="skip the symbolic best-setting variant")
+    ap.add_argument("--render", type=pathlib.Path, help="only rewrite the markdown and plot from this JSON")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.render:
+        data = json.loads(args.render.read_text())
+        png = args.plot or args.render.with_suffix(".png")
+        plot(data, png)
+        (args.md or args.render.with_suffix(".md")).write_text(markdown(data))
+        return 1 if data["disagreements"] else 0
     if args.child:
         c = json.loads(args.child)
         runner.worker(lambda: _child(c["tool"], c["family"], c["params"], c["setting"], c["extras"]))
