@@ -9,7 +9,8 @@ runs after one warm-up (compilation) run.
 
 ``--devices N`` splits the host into N XLA devices (``--xla_force_host_platform_device_count``) and shards the
 batch over them; ``--chunk`` bounds the environments per vmapped chunk (see :func:`jaxsim.rollout.run`); a
-watchdog (``--timeout``) dumps every thread's stack and exits should XLA ever hang. The last line of ``--json`` output is one JSON object.
+watchdog (``--timeout``) dumps every thread's stack and exits should XLA ever hang. The last line of ``--json``
+output is one JSON object.
 """
 from __future__ import annotations
 

@@ -1,14 +1,19 @@
 """Low-level controllers behind the controllable commands: finger position set-points from a per-agent mode.
 
-Commands (physics side, :data:`COMMANDS`): approach(i), retract(i), relocate(i), adjust-grasp, rotate. Modes of
-agent i: HOME (free, at its home position), APPROACH (towards its contact slot, until contact), HOLD (grasping
-its slot: set-point ``grip_depth`` inside the surface), RETRACT (back home), and relocation's three legs LEAVE
-(lift off to ``clearance``), MOVE (to the other slot, at clearance: the slot switches as MOVE starts) and RETURN (onto the new slot, until contact).
+Commands (:data:`COMMANDS`, named as the events of :mod:`symsup.examples.manipulation`): approach_i, retract_i,
+relocate_i, realign_i, adjust_grasp, rotate. Modes of agent i: HOME (free, at its home position), APPROACH
+(towards its slot until contact; also after a held contact is lost), HOLD (grasping its slot, set-point
+``grip_depth`` inside the surface), RETRACT (back home), relocation's legs LEAVE (lift off to ``clearance``),
+MOVE (to the other slot at clearance; the slot switches as MOVE starts) and RETURN (onto the new slot until
+contact), and BLOCKED (misaligned: waits at clearance until realign_i picks the better-aligned slot and approaches
+again, or retract_i).
+
 Holding fingers grip their slots on the object posed at the reference orientation θ_ref (so the grasp resists
-turning away from it); ``rotate`` ramps θ_ref at ``rotate_rate`` (at most ``max_lead`` ahead of the object; the fingers
-carry it round) until the object's orientation reaches the goal or a workspace limit stops it; ``adjust-grasp`` stops rotating, resets θ_ref to the object's
-orientation (no tangential load) and squeezes harder for ``adjust_steps`` so the contact forces come back inside
-the friction cones. Set-points are clipped to each agent's workspace ring.
+turning away from it); ``rotate`` ramps θ_ref at ``rotate_rate`` (at most ``max_lead`` ahead of the object: the
+fingers carry it round) until the object reaches the goal or a holding finger hits its workspace limit;
+``adjust_grasp`` stops rotating, resets θ_ref to the object's orientation (no tangential load) and squeezes 1.5×
+for ``adjust_steps`` so the contact forces come back inside the friction cones. Set-points are clipped to each
+agent's workspace ring.
 """
 from __future__ import annotations
 

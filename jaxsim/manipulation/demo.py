@@ -80,7 +80,8 @@ def run_demo(n_envs: int = 256, steps: int = 400, seed: int = 0, json_path: str 
                       ("model mismatches", "model_mismatches"), ("blocked envs", "blocked")):
         table.add_row(name, str(summary[f"supervised_{key}" if key in ("violations", "envs_violating") else key]),
                       str(summary[f"unsupervised_{key}"]))
-    table.add_row("orientation reached", f"{summary['success_rate']:.1%}", f"{summary['unsupervised_success_rate']:.1%}")
+    table.add_row("orientation reached", f"{summary['success_rate']:.1%}",
+                  f"{summary['unsupervised_success_rate']:.1%}")
     console.print(table)
     console.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs")
     if plot_dir:

@@ -2,16 +2,15 @@
 
 Levels (:class:`Levels`): touching(i) (hysteresis: on when dist ≤ 0 and f_n > ``touch_force``, off when
 dist > ``break_dist``), force closure of the touching contacts (:func:`jaxsim.manipulation.grasp.force_closure`
-with the model's μ), unstable contact (some touching contact has f_t² > μ² f_n² for ``slip_steps`` steps in a row: impacts are
-transient), workspace(i) (agent i's
-desired set-point lies outside its ring), misaligned(i) (agent i pushes on its face, and the angle between its
-push direction b_i → finger and the inward surface normal exceeds ``misalign_angle``), goal (orientation within
-``goal_tol`` of the target, in force closure). Detected events (:data:`CHANNELS`) are the rising edges of these
-levels (contact_break_i and no_force_closure: falling edges of touching(i) and closure), restricted to where the
-controllers' abstraction defines them: contact edges of an agent that is relocating are part of the commanded
-relocation (its end is relocated_i), misalignment is judged while approaching or returning, and the work-space
-limit while holding. Force closure is reported with at least ``min_closure_contacts`` contacts (two antipodal
-frictional contacts are already closed; the plant model counts closure from three).
+with the model's μ), unstable contact (some touching contact has f_t² > μ² f_n² for ``slip_steps`` steps in a
+row: impacts are transient), workspace(i) (agent i's desired set-point lies outside its ring), misaligned(i) (the
+angle between agent i's push direction b_i → slot and the inward surface normal exceeds ``misalign_angle``), goal
+(orientation within ``goal_tol`` of the target, in force closure). Detected events (:data:`CHANNELS`) are the
+rising edges of these levels (contact_break_i and no_force_closure: falling edges of touching(i) and closure),
+restricted to where the controllers' abstraction defines them: contact edges of an agent that is relocating are
+part of the commanded relocation (its end is relocated_i), misalignment is judged while approaching or returning,
+and the work-space limit while holding. Force closure is reported with at least ``min_closure_contacts`` contacts
+(two antipodal frictional contacts are already closed; the plant model counts closure from three).
 """
 from __future__ import annotations
 

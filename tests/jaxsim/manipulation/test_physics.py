@@ -76,7 +76,8 @@ def test_workspace_clip():
 def test_edges_and_relocation_mask():
     lv0 = detect.init_levels()
     lv1 = detect.Levels(touching=jnp.array([True, True, False, False]), closure=jnp.array(True),
-                        unstable=jnp.array(True), slip_steps=jnp.array(3), workspace=jnp.array([False, True, False, False]),
+                        unstable=jnp.array(True), slip_steps=jnp.array(3),
+                        workspace=jnp.array([False, True, False, False]),
                         misaligned=jnp.zeros(4, bool), goal=jnp.array(False))
     ev = detect.edges(lv0, lv1, jnp.array([False, True, False, False]), jnp.zeros(4, bool))
     got = {detect.CHANNELS[k] for k in np.flatnonzero(np.asarray(ev))}
