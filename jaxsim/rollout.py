@@ -4,8 +4,7 @@ Each step of each environment: the policy picks a controllable event among those
 (supervised: plant-enabled ∧ Ψ; unsupervised: plant-enabled only), the DES applies it, the physics runs its
 controller one step, the detections become uncontrollable events applied in :data:`CHANNELS` order, and the
 metrics advance. The batch is sharded over all JAX devices (``shard_map``: no communication) and each device
-runs its share in chunks of at most ``chunk`` environments (``lax.map`` over chunks, ``vmap`` inside) — see
-:func:`run` for why.
+runs its share in chunks of at most ``chunk`` environments (``lax.map`` over chunks, ``vmap`` inside).
 """
 from __future__ import annotations
 
@@ -147,9 +146,9 @@ def run(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, keys: jax.A
 
     ``trace`` (per step: orientation θ, chosen DES event or −1, packed detected channels) is None unless asked.
     Tables and bridge are arguments of the compiled function: a new supervisor of the same shapes reuses it.
-    Hang-safety: the batch is split evenly over ``devices`` (default: all) and, on each, into ``lax.map``
-    chunks of ``chunk`` envs, so no XLA op spans more than ``chunk`` environments (MJX vmapped over 4,096 envs
-    in one piece was seen to deadlock in XLA:CPU on a 2-core machine, never at ≤ 2,048).
+    Hang-safety: the physics has no LAPACK custom call (see :mod:`jaxsim.manipulation.model`: CG solver, sparse
+    Jacobian), which removes the XLA:CPU deadlock found here; in addition the batch is split evenly over
+    ``devices`` (default: all) and, on each, into ``lax.map`` chunks of ``chunk`` environments.
     """
     devices = tuple(jax.devices() if devices is None else devices)
     f = _build(env, int(keys.shape[0]), steps, supervised, float(epsilon), float(rate), trace, chunk, devices)
