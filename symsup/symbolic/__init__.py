@@ -20,7 +20,7 @@ from symsup.symbolic.ordering import ORDERS, component_order
 from symsup.symbolic.relations import Relations
 from symsup.symbolic.supervisor import SymbolicSupervisor
 
-__all__ = ["synthesize", "SymbolicSupervisor", "Encoding", "BACKENDS", "ORDERS", "STRATEGIES",
+__all__ = ["synthesize", "plant_states", "SymbolicSupervisor", "Encoding", "BACKENDS", "ORDERS", "STRATEGIES",
            "FIXPOINT_ORDERS"]
 
 
@@ -76,3 +76,33 @@ def _synthesize(problem: Problem, backend: str, order: str, strategy: str, fixpo
         stats["product_states"] = b.count(space, list(enc.current_vars))
     return SymbolicSupervisor(problem, b, enc, rels, reach, guards, stats,
                               reachable=parse_order(fixpoint_order)[2])
+
+
+def plant_states(problem: Problem, *, backend: str = "cudd", order: str = "force", strategy: str = "saturation",
+                 reorder: bool = False, max_nodes: int | None = None, time_limit: float | None = None,
+                 progress: Callable[[str], None] | None = None, **_ignored) -> int:
+    """Exact number of reachable states of the plant product G = G1 ‖ … ‖ Gn, by symbolic forward
+    reachability over the plants alone (the specifications play no part).  Options as for
+    :func:`synthesize` (``fixpoint_order`` and other synthesis-only options are accepted and ignored)."""
+    try:
+        return _plant_states(Problem(problem.plants), backend, order, strategy, reorder, max_nodes, time_limit,
+                             progress)
+    except BudgetExceeded as exc:
+        failure = BudgetExceeded(str(exc))
+    raise failure
+
+
+def _plant_states(plant: Problem, backend: str, order: str, strategy: str, reorder: bool,
+                  max_nodes: int | None, time_limit: float | None,
+                  progress: Callable[[str], None] | None) -> int:
+    if strategy not in STRATEGIES:
+        raise ValueError(f"unknown strategy {strategy!r} (choose from {', '.join(STRATEGIES)})")
+    enc = Encoding(plant, component_order(plant, order))
+    b = make_backend(backend, enc.variables)
+    enc.bind(b)
+    budget = Budget(b, max_nodes, time_limit, progress)
+    if reorder:
+        b.configure_reordering(True)
+    rels = Relations(plant, enc, b)
+    reach = Explorer(b, strategy, budget).forward(rels.initial, None, rels.clusters, "reach(G)")
+    return b.count(reach, list(enc.current_vars))

@@ -27,15 +27,16 @@ class Backend:
     name: str
 
     def __init__(self, variables: Iterable[str]) -> None:
-        self.bdd = self._manager()
         self.variables = list(variables)
+        self.bdd = self._manager(len(self.variables))
+        self.bdd.configure(reordering=False)  # dd.cudd sifts by default; the engine asks for it explicitly
         for v in self.variables:
             self.bdd.declare(v)
         self.true: Node = self.bdd.true
         self.false: Node = self.bdd.false
 
     # -- hooks -----------------------------------------------------------------------------------------------
-    def _manager(self) -> Any:
+    def _manager(self, num_vars: int) -> Any:
         raise NotImplementedError
 
     def image(self, rel: Node, z: Node, qvars: list[str], swap: Mapping[str, str]) -> Node:
@@ -105,11 +106,17 @@ class CuddBackend(Backend):
 
     name = "cudd"
 
-    def _manager(self) -> Any:
-        import dd.cudd
-        self._mod = dd.cudd
+    # Memory for the unique table and computed table, scaled with the number of variables: dd's default
+    # (a large share of the machine's memory, with a matching computed table) costs a fixed time per manager
+    # that dominates small problems.  CUDD grows both tables on demand, so this is only the starting size.
+    MIN_MEMORY = 16 * 2 ** 20
+    MAX_MEMORY = 1 * 2 ** 30
+
+    def _manager(self, num_vars: int) -> Any:
+        self._mod = _cudd()
         self._eq: dict[tuple[tuple[str, str], ...], Node] = {}
-        return dd.cudd.BDD()
+        memory = min(self.MAX_MEMORY, max(self.MIN_MEMORY, num_vars * 2 ** 19))
+        return self._mod.BDD(memory_estimate=memory, initial_cache_size=min(2 ** 18, max(2 ** 12, 64 * num_vars)))
 
     def _equal(self, swap: Mapping[str, str]) -> Node:
         """∧ (a ↔ b) over the pairs of ``swap``, cached."""
@@ -152,7 +159,7 @@ class AutorefBackend(Backend):
 
     name = "autoref"
 
-    def _manager(self) -> Any:
+    def _manager(self, num_vars: int) -> Any:
         import dd.autoref
         self._mod = dd.autoref
         self._peak = 0
@@ -177,6 +184,17 @@ class AutorefBackend(Backend):
 
     def reorder(self) -> None:
         self._mod.reorder(self.bdd)
+
+
+def _cudd() -> Any:
+    import dd.cudd
+    return dd.cudd
+
+
+try:  # load the C extension with the engine, not inside the first synthesis (about 0.4 s)
+    _cudd()
+except ImportError:  # pragma: no cover - depends on the installation
+    pass
 
 
 BACKENDS: dict[str, type[Backend]] = {"cudd": CuddBackend, "autoref": AutorefBackend}
