@@ -48,7 +48,7 @@ def worker(fn: Callable[[], None]) -> None:
     except MemoryError:
         emit({"status": "memory", "error": "MemoryError"})
     except BudgetExceeded as exc:
-        emit({"status": "memory" if "node" in str(exc) else "timeout", "error": str(exc)[:200]})
+        emit({"status": "timeout" if "time limit" in str(exc) else "memory", "error": str(exc)[:200]})
     except SymsupError as exc:  # a deliberate refusal, e.g. a product too large for the explicit engine's index
         emit({"status": "unsupported", "error": str(exc)[:200]})
 

@@ -303,7 +303,8 @@ class Suite:
             if self.over_budget():
                 break
             r = self.run("symbolic", name, ladder_params[at], s, variant="calibration", cap=cap, record=False)
-            trials.append({"setting": setting_name(s), "seconds": r["seconds"], "status": r["status"]})
+            trials.append({"setting": setting_name(s), "seconds": r["seconds"], "status": r["status"],
+                           "cap_seconds": cap})
             if r["status"] == "ok" and r["controlled_states"] != base["controlled_states"]:
                 self.rows.append({**r, "variant": "calibration"})  # let the agreement check see it
             if r["status"] == "ok" and r["seconds"] < 0.9 * best_s:  # a 10 % margin against noise
@@ -401,7 +402,10 @@ def markdown(data: dict[str, Any]) -> str:
     s = data["settings"]
     lines = [
         "# Synthesis benchmark: explicit vs symbolic vs libFAUDES vs TCT", "",
-        f"Command: `{s['command']}` — {s['total_seconds']:.0f} s in all, {data['finished_at']}.", "",
+        f"Command: `{s['command']}` — {s['total_seconds']:.0f} s in all, {data['finished_at']}." +
+        (f" Merged from {len(data['machines'])} runs on this machine, one after the other: a later run covers "
+         "the families that an earlier run's `--budget` left out (its rows of those families are replaced)."
+         if len(data.get("machines", [])) > 1 else ""), "",
         f"Machine: {m.get('cpu', m.get('processor'))}, {m.get('cores')} cores, {m.get('memory_mb')} MB memory, "
         f"{m.get('platform')}; Python {m.get('python')}, " +
         ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items()) + ". "
@@ -454,9 +458,14 @@ def markdown(data: dict[str, Any]) -> str:
     if data["calibration"]:
         lines += ["", "Calibration of the symbolic *best* setting (seconds at one size; the fastest wins):", ""]
         for c in data["calibration"]:
-            trials = ", ".join(f"{x['setting']} {_cell({'status': x['status'], 'seconds': x['seconds'], 'cap_seconds': 0})}"
-                               for x in c["trials"])
+            trials = ", ".join(f"{x['setting']} " + (_cell(x) if x["status"] != "timeout" or "cap_seconds" in x
+                                                      else "timeout") for x in c["trials"])
             lines.append(f"- {c['family']} {','.join(map(str, c['params']))}: **{c['best']}** — {trials}")
+    notes = [r for r in data["rows"] if r["status"] != "ok" and r.get("error")
+             and not (r["family"] == "escet" and r["tool"] in ("libfaudes", "tct"))]
+    if notes:
+        lines += ["", "Messages of the runs that did not finish (a cap is a plain time-out when none is listed):", ""]
+        lines += [f"- {r['family']} {r['params']} {r['tool']}: {r['status']}: {r['error']}" for r in notes]
     if data.get("not_run"):
         lines += ["", "Not run (total budget): " + "; ".join(data["not_run"])]
     if data.get("plot"):
@@ -516,6 +525,28 @@ def plot(data: dict[str, Any], path: pathlib.Path) -> None:
     plt.close(fig)
 
 
+def merge(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """Several runs' results as one: rows and calibrations in order; a later run's family replaces an earlier
+    run's rows of that family; "not run" entries of families that a later run covered are dropped."""
+    rows: list[dict[str, Any]] = []
+    calibration: list[dict[str, Any]] = []
+    not_run: list[str] = []
+    for part in parts:
+        fams = {r["family"] for r in part["rows"]}
+        rows = [r for r in rows if r["family"] not in fams] + part["rows"]
+        calibration = [c for c in calibration if c["family"] not in fams] + part["calibration"]
+        not_run = [x for x in not_run if x.split()[0] not in fams] + part.get("not_run", [])
+    for r in rows:
+        r.pop("ratio_to_libfaudes", None)
+    s0 = parts[0]["settings"]
+    settings = {**s0, "command": " ; ".join(p["settings"]["command"] for p in parts),
+                "total_seconds": sum(p["settings"]["total_seconds"] for p in parts)}
+    data = {"machine": parts[0]["machine"], "machines": [p["machine"] for p in parts], "settings": settings,
+            "finished_at": parts[-1]["finished_at"], "calibration": calibration, "not_run": not_run, "rows": rows}
+    data["disagreements"] = check_and_fill(rows)
+    return data
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes and short caps: a smoke check (< 5 min)")
@@ -530,8 +561,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tools", default=",".join(TOOLS))
     ap.add_argument("--no-best", action="store_true", help="skip the symbolic best-setting variant")
     ap.add_argument("--render", type=pathlib.Path, help="only rewrite the markdown and plot from this JSON")
+    ap.add_argument("--merge", type=pathlib.Path, nargs="+",
+                    help="combine the JSON results of several runs (e.g. the families left by --budget, run "
+                         "afterwards) into --json, re-checking agreement, and render them")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.merge:
+        data = merge([json.loads(p.read_text()) for p in args.merge])
+        out = args.json or RESULTS / "synthesis.json"
+        data["settings"]["command"] += " ; python benchmarks/synthesis.py " + " ".join(
+            sys.argv[1:] if argv is None else argv) + " (merged)"
+        png = args.plot or out.with_suffix(".png")
+        plot(data, png)
+        data["plot"] = png.name
+        out.write_text(json.dumps(data, indent=1) + "\n")
+        (args.md or out.with_suffix(".md")).write_text(markdown(data))
+        print(markdown(data))
+        return 1 if data["disagreements"] else 0
     if args.render:
         data = json.loads(args.render.read_text())
         png = args.plot or args.render.with_suffix(".png")
