@@ -150,6 +150,14 @@ def machine_info(modules: tuple[str, ...] = ("dd", "faudes", "pitct", "numpy", "
         info["load_average_at_start"] = [round(x, 2) for x in os.getloadavg()]
     except OSError:
         pass
+    try:
+        root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        head = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--", "symsup"], capture_output=True,
+                               text=True)
+        info["git"] = head.stdout.strip() + (" (symsup/ has uncommitted changes)" if dirty.stdout.strip() else "")
+    except OSError:
+        pass
     versions = {}
     for m in modules:
         try:

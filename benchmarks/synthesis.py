@@ -407,7 +407,7 @@ def markdown(data: dict[str, Any]) -> str:
          "the families that an earlier run's `--budget` left out (its rows of those families are replaced)."
          if len(data.get("machines", [])) > 1 else ""), "",
         f"Machine: {m.get('cpu', m.get('processor'))}, {m.get('cores')} cores, {m.get('memory_mb')} MB memory, "
-        f"{m.get('platform')}; Python {m.get('python')}, " +
+        f"{m.get('platform')}; symsup at git {m.get('git', '?')}; Python {m.get('python')}, " +
         ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items()) + ". "
         f"**The machine was shared with other work** (load average {m.get('load_average_at_start')} at the "
         f"start, on {m.get('cores')} cores), so the seconds are noisy; the tools ran interleaved in the same run, so their ratios "
