@@ -12,7 +12,6 @@ resolves that.
 """
 from __future__ import annotations
 
-import sys
 import warnings
 from typing import Any, Iterable, Mapping
 
@@ -239,31 +238,34 @@ def _generic_restrict(b: Backend, u: Node, care: Node, memo: dict) -> Node:
 
 
 def _exact_count(b: Backend, u: Node, variables: list[str]) -> int:
-    """Model count in Python integers: #u over ``variables`` (their levels may interleave with others)."""
+    """Model count in Python integers: #u over ``variables`` (their levels may interleave with others).
+
+    Iterative post-order walk, no nested recursive closure: a closure that refers to itself is a reference
+    cycle, and one holding BDD nodes and the backend let the garbage collector free the CUDD manager before
+    the nodes ("Still N nodes referenced upon shutdown")."""
     levels = sorted(b.level(v) for v in variables)
     rank = {lv: i for i, lv in enumerate(levels)}
     n = len(levels)
-    memo: dict[Any, int] = {}
-    old = sys.getrecursionlimit()
-    sys.setrecursionlimit(max(old, 4 * n + 1000))
+    true, false = b.true, b.false
+    memo: dict[Any, int] = {true: 1, false: 0}
 
     def pos(w: Node) -> int:
-        return n if w == b.true or w == b.false else rank[b.level(w.var)]
+        return n if w == true or w == false else rank[b.level(w.var)]
 
-    def rec(w: Node) -> int:  # models of w over the variables at or below its own level
-        if w == b.true:
-            return 1
-        if w == b.false:
-            return 0
+    stack = [u]
+    while stack:
+        w = stack[-1]
         if w in memo:
-            return memo[w]
+            stack.pop()
+            continue
         _, lo, hi = b.cofactors(w)
+        todo = [c for c in (lo, hi) if c not in memo]
+        if todo:
+            stack.extend(todo)
+            continue
+        stack.pop()
         p = pos(w)
-        r = (rec(lo) << (pos(lo) - p - 1)) + (rec(hi) << (pos(hi) - p - 1))
-        memo[w] = r
-        return r
-
-    try:
-        return rec(u) << pos(u)
-    finally:
-        sys.setrecursionlimit(old)
+        memo[w] = (memo[lo] << (pos(lo) - p - 1)) + (memo[hi] << (pos(hi) - p - 1))
+    result = memo[u] << pos(u)
+    memo.clear()
+    return result
