@@ -1,7 +1,7 @@
 """Benchmark: the symbolic engine against libFAUDES (``faudes.SupCon`` after composing plant and specification,
 the specification lifted with ``InvProject``) and the explicit engine, on scalable families.
 
-Sizes: small-factory (N machines, buffers of capacity 3), transfer-line (N stages), dining-philosophers (N),
+Sizes: small-factory (N machines, buffers of capacity K = 3 unless a second number is given), transfer-line (N stages), dining-philosophers (N),
 cat-mouse-tower (F floors, A cats and A mice), manipulation (N agents), factory-network (L lines of N machines).
 Every (tool, family, size) runs in its own subprocess under a wall-clock cap; a tool that hits the cap (or
 fails) is not run on the larger sizes of that family.  Prints a table (``--json`` for JSON) and writes
@@ -30,13 +30,14 @@ def _families() -> dict[str, tuple[Callable[..., Problem], list[tuple]]]:
     from symsup.examples.textbook import dining_philosophers, small_factory_chain, transfer_line_chain
     from symsup.examples.towers import cat_mouse_tower
     return {
-        "small-factory": (lambda n: small_factory_chain(n, 3), [(2,), (3,), (4,), (5,), (6,), (8,), (12,),
-                                                                    (16,), (20,), (30,)]),
-        "transfer-line": (transfer_line_chain, [(1,), (2,), (3,), (4,), (6,), (8,), (12,), (16,), (24,)]),
-        "dining-philosophers": (dining_philosophers, [(4,), (6,), (8,), (10,), (12,), (16,), (24,), (32,)]),
-        "cat-mouse-tower": (cat_mouse_tower, [(1, 1), (2, 1), (4, 1), (1, 2), (8, 1), (2, 2), (16, 1)]),
-        "manipulation": (manipulation_problem, [(3,), (4,), (5,), (6,), (8,), (12,), (16,), (25,), (50,)]),
-        "factory-network": (factory_network, [(1, 10), (2, 10), (4, 10), (10, 25)]),
+        # finer sizes around where libFAUDES crosses the cap (the ratio is taken at its largest finished size)
+        "small-factory": (lambda n, k=3: small_factory_chain(n, k),
+                          [(2,), (3,), (4,), (5,), (5, 4), (6, 2), (6,), (6, 4), (8,), (12,), (16,), (20,)]),
+        "transfer-line": (transfer_line_chain, [(1,), (2,), (3,), (4,), (6,), (8,), (12,), (16,)]),
+        "dining-philosophers": (dining_philosophers, [(4,), (6,), (8,), (9,), (10,), (12,), (16,), (24,), (32,)]),
+        "cat-mouse-tower": (cat_mouse_tower, [(1, 1), (2, 1), (3, 1), (4, 1), (1, 2), (8, 1), (2, 2)]),
+        "manipulation": (manipulation_problem, [(3,), (4,), (5,), (6,), (8,), (12,), (16,), (25,)]),
+        "factory-network": (factory_network, [(1, 4), (1, 6), (1, 10), (2, 10), (4, 10), (10, 25)]),
     }
 
 

@@ -57,8 +57,9 @@ class Budget:
                                  f"(iteration {iteration}, {self.images} images)")
         if not force and now < self._next_check:
             return
-        self._next_check = now + self.CHECK_EVERY
         live = self.b.live_nodes()
+        # CUDD's node count scans its tables (ms on large managers): keep it to about 2% of the run time
+        self._next_check = now + max(self.CHECK_EVERY, 50 * (time.perf_counter() - now))
         self.peak = max(self.peak, live)
         if self.max_nodes is not None and live > self.max_nodes:
             raise BudgetExceeded(f"node limit of {self.max_nodes} live BDD nodes exceeded during {phase} "
