@@ -7,6 +7,7 @@ import pytest
 
 import symsup.explicit as explicit
 from symsup.errors import BudgetExceeded, SymsupError
+from symsup.examples.random_models import random_problem as shared_random_problem
 from symsup.examples.textbook import dining_philosophers, small_factory, small_factory_chain, transfer_line
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
@@ -60,6 +61,45 @@ def test_random_many(seed):
     for backend in BACKENDS:
         _check_against_explicit(random_problem(seed), backend=backend, order=order, strategy=strategy,
                                 fixpoint_order=fixpoint_order)
+
+
+def shared_case(seed):
+    """The explicit engine's libFAUDES differential cases (same generator, same parameter sweep)."""
+    return shared_random_problem(seed, plants=1 + seed % 3, specs=1 + (seed // 3) % 2, max_states=3 + seed % 5,
+                                 events=3 + seed % 6, density=(0.4, 0.55, 0.7)[seed % 3],
+                                 controllable_fraction=(0.3, 0.6, 0.85)[(seed // 2) % 3])
+
+
+@pytest.mark.parametrize("block", range(4))
+def test_shared_generator(block):
+    for seed in range(block * 50, block * 50 + 50):
+        order, strategy, fixpoint_order = CONFIGS[seed % len(CONFIGS)]
+        backend = BACKENDS[seed % 5 == 0]
+        _check_against_explicit(shared_case(seed), backend=backend, order=order, strategy=strategy,
+                                fixpoint_order=fixpoint_order)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("block", range(4, 20))
+def test_shared_generator_many(block):
+    for seed in range(block * 50, block * 50 + 50):
+        order, strategy, fixpoint_order = CONFIGS[seed % len(CONFIGS)]
+        for backend in BACKENDS:
+            _check_against_explicit(shared_case(seed), backend=backend, order=order, strategy=strategy,
+                                    fixpoint_order=fixpoint_order)
+
+
+def test_clustered_order_and_plant_states():
+    from symsup.examples.large import factory_network
+    from symsup.symbolic import plant_states
+    from symsup.symbolic.ordering import component_order
+    p = factory_network(2, 3)
+    order = component_order(p, "clustered")
+    assert sorted(order) == list(range(len(p.components)))
+    assert synthesize(p, order="clustered").controlled_states == explicit.synthesize(p).controlled_states
+    for q in (p, small_factory_chain(3, 2), random_problem(7)):
+        assert plant_states(q) == explicit.plant_states(q)
+        assert plant_states(q, backend="autoref", strategy="chaining") == explicit.plant_states(q)
 
 
 @pytest.mark.parametrize("seed", range(6))
