@@ -176,7 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--json", metavar="OUT", help="also write the summary as JSON to OUT")
     m.add_argument("--no-sim", action="store_true", help="synthesis only, no simulated rollouts")
     m.add_argument("--envs", type=int, default=1024, help="simulated environments")
-    m.add_argument("--steps", type=int, default=200, help="steps per rollout")
+    m.add_argument("--steps", type=int, default=400, help="physics steps (5 ms each) per rollout")
     m.add_argument("--seed", type=int, default=0)
     m.add_argument("--out-dir", default="demo_out", help="where plots are written")
     m.set_defaults(func=cmd_demo)

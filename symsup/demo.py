@@ -91,4 +91,7 @@ def _simulate(sup, args: argparse.Namespace, console: Console) -> dict[str, Any]
     except ImportError as exc:
         console.print(f"[yellow]simulation skipped: {exc} (install the 'sim' extra)[/yellow]")
         return {"simulation": "unavailable"}
+    if args.agents != 4:
+        console.print("[yellow]simulation skipped: the physics scene has four fingers[/yellow]")
+        return {"simulation": "four agents only"}
     return run_demo(supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed, plot_dir=args.out_dir)

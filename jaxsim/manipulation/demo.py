@@ -17,8 +17,10 @@ import numpy as np
 
 
 def run_demo(n_envs: int = 256, steps: int = 400, seed: int = 0, json_path: str | None = None,
-             plot_dir: str | None = "docs/figures", epsilon: float = 0.3, quiet: bool = False) -> dict[str, Any]:
-    """Synthesize, compile, roll out supervised and unsupervised; returns the summary dict.
+             plot_dir: str | None = "docs/figures", epsilon: float = 0.3, quiet: bool = False,
+             supervisor=None) -> dict[str, Any]:
+    """Synthesize (unless ``supervisor`` is given: one for the four-agent problem, either engine), compile, roll
+    out supervised and unsupervised; returns the summary dict.
 
     ``epsilon``: probability per step that the policy acts at random (among the commands it may issue) instead
     of following the scripted task; the random part is what an unsupervised loop lets violate the specification.
@@ -40,8 +42,8 @@ def run_demo(n_envs: int = 256, steps: int = 400, seed: int = 0, json_path: str 
                   transient=True) as prog:
         task = prog.add_task("synthesizing supC (symbolic)")
         t0 = time.perf_counter()
-        problem = manipulation_problem(4)
-        sup = synthesize(problem)
+        problem = manipulation_problem(4) if supervisor is None else supervisor.problem
+        sup = synthesize(problem) if supervisor is None else supervisor
         tables = compile_supervisor(sup)
         bridge = rollout.make_bridge(problem)
         summary.update(controlled_states=int(sup.controlled_states), synthesis_seconds=time.perf_counter() - t0,
