@@ -393,7 +393,7 @@ def _cell(r: dict[str, Any] | None) -> str:
         s = r["seconds"]
         return f"{s:.3f}" if s < 10 else f"{s:.1f}"
     if r["status"] == "timeout":
-        return f">{r.get('cap_seconds', 0):g} (cap)"
+        return f">{r.get('cap_seconds', 0):.3g} (cap)"
     return r["status"]
 
 
