@@ -1,5 +1,5 @@
 """The synthesis benchmark suite: the Problem → TCT conversion and the runner's caps (fast), and
-``benchmarks/synthesis.py --quick`` end to end (slow: a few minutes; the CI smoke check, run with -m slow)."""
+``benchmarks/synthesis.py --quick`` end to end (a minute or two: the CI smoke check, in the default run)."""
 from __future__ import annotations
 
 import json
@@ -87,7 +87,6 @@ def test_runner_statuses():
     assert child  # the module is importable by path as the children use it
 
 
-@pytest.mark.slow
 @pytest.mark.timeout(600)
 def test_quick_suite(tmp_path):
     out = tmp_path / "quick.json"
