@@ -29,21 +29,11 @@ def _explicit(n: int, k: int, q: mp.Queue) -> None:
 def _libfaudes(n: int, k: int, q: mp.Queue) -> None:
     import faudes
     from symsup.examples.textbook import small_factory_chain
-    from symsup.io.faudes_bridge import to_faudes
+    from symsup.io.faudes_bridge import supcon_inputs, to_faudes
     p = small_factory_chain(n, k)
     plants, specs = [to_faudes(a) for a in p.plants], [to_faudes(a) for a in p.specs]
     t0 = time.perf_counter()
-    g = plants[0]
-    for h in plants[1:]:
-        out = faudes.System()
-        faudes.Parallel(g, h, out)
-        g = out
-    e = specs[0]
-    for h in specs[1:]:
-        out = faudes.System()
-        faudes.Parallel(e, h, out)
-        e = out
-    faudes.InvProject(e, g.Alphabet())
+    g, e = supcon_inputs(plants, specs)
     t1 = time.perf_counter()
     r = faudes.System()
     faudes.SupCon(g, e, r)

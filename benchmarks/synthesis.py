@@ -160,22 +160,12 @@ def _solve(tool: str, problem, setting: dict[str, Any] | None) -> dict[str, Any]
                 "product_states": int(sup.stats["product_states"])}
     if tool == "libfaudes":
         import faudes
-        from symsup.io.faudes_bridge import _full, to_faudes
+        from symsup.io.faudes_bridge import supcon_inputs, to_faudes
         faudes.Verbosity(0) if hasattr(faudes, "Verbosity") else None
         t = time.perf_counter()
         plants, specs = [to_faudes(a) for a in problem.plants], [to_faudes(a) for a in problem.specs]
         t1 = time.perf_counter()
-        g = plants[0]
-        for h in plants[1:]:
-            out = faudes.System()
-            faudes.Parallel(g, h, out)
-            g = out
-        e = specs[0] if specs else _full(g)
-        for h in specs[1:]:
-            out = faudes.System()
-            faudes.Parallel(e, h, out)
-            e = out
-        faudes.InvProject(e, g.Alphabet())
+        g, e = supcon_inputs(plants, specs)
         r = faudes.System()
         faudes.SupCon(g, e, r)
         t2 = time.perf_counter()

@@ -43,21 +43,31 @@ def from_faudes(g, controllability: Mapping[str, bool] | None = None) -> Automat
     return parse_gen(g.ToString(), f"<faudes {g.Name()}>", controllability)
 
 
-def supcon(plants: Sequence[Automaton], specs: Sequence[Automaton]):
-    """libFAUDES' supC: ``SupCon(G, E')`` with G = ‖ plants and E' the specification lifted to Σ_G
-    (``InvProject``, since SupCon wants equal alphabets).  Returns the ``faudes.System`` result."""
+def compose(automata):
+    """The synchronous product (``faudes.Parallel``) of ``faudes`` systems, folded left to right."""
     faudes = _faudes()
-    plant = to_faudes(plants[0])
-    for p in plants[1:]:
+    g = automata[0]
+    for h in automata[1:]:
         out = faudes.System()
-        faudes.Parallel(plant, to_faudes(p), out)
-        plant = out
-    spec = to_faudes(specs[0]) if specs else _full(plant)
-    for s in specs[1:]:
-        out = faudes.System()
-        faudes.Parallel(spec, to_faudes(s), out)
-        spec = out
+        faudes.Parallel(g, h, out)
+        g = out
+    return g
+
+
+def supcon_inputs(plants: Sequence, specs: Sequence):
+    """(G, E') for ``faudes.SupCon`` from ``faudes`` systems: G = ‖ plants, E' = ‖ specs lifted to Σ_G
+    (``InvProject``, since SupCon wants equal alphabets; Σ* when there is no specification)."""
+    faudes = _faudes()
+    plant = compose(list(plants))
+    spec = compose(list(specs)) if specs else _full(plant)
     faudes.InvProject(spec, plant.Alphabet())
+    return plant, spec
+
+
+def supcon(plants: Sequence[Automaton], specs: Sequence[Automaton]):
+    """libFAUDES' supC ``SupCon(G, E')`` of a problem's components; returns the ``faudes.System`` result."""
+    faudes = _faudes()
+    plant, spec = supcon_inputs([to_faudes(p) for p in plants], [to_faudes(s) for s in specs])
     result = faudes.System()
     faudes.SupCon(plant, spec, result)
     return result
