@@ -81,7 +81,8 @@ class Automaton:
                     raise InputError(f"automaton {name!r}: marked state {m!r} is not a state")
                 sid(m)
             mk.append(st_index[m])
-        return cls(name, evs, tuple(state_names), st_index[initial], frozenset(mk), tuple(triples))
+        unique = tuple(dict.fromkeys(triples))  # a transition listed twice is one transition
+        return cls(name, evs, tuple(state_names), st_index[initial], frozenset(mk), unique)
 
     # -- views ---------------------------------------------------------------------------------------------
     @cached_property

@@ -39,3 +39,8 @@ def test_problem_checks_controllability_agreement_and_spec_alphabet():
         Problem([p], [e])
     with pytest.raises(InputError, match="no plant"):
         Problem([], [p])
+
+
+def test_repeated_transition_counts_once():
+    a = Automaton.build("M", {"a": True}, [("I", "a", "W"), ("I", "a", "W")], "I")
+    assert a.num_transitions == 1
