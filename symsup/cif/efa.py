@@ -84,6 +84,31 @@ TRUE = Const(1, BOOL)
 FALSE = Const(0, BOOL)
 
 
+def support(e: Expr) -> set[int]:
+    """The variables ``e`` reads."""
+    if isinstance(e, VarRef):
+        return {e.var}
+    if isinstance(e, Op):
+        out: set[int] = set()
+        for a in e.args:
+            out |= support(a)
+        return out
+    return set()
+
+
+def conjuncts(es: list[Expr]) -> list[Expr]:
+    """The conjuncts of ``es`` (nested ``and`` split, constant true dropped)."""
+    out = []
+    stack = list(es)
+    while stack:
+        e = stack.pop()
+        if isinstance(e, Op) and e.op == "and":
+            stack.extend(e.args)
+        elif not (isinstance(e, Const) and e.value):
+            out.append(e)
+    return out
+
+
 def int_range(e: Expr, efa: "Efa") -> tuple[int, int]:
     """An interval that contains every value of the integer (or coded) expression ``e``."""
     if isinstance(e, Const):

@@ -9,7 +9,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from symsup.cif.efa import Const, Efa, Expr, Op, VarRef
+from symsup.cif.efa import Const, Efa, Expr, Op, VarRef, conjuncts, support
 from symsup.cif.efa import trunc_div, trunc_mod
 from symsup.cif.semantics import options
 from symsup.errors import BudgetExceeded
@@ -66,22 +66,22 @@ _CMP = {"eq": np.equal, "ne": np.not_equal, "lt": np.less, "le": np.less_equal, 
         "ge": np.greater_equal}
 
 
-def support(e: Expr) -> set[int]:
-    """The variables ``e`` reads."""
-    if isinstance(e, VarRef):
-        return {e.var}
-    if isinstance(e, Op):
-        out: set[int] = set()
-        for a in e.args:
-            out |= support(a)
-        return out
-    return set()
-
-
-def _conjuncts(e: Expr) -> list[Expr]:
-    if isinstance(e, Op) and e.op == "and":
-        return _conjuncts(e.args[0]) + _conjuncts(e.args[1])
-    return [e]
+def move(efa: Efa, combo, src: np.ndarray) -> tuple[np.ndarray, int | None]:
+    """Targets of the joint move ``combo`` (one option per automaton) from the rows ``src``: locations and
+    updates applied; the second value is the input variable that then takes any other value, if any."""
+    tgt = src.copy()
+    havoc = None
+    for o in combo:
+        if o.edge is None:
+            continue
+        aut = efa.automata[o.automaton]
+        if aut.loc_var is not None:
+            tgt[:, aut.loc_var] = o.edge.target
+        for var, val in o.edge.updates:
+            tgt[:, var] = evaluate(val, src)
+        if o.edge.havoc is not None:
+            havoc = o.edge.havoc
+    return tgt, havoc
 
 
 def _all(exprs: list[Expr], states: np.ndarray) -> np.ndarray:
@@ -138,10 +138,10 @@ class Enumeration:
     def initial_states(self) -> np.ndarray:
         """Initial states satisfying the plant invariants; conjuncts over one variable prune its values first."""
         efa = self.efa
-        conjuncts = [c for e in efa.initial + efa.plant_invariants for c in _conjuncts(e)]
+        parts = [c for c in conjuncts(efa.initial + efa.plant_invariants)]
         candidates = [np.arange(v.low, v.high + 1, dtype=np.int64) for v in efa.variables]
         rest = []
-        for c in conjuncts:
+        for c in parts:
             sup = support(c)
             if len(sup) == 1:
                 (v,) = sup
@@ -208,19 +208,8 @@ class Enumeration:
                 continue
             rows = np.flatnonzero(m)
             src = states[rows]
-            tgt = src.copy()
             violates = any(o.violates for o in combo)
-            havoc = None
-            for o in combo:
-                if o.edge is None:
-                    continue
-                aut = efa.automata[o.automaton]
-                if aut.loc_var is not None:
-                    tgt[:, aut.loc_var] = o.edge.target
-                for var, val in o.edge.updates:
-                    tgt[:, var] = evaluate(val, src)
-                if o.edge.havoc is not None:
-                    havoc = o.edge.havoc
+            tgt, havoc = move(efa, combo, src)
             if havoc is not None:  # an input variable takes any other value of its domain
                 v = efa.variables[havoc]
                 reps = []

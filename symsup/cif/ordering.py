@@ -16,7 +16,7 @@ from collections import deque
 import numpy as np
 import scipy.sparse as sp
 
-from symsup.cif.efa import Const, Efa, Expr, Op, VarRef
+from symsup.cif.efa import Efa, conjuncts, support
 from symsup.symbolic.ordering import ORDERS as SHARED_ORDERS, hypergraph_order
 
 ORDERS = (*SHARED_ORDERS, "sloan")
@@ -24,31 +24,6 @@ DEFAULT_ORDER = "force"
 
 __all__ = ["DEFAULT_ORDER", "ORDERS", "conjuncts", "hyperedges", "incidence", "model_order", "sloan", "support",
            "variable_order"]
-
-
-def support(e: Expr) -> set[int]:
-    """The variables ``e`` reads."""
-    if isinstance(e, VarRef):
-        return {e.var}
-    if isinstance(e, Op):
-        out: set[int] = set()
-        for a in e.args:
-            out |= support(a)
-        return out
-    return set()
-
-
-def conjuncts(es: list[Expr]) -> list[Expr]:
-    """The conjuncts of ``es`` (nested ``and`` split, constant true dropped)."""
-    out = []
-    stack = list(es)
-    while stack:
-        e = stack.pop()
-        if isinstance(e, Op) and e.op == "and":
-            stack.extend(e.args)
-        elif not (isinstance(e, Const) and e.value):
-            out.append(e)
-    return out
 
 
 def model_order(efa: Efa) -> list[int]:

@@ -28,7 +28,7 @@ import numpy as np
 
 from symsup.cif import ast
 from symsup.cif.efa import BoolT, Const, Efa, EnumT, Expr, VarRef
-from symsup.cif.explicit import _all, evaluate, explore
+from symsup.cif.explicit import _all, evaluate, explore, move
 from symsup.cif.model import CifModel
 from symsup.cif.resolve import load_specification, resolve
 from symsup.cif.supervisor import CifSupervisor, ExplicitCifSupervisor
@@ -239,18 +239,7 @@ class CifSystem:
         for combo in itertools.product(*opts):
             if not all(enabled[id(o)] for o in combo):
                 continue
-            tgt = st.copy()
-            havoc = None
-            for o in combo:
-                if o.edge is None:
-                    continue
-                aut = efa.automata[o.automaton]
-                if aut.loc_var is not None:
-                    tgt[:, aut.loc_var] = o.edge.target
-                for var, val in o.edge.updates:
-                    tgt[:, var] = evaluate(val, st)
-                if o.edge.havoc is not None:
-                    havoc = o.edge.havoc
+            tgt, havoc = move(efa, combo, st)
             if havoc is not None:
                 v = efa.variables[havoc]
                 vals = [x for x in range(v.low, v.high + 1) if x != q[havoc]]
