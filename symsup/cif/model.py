@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
+from typing import Callable
 from pathlib import Path
 
 from symsup.cif import ast
@@ -23,13 +24,18 @@ class CifModel:
         return self.path.stem
 
 
-def load(path: str | Path) -> CifModel:
-    """Parse, resolve and type-check a CIF file (and its imports). Raises InputError on bad or unsupported input."""
+def load(path: str | Path,
+         transform: Callable[[ast.Specification], ast.Specification] | None = None) -> CifModel:
+    """Parse, resolve and type-check a CIF file (and its imports). Raises InputError on bad or unsupported input.
+
+    ``transform`` rewrites the parsed specification before resolution (e.g. to take automata out)."""
     path = Path(path)
     old = sys.getrecursionlimit()
     sys.setrecursionlimit(max(old, 12_000))
     try:
         spec, files = load_specification(path)
+        if transform is not None:
+            spec = transform(spec)
         efa = resolve(spec)
     except RecursionError:
         raise InputError("model too deeply nested", str(path)) from None

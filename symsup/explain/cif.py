@@ -20,7 +20,6 @@ whenever both are explained.
 from __future__ import annotations
 
 import itertools
-import sys
 from pathlib import Path
 from typing import Sequence
 
@@ -29,8 +28,7 @@ import numpy as np
 from symsup.cif import ast
 from symsup.cif.efa import BoolT, Const, Efa, EnumT, Expr, VarRef
 from symsup.cif.explicit import _all, evaluate, explore, move
-from symsup.cif.model import CifModel
-from symsup.cif.resolve import load_specification, resolve
+from symsup.cif.model import CifModel, load
 from symsup.cif.supervisor import CifSupervisor, ExplicitCifSupervisor
 from symsup.errors import InputError, SymsupError
 from symsup.explain import disabled, minimal
@@ -50,28 +48,21 @@ def load_model(path: str | Path, minimal_names: Sequence[str] | None = None
 
     Every top-level automaton named ``minimal_*`` and every one in ``minimal_names`` is taken out; A is made of
     those in ``minimal_names``, or (None or empty) of the ``minimal_*`` ones."""
-    path = Path(path)
-    old = sys.getrecursionlimit()
-    sys.setrecursionlimit(max(old, 12_000))
-    try:
-        spec, files = load_specification(path)
-        names = set(minimal_names or ())
+    names = set(minimal_names or ())
+    chosen: list[ast.Automaton] = []
+
+    def take_out(spec: ast.Specification) -> ast.Specification:
         top = {d.name: d for d in spec.decls if isinstance(d, ast.Automaton) and d.params is None}
         missing = sorted(names - set(top))
         if missing:
             raise InputError(f"--minimal: no top-level automaton named {', '.join(missing)} in the model", str(path))
-        chosen = [d for d in top.values() if (d.name in names if names else d.name.startswith(MINIMAL_PREFIX))]
+        chosen.extend(d for d in top.values() if (d.name in names if names else d.name.startswith(MINIMAL_PREFIX)))
         removed = {id(d) for d in top.values() if d.name in names or d.name.startswith(MINIMAL_PREFIX)}
-        rest = ast.Specification(spec.file, spec.text, tuple(d for d in spec.decls if id(d) not in removed))
-        efa = resolve(rest)
-    except RecursionError:
-        raise InputError("model too deeply nested", str(path)) from None
-    finally:
-        sys.setrecursionlimit(old)
-    if not any(a.kind == "plant" for a in efa.automata):
-        raise InputError("unsupported: specification without plant automata", str(path))
-    flags = dict(efa.events)
-    return CifModel(path, rest, files, efa), [plain_automaton(a, flags) for a in chosen]
+        return ast.Specification(spec.file, spec.text, tuple(d for d in spec.decls if id(d) not in removed))
+
+    model = load(path, take_out)
+    flags = dict(model.efa.events)
+    return model, [plain_automaton(a, flags) for a in chosen]
 
 
 def plain_automaton(a: ast.Automaton, flags: dict[str, bool]) -> Automaton:
