@@ -40,62 +40,49 @@ def load_problem(plants: Sequence[str], specs: Sequence[str]) -> Problem:
         raise exc.located(", ".join(list(plants) + list(specs))) from None
 
 
-def _synthesize(problem: Problem, args: argparse.Namespace, progress: Callable[[str], None] | None):
+def engine_options(args: argparse.Namespace, progress: Callable[[str], None] | None) -> dict[str, Any]:
+    """The engine options of ``synth``/``explain`` flags for ``symsup.synthesize`` (validated there);
+    subcommands without engine flags use the defaults.  ``--max-nodes`` bounds live BDD nodes (symbolic) or
+    enumerated states (explicit)."""
+    def given(*names: str) -> dict[str, Any]:
+        return {k: getattr(args, k) for k in names if getattr(args, k, None) is not None}
     if args.method == "explicit":
-        from symsup.explicit import synthesize
-        return synthesize(problem, progress=progress)
-    from symsup.symbolic import synthesize
-    options = {k: getattr(args, k) for k in ("backend", "order", "strategy", "reorder", "max_nodes", "time_limit")
-               if getattr(args, k, None) is not None}  # subcommands without engine flags use the defaults
-    return synthesize(problem, progress=progress, **options)
-
-
-def _plant_states(problem: Problem, method: str) -> int:
-    if method == "symbolic":
-        from symsup import symbolic
-        if hasattr(symbolic, "plant_states"):
-            return int(symbolic.plant_states(problem))
-    from symsup.explicit import plant_states
-    return plant_states(problem)
+        options = given("time_limit")
+        if getattr(args, "max_nodes", None) is not None:
+            options["max_states"] = args.max_nodes
+    else:
+        options = given("backend", "order", "strategy", "reorder", "max_nodes", "time_limit")
+    return {**options, "progress": progress}
 
 
 def cmd_synth(args: argparse.Namespace) -> int:
+    import symsup
     progress = None if args.quiet else _stderr
     t0 = time.perf_counter()
     if args.model:
         if args.plant or args.spec:
             raise InputError("give either a CIF model or --plant/--spec files, not both")
-        return _synth_cif(args, progress, t0)
-    if not args.plant:
+        from symsup.cif.minimal import load_model  # the model less its minimal_* automata (docs/explain.md)
+        model, _ = load_model(args.model, args.minimal)
+    elif args.plant:
+        model = load_problem(args.plant, args.spec or [])
+    else:
         raise InputError("no plant given (use --plant P.gen ... or a MODEL.cif)")
-    problem = load_problem(args.plant, args.spec or [])
-    sup = _synthesize(problem, args, progress)
-    seconds = time.perf_counter() - t0
-    result: dict[str, Any] = {"plant_states": _plant_states(problem, args.method), **sup.summary(),
-                              "seconds": round(seconds, 6)}
+    options = engine_options(args, progress)
+    sup = symsup.synthesize(model, method=args.method, **options)
+    budgets = {k: v for k, v in options.items() if k in ("max_nodes", "time_limit")}
+    result: dict[str, Any] = {"plant_states": symsup.synthesis.plant_states(model, **budgets),
+                              **sup.summary(), "seconds": round(time.perf_counter() - t0, 6)}
     if args.minimal is not None:  # A ⊆ L(S/G)? (symsup.explain)
-        from symsup.explain.command import minimal_fields
-        result.update(minimal_fields(problem, sup, args.minimal))
+        from symsup.explain.command import cif_minimal_fields, minimal_fields
+        result.update(cif_minimal_fields(args.model, model, sup, args.minimal) if args.model
+                      else minimal_fields(model, sup, args.minimal))
     if args.output:
-        write_gen(sup.to_automaton(Path(args.output).stem), args.output)
-    _report(result, args.json)
-    return 0
-
-
-def _synth_cif(args: argparse.Namespace, progress, t0: float) -> int:
-    from symsup import cif
-    from symsup.explain.cif import load_model  # cif.load, less the minimal_* automata (docs/explain.md)
-    model, _ = load_model(args.model, args.minimal)
-    options = {} if args.method == "explicit" else {"backend": args.backend, "order": args.order,
-                                                     "reorder": args.reorder}
-    sup = cif.synthesize(model, method=args.method, max_nodes=args.max_nodes, time_limit=args.time_limit,
-                         progress=progress, **options)
-    result = {**sup.summary(), "seconds": round(time.perf_counter() - t0, 6)}
-    if args.minimal is not None:
-        from symsup.explain.command import cif_minimal_fields
-        result.update(cif_minimal_fields(args.model, model, sup, args.minimal))
-    if args.output:
-        cif.write_controlled(model, sup, args.output)
+        if args.model:
+            from symsup.cif import write_controlled
+            write_controlled(model, sup, args.output)
+        else:
+            write_gen(sup.to_automaton(Path(args.output).stem), args.output)
     _report(result, args.json)
     return 0
 
@@ -127,7 +114,9 @@ def cmd_dot(args: argparse.Namespace) -> int:
 
 def cmd_explain(args: argparse.Namespace) -> int:
     from symsup.explain.command import run
-    return run(args, load_problem, lambda problem, a: _synthesize(problem, a, None))
+    import symsup
+    return run(args, load_problem,
+               lambda model, a: symsup.synthesize(model, method=a.method, **engine_options(a, None)))
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -136,21 +125,37 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``symsup`` parser: every option's default in ``--help``, enumerated options as ``choices``."""
+    from symsup import __version__
+    from symsup.symbolic.backend import BACKENDS
+    from symsup.symbolic.fixpoints import DEFAULT_STRATEGY, STRATEGIES
+    from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS
+
+    class Formatter(argparse.ArgumentDefaultsHelpFormatter):
+        """``(default: ...)`` after each option's help, except where there is none (``None``: not given)."""
+
+        def _get_help_string(self, action: argparse.Action) -> str | None:
+            return action.help if action.default is None else super()._get_help_string(action)
+
+    fmt: dict[str, Any] = {"formatter_class": Formatter}
     p = argparse.ArgumentParser(prog="symsup", description="Supervisory control synthesis (Ramadge–Wonham), "
-                                "explicit and BDD-based symbolic, with a JAX simulator.")
+                                "explicit and BDD-based symbolic, with a JAX simulator.", **fmt)
+    p.add_argument("--version", action="version", version=f"symsup {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
-    s = sub.add_parser("synth", help="synthesize supC(E, G)")
+    s = sub.add_parser("synth", help="synthesize supC(E, G)", **fmt)
     s.add_argument("model", nargs="?", help="a CIF model (instead of --plant/--spec)")
     s.add_argument("--plant", nargs="+", metavar="P.gen", help="plant components (.gen)")
     s.add_argument("--spec", nargs="+", metavar="E.gen", help="specification components (.gen)")
-    s.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic")
-    s.add_argument("--backend", choices=("cudd", "autoref"), default="cudd", help="BDD package (symbolic)")
-    s.add_argument("--order", default="force", help="static variable order: model, force, cuthill-mckee")
-    s.add_argument("--strategy", default="chaining", help="exploration: chaining or saturation")
+    s.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
+    s.add_argument("--backend", choices=tuple(BACKENDS), default="cudd", help="BDD package (symbolic)")
+    s.add_argument("--order", choices=ORDERS, default=DEFAULT_ORDER, help="static BDD variable order (symbolic)")
+    s.add_argument("--strategy", choices=STRATEGIES, default=DEFAULT_STRATEGY,
+                   help="reachability exploration (symbolic)")
     s.add_argument("--reorder", action="store_true", help="enable CUDD's dynamic sifting")
-    s.add_argument("--max-nodes", type=int, help="live BDD node budget (exit 3 when exceeded)")
-    s.add_argument("--time-limit", type=float, help="time budget in seconds (exit 3 when exceeded)")
+    s.add_argument("--max-nodes", type=int, help="live BDD node budget, none if not given (exit 3 when exceeded)")
+    s.add_argument("--time-limit", type=float, help="time budget in seconds, none if not given (exit 3 when "
+                   "exceeded)")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("-o", "--output", help="write the supervisor (.gen, or .cif for a CIF model)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
@@ -158,30 +163,29 @@ def build_parser() -> argparse.ArgumentParser:
                    "(CIF: the model's minimal_* automata, or the automata NAME ...)")
     s.set_defaults(func=cmd_synth)
 
-    x = sub.add_parser("explain", help="why an event is disabled, why A ⊄ L(S/G), why G ‖ E blocks")
+    x = sub.add_parser("explain", help="why an event is disabled, why A ⊄ L(S/G), why G ‖ E blocks", **fmt)
     from symsup.explain.command import add_arguments
     add_arguments(x)
     x.set_defaults(func=cmd_explain)
 
-    d = sub.add_parser("dot", help="Graphviz drawing of an automaton or of a synthesized supervisor")
+    d = sub.add_parser("dot", help="Graphviz drawing of an automaton or of a synthesized supervisor", **fmt)
     d.add_argument("automaton", nargs="?", help="an automaton (.gen)")
-    d.add_argument("--plant", nargs="+", metavar="P.gen")
-    d.add_argument("--spec", nargs="+", metavar="E.gen")
+    d.add_argument("--plant", nargs="+", metavar="P.gen", help="plant components (.gen): draw their supervisor")
+    d.add_argument("--spec", nargs="+", metavar="E.gen", help="specification components (.gen)")
     d.add_argument("-o", "--output", help="output .dot file (default: stdout)")
     d.set_defaults(func=cmd_dot)
 
-    m = sub.add_parser("demo", help="the seed's four-agent manipulation example, end to end")
-    m.add_argument("--agents", type=int, default=4)
-    m.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic")
+    m = sub.add_parser("demo", help="the seed's four-agent manipulation example, end to end", **fmt)
+    m.add_argument("--agents", type=int, default=4, help="manipulating agents (simulated: 4 only)")
+    m.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
     m.add_argument("--json", metavar="OUT", help="also write the summary as JSON to OUT")
     m.add_argument("--no-sim", action="store_true", help="synthesis only, no simulated rollouts")
     m.add_argument("--envs", type=int, default=1024, help="simulated environments")
     m.add_argument("--steps", type=int, default=400, help="physics steps (5 ms each) per rollout")
-    m.add_argument("--seed", type=int, default=0)
+    m.add_argument("--seed", type=int, default=0, help="random seed of the rollouts")
     m.add_argument("--out-dir", default="demo_out", help="where plots are written")
     m.set_defaults(func=cmd_demo)
     return p
-
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)

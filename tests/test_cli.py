@@ -85,3 +85,33 @@ def test_demo_synthesis_only(capsys, tmp_path):
     summary = json.loads(out_json.read_text())
     assert code == 0 and summary["controlled_states"] > 0 and not summary["empty"]
     assert "rotate" in out  # Ψ disables rotate somewhere: it is only legal in force closure
+
+
+def test_version(capsys):
+    import symsup
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0 and capsys.readouterr().out.strip() == f"symsup {symsup.__version__}"
+
+
+def test_synth_help_shows_defaults_and_choices(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["synth", "--help"])
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps lines
+    assert exc.value.code == 0
+    assert "(default: saturation)" in out and "{chaining,saturation}" in out
+    assert "{model,force,cuthill-mckee,clustered,sloan}" in out and "(default: force)" in out
+    assert "{cudd,autoref}" in out and "(default: symbolic)" in out
+
+
+def test_bad_order_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["synth", "--order", "nope"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "argument --order: invalid choice: 'nope'" in err and "Traceback" not in err
+
+
+def test_version_is_the_installed_distributions():
+    from importlib.metadata import version
+    import symsup
+    assert symsup.__version__ == version("symsup")

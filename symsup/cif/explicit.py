@@ -9,9 +9,9 @@ from typing import Any, Callable
 
 import numpy as np
 
-from symsup.cif.efa import Const, Efa, Expr, Op, VarRef, conjuncts, support
-from symsup.cif.efa import trunc_div, trunc_mod
-from symsup.cif.semantics import options
+from symsup.model.efa import Const, Efa, Expr, Op, VarRef, conjuncts, support
+from symsup.model.efa import trunc_div, trunc_mod
+from symsup.model.semantics import options
 from symsup.errors import BudgetExceeded
 from symsup.explicit.graph import ProductGraph
 

@@ -7,7 +7,7 @@ from typing import Callable
 from pathlib import Path
 
 from symsup.cif import ast
-from symsup.cif.efa import Efa
+from symsup.model.efa import Efa
 from symsup.cif.resolve import load_specification, resolve
 from symsup.errors import InputError
 

@@ -1,4 +1,4 @@
-"""Name resolution and flattening: AST specification (with imports) to the flat :class:`~symsup.cif.efa.Efa`.
+"""Name resolution and flattening: AST specification (with imports) to the flat :class:`~symsup.model.efa.Efa`.
 
 Scopes follow CIF: the specification, groups, automata and component instantiations. A name's first part is
 looked up in the current scope and then outwards (a definition's body looks outwards from where the
@@ -13,7 +13,7 @@ from typing import Any
 
 from symsup.cif import ast
 from symsup.cif.build import parse_specification
-from symsup.cif.efa import (BOOL, TRUE, BoolT, Const, Efa, EfaAutomaton, EfaEdge, EnumT, Expr, IntT, ListT, Op,
+from symsup.model.efa import (BOOL, TRUE, BoolT, Const, Efa, EfaAutomaton, EfaEdge, EnumT, Expr, IntT, ListT, Op,
                             Type, Variable, VarRef, compatible)
 from symsup.cif.typecheck import Typer, error, fold
 from symsup.errors import InputError

@@ -1,11 +1,11 @@
-"""Typing of CIF expressions: AST expressions to the typed IR of :mod:`symsup.cif.efa`, with constant folding
+"""Typing of CIF expressions: AST expressions to the typed IR of :mod:`symsup.model.efa`, with constant folding
 and clear type errors. Names are bound by a callback supplied by :mod:`symsup.cif.resolve`."""
 from __future__ import annotations
 
 from typing import Callable
 
 from symsup.cif import ast
-from symsup.cif.efa import (BOOL, BoolT, Const, EnumT, Expr, IntT, ListT, Op, Type, compatible, trunc_div,
+from symsup.model.efa import (BOOL, BoolT, Const, EnumT, Expr, IntT, ListT, Op, Type, compatible, trunc_div,
                             trunc_mod)
 from symsup.errors import InputError
 

@@ -9,15 +9,15 @@ import tempfile
 from pathlib import Path
 
 from symsup.cif import ast
-from symsup.cif.efa import BoolT, EnumT, Variable
+from symsup.model.efa import BoolT, EnumT, Variable
 from symsup.cif.model import CifModel
 from symsup.cif.parser import GRAMMAR
-from symsup.cif.supervisor import CifSupervisor, Cube
+from symsup.supervisor import Cube, Supervisor
 
 _KEYWORDS = frozenset(re.findall(r'"([a-z]+)"', GRAMMAR.read_text()))
 
 
-def write_controlled(model: CifModel, supervisor: CifSupervisor, path: str | Path) -> None:
+def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path) -> None:
     """Write ``model`` with ``supervisor`` added to ``path`` (temp file, then ``os.replace``)."""
     path = Path(path)
     text = _relocated_text(model, path.resolve().parent)
@@ -33,7 +33,7 @@ def write_controlled(model: CifModel, supervisor: CifSupervisor, path: str | Pat
         raise
 
 
-def supervisor_automaton(model: CifModel, supervisor: CifSupervisor) -> str:
+def supervisor_automaton(model: CifModel, supervisor: Supervisor) -> str:
     """The CIF text of the supervisor automaton."""
     efa = model.efa
     taken = {d.name for d in model.spec.decls if hasattr(d, "name")}

@@ -26,10 +26,11 @@ from typing import Sequence
 import numpy as np
 
 from symsup.cif import ast
-from symsup.cif.efa import BoolT, Const, Efa, EnumT, Expr, VarRef
+from symsup.model.efa import BoolT, Const, Efa, EnumT, Expr, VarRef
 from symsup.cif.explicit import _all, evaluate, explore, move
-from symsup.cif.model import CifModel, load
-from symsup.cif.supervisor import CifSupervisor, ExplicitCifSupervisor
+from symsup.cif.minimal import MINIMAL_PREFIX, load_model
+from symsup.cif.model import CifModel
+from symsup.supervisor import Supervisor
 from symsup.errors import InputError, SymsupError
 from symsup.explain import disabled, minimal
 from symsup.explain.blocking import blocking_witness
@@ -38,67 +39,6 @@ from symsup.explain.result import Explanation, MinimalResult, StateNames, Trace
 from symsup.model.automaton import Automaton, Event
 
 State = tuple[int, ...]
-MINIMAL_PREFIX = "minimal_"
-
-
-# -- loading ---------------------------------------------------------------------------------------------------
-def load_model(path: str | Path, minimal_names: Sequence[str] | None = None
-               ) -> tuple[CifModel, list[Automaton]]:
-    """The model without its minimal-behaviour automata, and the automata of A (see the module docstring).
-
-    Every top-level automaton named ``minimal_*`` and every one in ``minimal_names`` is taken out; A is made of
-    those in ``minimal_names``, or (None or empty) of the ``minimal_*`` ones."""
-    names = set(minimal_names or ())
-    chosen: list[ast.Automaton] = []
-
-    def take_out(spec: ast.Specification) -> ast.Specification:
-        top = {d.name: d for d in spec.decls if isinstance(d, ast.Automaton) and d.params is None}
-        missing = sorted(names - set(top))
-        if missing:
-            raise InputError(f"--minimal: no top-level automaton named {', '.join(missing)} in the model", str(path))
-        chosen.extend(d for d in top.values() if (d.name in names if names else d.name.startswith(MINIMAL_PREFIX)))
-        removed = {id(d) for d in top.values() if d.name in names or d.name.startswith(MINIMAL_PREFIX)}
-        return ast.Specification(spec.file, spec.text, tuple(d for d in spec.decls if id(d) not in removed))
-
-    model = load(path, take_out)
-    flags = dict(model.efa.events)
-    return model, [plain_automaton(a, flags) for a in chosen]
-
-
-def plain_automaton(a: ast.Automaton, flags: dict[str, bool]) -> Automaton:
-    """A CIF automaton without data as an :class:`Automaton` over the model's (absolute) event names."""
-    def err(msg: str, pos: ast.Pos) -> InputError:
-        return InputError(f"minimal automaton {a.name!r}: {msg}", pos.file, pos.line, pos.column)
-    if a.decls:
-        raise err("only locations and edges are allowed (no declarations)", a.pos)
-    names = [loc.name or "*" for loc in a.locations]
-    initial = [loc for loc in a.locations if loc.initial is not None]
-    if len(initial) != 1 or initial[0].initial:
-        raise err("needs exactly one location with a plain 'initial;'", a.pos)
-    trans, used = [], {}
-    for loc in a.locations:
-        if loc.marked:
-            raise err("'marked' with a predicate is not supported", loc.pos)
-        if loc.invariants:
-            raise err("invariants are not supported", loc.pos)
-        for edge in loc.edges:
-            if edge.guards or edge.updates:
-                raise err("guards and updates are not supported", edge.pos)
-            target = edge.target or loc.name or "*"
-            if target not in names:
-                raise err(f"unknown location {target!r}", edge.pos)
-            for ref in edge.events:
-                name = ref.name.lstrip(".")
-                if name not in flags:
-                    raise err(f"unknown event {ref.name!r} (give the absolute name of an event of the model)",
-                              ref.pos)
-                used[name] = flags[name]
-                trans.append((loc.name or "*", name, target))
-    try:
-        return Automaton.build(a.name, used, trans, initial[0].name or "*",
-                               [loc.name or "*" for loc in a.locations if loc.marked is not None], names)
-    except InputError as exc:
-        raise exc.located(a.pos.file) from None
 
 
 # -- the system --------------------------------------------------------------------------------------------------
@@ -336,33 +276,13 @@ class CifSystem:
 
 
 # -- the explainer -----------------------------------------------------------------------------------------------
-def _contains(supervisor: CifSupervisor):
-    if isinstance(supervisor, ExplicitCifSupervisor):
-        kept = {tuple(r) for r in supervisor.states.tolist()}
-        return kept.__contains__
-    from symsup.cif.supervisor import SymbolicCifSupervisor
-    if isinstance(supervisor, SymbolicCifSupervisor):
-        s, b = supervisor.enc.s, supervisor.enc.s.b
-        efa = supervisor.efa
-
-        def contains(q: State) -> bool:
-            assignment = {}
-            for i, x in enumerate(q):
-                n = s.bits[i]
-                for j, name in enumerate(s.cur[i]):
-                    assignment[name] = bool(((x - efa.variables[i].low) >> (n - 1 - j)) & 1)
-            return b.evaluate(supervisor.reach, assignment)
-        return contains
-    raise SymsupError(f"cannot explain a supervisor of type {type(supervisor).__name__}")
-
-
 class CifExplainer:
     """Questions about the supervisor of a CIF model (same answers as :class:`symsup.explain.Explainer`)."""
 
-    def __init__(self, model: CifModel, supervisor: CifSupervisor, system: CifSystem | None = None) -> None:
+    def __init__(self, model: CifModel, supervisor: Supervisor, system: CifSystem | None = None) -> None:
         self.model, self.supervisor = model, supervisor
         self.system = system or CifSystem(model)
-        self.regions = ExplicitRegions(self.system, contains=_contains(supervisor))  # type: ignore[arg-type]
+        self.regions = ExplicitRegions(self.system, contains=supervisor.contains)  # type: ignore[arg-type]
 
     def _single_initial(self) -> None:
         if len(self.system.initials) != 1:

@@ -43,8 +43,9 @@ def minimal_fields(problem: Problem, supervisor: Supervisor, paths: Sequence[str
 
 def cif_minimal_fields(path: str, model, supervisor, names: Sequence[str]) -> dict[str, Any]:
     """``synth MODEL.cif --minimal [NAME ...]``: the fields of :func:`minimal_fields` for a CIF model whose
-    minimal-behaviour automata were taken out by :func:`symsup.explain.cif.load_model`."""
-    from symsup.explain.cif import CifExplainer, load_model
+    minimal-behaviour automata were taken out by :func:`symsup.cif.minimal.load_model`."""
+    from symsup.cif.minimal import load_model
+    from symsup.explain.cif import CifExplainer
     _, automata = load_model(path, names)
     res = CifExplainer(model, supervisor).check_minimal(automata)
     return {"minimal_admitted": res.admitted,
@@ -56,7 +57,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", nargs="?", help="a CIF model (instead of --plant/--spec)")
     p.add_argument("--plant", nargs="+", metavar="P.gen", help="plant components (.gen)")
     p.add_argument("--spec", nargs="+", metavar="E.gen", help="specification components (.gen)")
-    p.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic")
+    p.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
     p.add_argument("--state", help="a state of S/G: q1.q2... (one name per component) or C1=q1,C2=q2,...; "
                    "CIF: name=value,... (automaton=location, variable=value; enough to pick one state)")
     p.add_argument("--event", help="the controllable event to explain")
@@ -103,8 +104,9 @@ def run(args: argparse.Namespace, load_problem, synthesize) -> int:
 
 def run_cif(args: argparse.Namespace) -> int:
     """``symsup explain MODEL.cif ...``: the same questions on the model's enumerated state graph."""
-    from symsup import cif
-    from symsup.explain.cif import CifExplainer, CifSystem, load_model, why_blocking_cif
+    import symsup
+    from symsup.cif.minimal import load_model
+    from symsup.explain.cif import CifExplainer, CifSystem, why_blocking_cif
     from symsup.explain.render import run_dot
     model, automata = load_model(args.model, args.minimal)
     system = CifSystem(model)
@@ -113,7 +115,7 @@ def run_cif(args: argparse.Namespace) -> int:
         ex = why_blocking_cif(system)
         data, text, trace = ex.to_dict(), explanation_text(ex, system), ex.trace
     else:
-        sup = cif.synthesize(model, method=args.method)
+        sup = symsup.synthesize(model, method=args.method)
         explainer = CifExplainer(model, sup, system)
         if args.minimal is not None:
             res = explainer.check_minimal(automata)

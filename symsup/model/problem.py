@@ -12,6 +12,7 @@ from typing import Sequence
 
 from symsup.errors import InputError
 from symsup.model.automaton import Automaton, Event
+from symsup.model.efa import TRUE, Const, Efa, EfaAutomaton, EfaEdge, EnumT, Op, Variable, VarRef, any_of, BOOL
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,3 +59,24 @@ class Problem:
     @cached_property
     def event_index(self) -> dict[str, int]:
         return {e.name: i for i, e in enumerate(self.events)}
+
+    @cached_property
+    def efa(self) -> Efa:
+        """The problem as an EFA under Ramadge–Wonham semantics: component i (``components`` order) is automaton
+        i with location variable i (its states, 0..|Q_i|−1), of kind plant or requirement, alphabet Σ_i and
+        one unguarded edge per transition; no monitors, so a requirement without a σ-edge blocks σ.  Events are
+        ``events`` in order, so state tuples and event indices mean the same in both forms."""
+        index = self.event_index
+        variables, automata, initial, marked = [], [], [], []
+        for i, a in enumerate(self.components):
+            t = EnumT(a.states, a.name)
+            variables.append(Variable(a.name, "loc", t, 0, a.num_states - 1, owner=i))
+            ev = [index[e.name] for e in a.events]
+            edges = [EfaEdge(ev[e], s, d, TRUE, ()) for s, e, d in a.transitions]
+            kind = "plant" if i < len(self.plants) else "requirement"
+            automata.append(EfaAutomaton(a.name, kind, a.states, i, frozenset(ev), frozenset(), edges, ()))
+            at = [Op("eq", (VarRef(i, t), Const(q, t)), BOOL) for q in sorted(a.marked)]
+            initial.append(Op("eq", (VarRef(i, t), Const(a.initial, t)), BOOL))
+            marked.append(TRUE if len(a.marked) == a.num_states else any_of(at))
+        return Efa(variables, [(e.name, e.controllable) for e in self.events], automata, initial, marked,
+                   [], [], {}, {})

@@ -29,6 +29,7 @@ from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.relations import Cluster
 
 STRATEGIES = ("chaining", "saturation")
+DEFAULT_STRATEGY = "saturation"
 FIXPOINT_ORDERS = ("ctrl-nb-reach", "nb-ctrl-reach", "reach-ctrl-nb-reach", "reach-nb-ctrl-reach",
                    "ctrl-nb", "nb-ctrl")
 

@@ -1,7 +1,7 @@
-"""Guards of the controllable events.
+"""Guards of the controllable events: the one derivation, for every model.
 
 For σ ∈ Σc the guard is the set of supervisor states where σ may occur: g_σ = X ∧ Pre_{T_σ}(X) (the plant and
-the specifications enable σ and the successor is a supervisor state).  Ψ(σ, x) = g_σ(x) wherever it matters,
+the requirements enable σ and a successor is a supervisor state).  Ψ(σ, x) = g_σ(x) wherever it matters,
 i.e. on the care set X ∧ PE_σ (a supervisor state where the plant enables σ), so g_σ is simplified with
 Coudert–Madre ``restrict`` against that care set; the unsimplified BDD is kept when restrict does not make
 it smaller.
@@ -12,14 +12,20 @@ from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.relations import Relations
 
 
+def allowed(b: Backend, rels: Relations, event: str, reach: Node) -> Node:
+    """X ∧ Pre_{T_σ}(X): the supervisor states where σ leads into X."""
+    r = rels.events[event]
+    return b.preimage(r.rel, reach, r.qnext, r.to_next) & reach
+
+
 def compute_guards(b: Backend, rels: Relations, reach: Node) -> dict[str, Node]:
     """g_σ for every σ ∈ Σc, restricted to the care set X ∧ PE_σ."""
     guards: dict[str, Node] = {}
     for name, r in rels.events.items():
         if not r.controllable:
             continue
-        allowed = b.preimage(r.rel, reach, r.qnext, r.to_next) & reach
+        full = allowed(b, rels, name, reach)
         care = reach & r.plant_enabled
-        g = b.restrict(allowed, care) if care != b.false else b.false
-        guards[name] = g if b.dag_size(g) <= b.dag_size(allowed) else allowed
+        g = b.restrict(full, care) if care != b.false else b.false
+        guards[name] = g if b.dag_size(g) <= b.dag_size(full) else full
     return guards

@@ -1,11 +1,9 @@
-"""The symbolic engine's result: S held as BDDs.
+"""The symbolic engine's result: S held as BDDs, for any model (problems and CIF alike).
 
-X (the supervisor's states) is the BDD ``controlled`` = R over the current variables of the encoding;
-ξ(σ, x) = δ_{G‖E}(σ, x) for x ∈ X whenever that successor is in X.  For σ ∈ Σc, ``guards[σ]`` is g_σ with
-Ψ(σ, x) = g_σ(x) for every x ∈ X where the plant enables σ (elsewhere the guard's value is unspecified: it
-was simplified against that care set); Ψ(σ, x) = 1 for σ ∈ Σu.  The variable layout is ``encoding``
-(:class:`symsup.symbolic.encoding.Encoding`); :meth:`SymbolicSupervisor.psi_functions` and
-:attr:`SymbolicSupervisor.state_bits` are what ``jaxsim.des.node_table_from_bdds(sup.backend.bdd, ...)`` takes.
+X (the supervisor's states) is the BDD ``controlled`` over the current variables of the encoding;
+ξ(σ, x) = T_σ(x, x') for x, x' ∈ X.  For σ ∈ Σc, ``guards[σ]`` is g_σ with Ψ(σ, x) = g_σ(x) for every x ∈ X
+where the plant enables σ (elsewhere its value is unspecified: it was simplified against that care set);
+Ψ(σ, x) = 1 for σ ∈ Σu.  The variable layout is ``encoding`` (:class:`symsup.symbolic.encoding.Encoding`).
 """
 from __future__ import annotations
 
@@ -15,14 +13,15 @@ from typing import Any, Sequence
 import numpy as np
 
 from symsup.errors import SymsupError
-from symsup.model.automaton import Automaton
+from symsup.model.efa import Efa
 from symsup.model.problem import Problem
-from symsup.supervisor import Supervisor
+from symsup.supervisor import MAX_EXPLICIT_STATES, Cube, PsiNodes, State, Supervisor
 from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.encoding import Encoding
+from symsup.symbolic.export import export_nodes
 from symsup.symbolic.relations import Relations
 
-MAX_EXPLICIT_STATES = 200_000
+MAX_CUBES = 200_000
 
 
 class SymbolicSupervisor(Supervisor):
@@ -31,18 +30,15 @@ class SymbolicSupervisor(Supervisor):
 
     method = "symbolic"
 
-    def __init__(self, problem: Problem, backend: Backend, encoding: Encoding, relations: Relations,
-                 controlled: Node, guards: dict[str, Node], stats: dict[str, Any], reachable: bool) -> None:
-        self.problem = problem
-        self.backend = backend
-        self.encoding = encoding
-        self.relations = relations
+    def __init__(self, model: Efa, problem: Problem | None, backend: Backend, encoding: Encoding,
+                 relations: Relations, controlled: Node, guards: dict[str, Node], stats: dict[str, Any],
+                 reachable: bool) -> None:
+        self.model, self.problem = model, problem
+        self.backend, self.encoding, self.relations = backend, encoding, relations
         self.controlled = controlled
-        self.guards = guards
+        self._guards = guards
         self.stats = stats
         self.reachable = reachable
-        self._tables = [a.table() for a in problem.components]
-        self._bits = [cv.bits for cv in encoding.components]
 
     # -- counts ----------------------------------------------------------------------------------------------
     @cached_property
@@ -51,86 +47,154 @@ class SymbolicSupervisor(Supervisor):
 
     @cached_property
     def controlled_transitions(self) -> int:
-        """|ξ| = Σ_σ |X ∧ Pre_{T_σ}(X)| (δ is deterministic, so each (x, σ) is one transition)."""
+        """|ξ| = Σ_σ |{(x, x') : x, x' ∈ X, T_σ(x, x')}| (per event: events of one cluster count apart)."""
         b, x = self.backend, self.controlled
         if x == b.false:
             return 0
         cur = list(self.encoding.current_vars)
-        return sum(b.count(x & b.preimage(r.rel, x, r.qnext, r.to_next), cur)
-                   for r in self.relations.events.values() if r.rel != b.false)
+        total = 0
+        for r in self.relations.events.values():
+            if r.rel == b.false:
+                continue
+            if r.deterministic:  # one successor per (x, σ): count the sources
+                total += b.count(x & b.preimage(r.rel, x, r.qnext, r.to_next), cur)
+            else:
+                total += b.count(x & r.rel & self.encoding.primed(x, r.written), cur + r.qnext)
+        return total
 
     # -- queries -----------------------------------------------------------------------------------------------
-    def contains(self, state: Sequence[int]) -> bool:
-        """x ∈ X for a product state tuple (one state index per component of ``problem.components``)."""
-        return self.backend.evaluate(self.controlled, self.encoding.assignment(state))
+    def _holds(self, u: Node, state: State) -> bool:
+        return self.backend.evaluate(u, self.encoding.assignment(state))
+
+    def contains(self, state: State) -> bool:
+        return self._holds(self.controlled, state)
+
+    @property
+    def guards(self) -> dict[str, Node]:
+        return self._guards
 
     def guard(self, event: str) -> Node:
         """g_σ of a controllable event (a BDD over current variables of ``encoding``)."""
         try:
-            return self.guards[event]
+            return self._guards[event]
         except KeyError:
-            raise SymsupError(f"{event!r} is not a controllable event of the problem") from None
+            raise SymsupError(f"{event!r} is not a controllable event of the model") from None
+
+    def plant_enables(self, event: str, state: State) -> bool:
+        self.event_index(event)
+        return self._holds(self.relations.events[event].plant_enabled, state)
+
+    def psi(self, event: str, state: State) -> bool:
+        e = self.event_index(event)
+        return not self.model.events[e][1] or self._holds(self.guard(event), state)
 
     def psi_functions(self) -> list[Node]:
-        """Ψ(σ_e, ·) for the events of ``problem.events`` in order: g_σ for σ ∈ Σc, the constant true for σ ∈ Σu."""
-        return [self.guards[e.name] if e.controllable else self.backend.true for e in self.problem.events]
+        """Ψ(σ_e, ·) for the events of the model in order: g_σ for σ ∈ Σc, the constant true for σ ∈ Σu."""
+        return [self._guards[n] if c else self.backend.true for n, c in self.model.events]
 
     @property
     def state_bits(self) -> list[tuple[str, ...]]:
-        """For each component (``problem.components`` order) its current-state variables, MSB first."""
-        return [cv.current for cv in self.encoding.components]
+        """For each model variable its current-state BDD variables, MSB first."""
+        return [vb.current for vb in self.encoding.components]
 
-    def plant_enables(self, event: str, state: Sequence[int]) -> bool:
-        """δ_G(σ, q)! for the plant part q of a product state tuple."""
-        r = self.relations.events[event]
-        e = [self.problem.components[i].event_index[event] for i in r.plant_comps]
-        return all(self._tables[i][int(state[i]), k] >= 0 for i, k in zip(r.plant_comps, e))
-
-    def enabled(self, event: str, state: Sequence[int]) -> bool:
-        """Whether σ may occur at x ∈ X in S/G: the plant enables it and Ψ(σ, x) = 1."""
-        if not self.plant_enables(event, state):
-            return False
-        if not self.problem.events[self.problem.event_index[event]].controllable:
-            return True
-        return self.backend.evaluate(self.guard(event), self.encoding.assignment(state))
+    def psi_nodes(self, care: str = "controlled") -> PsiNodes:
+        if care not in ("controlled", "all"):
+            raise ValueError(f"unknown care set {care!r} (choose from controlled, all)")
+        functions = self.psi_functions()
+        if care == "all":
+            functions = [f & self.controlled if c else f for f, (_, c) in zip(functions, self.model.events)]
+        return export_nodes(self.backend.bdd, functions, self.state_bits)
 
     # -- explicit form -------------------------------------------------------------------------------------------
-    def state_tuples(self, max_states: int = MAX_EXPLICIT_STATES) -> np.ndarray:
-        """X as an ``int`` array, one row per state (initial state first when it is in X)."""
+    def _pick(self, u: Node, variables: Sequence[str]) -> list[dict[str, bool]]:
+        return list(self.backend.bdd.pick_iter(u, care_vars=set(variables)))
+
+    def _check_size(self, max_states: int) -> None:
         n = self.controlled_states
         if n > max_states:
             raise SymsupError(f"the supervisor has {n} states, more than the {max_states} that can be "
                               f"converted to an explicit automaton; raise max_states or keep it symbolic")
-        b, enc = self.backend, self.encoding
-        rows = [enc.decode(a) for a in b.bdd.pick_iter(self.controlled, care_vars=set(enc.current_vars))]
-        x0 = tuple(a.initial for a in self.problem.components)
-        rows.sort(key=lambda t: t != x0)
-        return np.asarray(rows, dtype=np.int64).reshape(len(rows), len(self.problem.components))
 
-    def to_automaton(self, name: str = "S", max_states: int = MAX_EXPLICIT_STATES) -> Automaton:
-        """S as an explicit automaton, states named ``q1.q2...`` like the explicit engine's."""
-        events = self.problem.events
-        if self.empty:
-            return Automaton(name, events, ("empty",), 0, frozenset(), (), True)
-        tuples = self.state_tuples(max_states)
-        comps = self.problem.components
-        index = {tuple(r): k for k, r in enumerate(tuples.tolist())}
-        trans: list[tuple[int, int, int]] = []
-        for e, ev in enumerate(events):
-            parts = self.relations.events[ev.name].comps
-            dst = tuples.copy()
-            ok = np.ones(len(tuples), dtype=bool)
-            for i in parts:
-                nxt = self._tables[i][tuples[:, i], comps[i].event_index[ev.name]]
-                ok &= nxt >= 0
-                dst[:, i] = nxt
-            for x in np.flatnonzero(ok).tolist():
-                y = index.get(tuple(dst[x].tolist()))
-                if y is not None:
-                    trans.append((x, e, y))
-        marked = frozenset(k for k, r in enumerate(tuples.tolist())
-                           if all(r[i] in comps[i].marked for i in range(len(comps))))
-        names = tuple(".".join(c.states[q] for c, q in zip(comps, r)) for r in tuples.tolist())
-        if len(set(names)) != len(names):
-            names = tuple(f"x{k}" for k in range(len(names)))
-        return Automaton(name, events, names, 0, marked, tuple(sorted(trans)), True)
+    @cached_property
+    def _rows(self) -> np.ndarray:
+        enc, init = self.encoding, self.relations.initial
+        first = {enc.decode(a) for a in self._pick(self.controlled & init, enc.current_vars)}
+        rows = sorted((enc.decode(a) for a in self._pick(self.controlled, enc.current_vars)),
+                      key=lambda t: t not in first)
+        return np.asarray(rows, dtype=np.int64).reshape(len(rows), len(self.model.variables))
+
+    def state_tuples(self, max_states: int = MAX_EXPLICIT_STATES) -> np.ndarray:
+        self._check_size(max_states)
+        return self._rows
+
+    def marked_rows(self, max_states: int = MAX_EXPLICIT_STATES) -> np.ndarray:
+        enc = self.encoding
+        marked = {enc.decode(a) for a in self._pick(self.controlled & self.relations.marked, enc.current_vars)}
+        return np.array([tuple(r) in marked for r in self.state_tuples(max_states).tolist()], dtype=bool)
+
+    def initial_count(self) -> int:
+        return self.backend.count(self.controlled & self.relations.initial, list(self.encoding.current_vars))
+
+    def transitions(self, max_states: int = MAX_EXPLICIT_STATES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        rows = self.state_tuples(max_states)
+        index = {tuple(r): k for k, r in enumerate(rows.tolist())}
+        enc, b, x = self.encoding, self.backend, self.controlled
+        src, ev, dst = [], [], []
+        for r in self.relations.events.values():
+            if r.rel == b.false:
+                continue
+            pairs = x & r.rel & enc.primed(x, r.written)
+            for a in self._pick(pairs, enc.current_vars + tuple(r.qnext)):
+                s = enc.decode(a)
+                d = list(s)
+                for i in r.written:
+                    vb = enc.components[i]
+                    d[i] = vb.low + int("".join("1" if a[n] else "0" for n in vb.next) or "0", 2)
+                src.append(index[s])
+                ev.append(r.index)
+                dst.append(index[tuple(d)])
+        return (np.asarray(src, dtype=np.int64), np.asarray(ev, dtype=np.int64), np.asarray(dst, dtype=np.int64))
+
+    # -- cubes (the CIF writer) ------------------------------------------------------------------------------------
+    def guard_cubes(self, event: int) -> list[Cube]:
+        return self._cubes(self.guard(self.model.events[event][0]))
+
+    def initial_cubes(self) -> list[Cube]:
+        b, init = self.backend, self.relations.initial
+        g = b.restrict(init & self.controlled, init) if init != b.false else b.false
+        return self._cubes(g)
+
+    def initial_restricted(self) -> bool:
+        return (self.relations.initial & ~self.controlled) != self.backend.false
+
+    def _cubes(self, u: Node) -> list[Cube]:
+        """The paths of ``u`` to ⊤ as cubes (variable → the values its fixed bits admit)."""
+        b, enc = self.backend, self.encoding
+        owner = {n: (vb.index, j) for vb in enc.components for j, n in enumerate(vb.current)}
+        out: list[Cube] = []
+        stack: list[tuple[Node, dict[str, bool]]] = [(u, {})]
+        while stack:
+            w, fixed = stack.pop()
+            if w == b.false:
+                continue
+            if w == b.true:
+                if len(out) >= MAX_CUBES:
+                    raise SymsupError("supervisor guard too large to write as cubes")
+                out.append(self._to_cube(fixed, owner))
+                continue
+            var, lo, hi = b.cofactors(w)
+            stack.append((hi, {**fixed, var: True}))
+            stack.append((lo, {**fixed, var: False}))
+        return out
+
+    def _to_cube(self, fixed: dict[str, bool], owner: dict[str, tuple[int, int]]) -> Cube:
+        bits: dict[int, dict[int, bool]] = {}
+        for name, val in fixed.items():
+            i, j = owner[name]
+            bits.setdefault(i, {})[j] = val
+        cube: Cube = {}
+        for i, bs in bits.items():
+            vb = self.encoding.components[i]
+            cube[i] = frozenset(x for x in range(vb.low, vb.low + vb.size)
+                                if all(((x - vb.low) >> (vb.bits - 1 - j)) & 1 == int(bit) for j, bit in bs.items()))
+        return cube

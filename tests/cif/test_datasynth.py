@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import pytest
 
-from symsup.cif import load, synthesize
-from symsup.cif.ordering import DEFAULT_ORDER, ORDERS
+from symsup import synthesize
+from symsup.cif import load
+from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS
 from symsup.errors import InputError
 
 SECOND_ORDER = "model"
@@ -26,7 +27,8 @@ def test_datasynth_models(method: str, order: str, datasynth, capsys: pytest.Cap
             assert "unsupported" in exc.message, f"{name}: rejected without 'unsupported': {exc}"
             tally["unsupported"] += 1
             continue
-        got = synthesize(model, method=method, order=order).controlled_states
+        options = {"order": order} if method == "symbolic" else {}
+        got = synthesize(model, method=method, **options).controlled_states
         if got == count:
             tally["matched"] += 1
         else:

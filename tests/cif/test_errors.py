@@ -41,7 +41,7 @@ def test_valid_model_loads(tmp_path: Path) -> None:
 def test_rejections(tmp_path: Path, text: str, message: str, line: int | None) -> None:
     with pytest.raises(InputError) as exc:
         model = _load(tmp_path, text)
-        from symsup.cif import synthesize
+        from symsup import synthesize
         synthesize(model)
     assert message in exc.value.message
     if line is not None:

@@ -7,7 +7,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from symsup.cif import load, synthesize
+from symsup import synthesize
+from symsup.cif import load
 from symsup.errors import BudgetExceeded, InputError
 
 TOKENS = [" ", ";", ":", ",", "(", ")", "[", "]", "{", "}", "..", ".", "=", ":=", "+", "-", "*", "div", "mod",

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from importlib.resources import files
 
-from symsup.cif import load, synthesize
+from symsup import synthesize
+from symsup.cif import load
 from symsup.examples.manipulation import manipulation_problem
 from symsup.explicit.synthesis import synthesize as synthesize_automata
 

@@ -7,9 +7,10 @@ import sys
 
 import pytest
 
-from symsup.cif import load, synthesize
-from symsup.cif.ordering import ORDERS, hyperedges, model_order, variable_order
-from symsup.errors import BudgetExceeded
+from symsup import synthesize
+from symsup.cif import load
+from symsup.symbolic.ordering import ORDERS, hyperedges, model_order, variable_order
+from symsup.errors import BudgetExceeded, InputError
 
 MODEL = "dining_philosophers/dining_philosophers.cif"
 
@@ -19,13 +20,13 @@ def test_orders_are_permutations(order: str, benchmarks) -> None:
     efa = load(benchmarks / MODEL).efa
     got = variable_order(efa, order)
     assert sorted(got) == list(range(len(efa.variables)))
-    assert all(len(h) > 1 and h <= set(got) for h in hyperedges(efa))
+    assert all(h and h <= set(got) for h in hyperedges(efa))
     if order == "model":
         assert got == model_order(efa)
 
 
 def test_unknown_order(benchmarks) -> None:
-    with pytest.raises(ValueError, match="unknown variable order"):
+    with pytest.raises(InputError, match="order: 'nope' is not one of"):
         synthesize(load(benchmarks / MODEL), order="nope")
 
 

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from symsup.cif import load, synthesize, write_controlled
+from symsup import synthesize
+from symsup.cif import load, write_controlled
 from symsup.errors import InputError
 
 

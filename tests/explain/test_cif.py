@@ -8,9 +8,11 @@ from pathlib import Path
 
 import pytest
 
+import symsup
 from symsup import cif
 from symsup.cli import main
-from symsup.explain.cif import CifExplainer, CifSystem, load_model, why_blocking_cif
+from symsup.cif.minimal import load_model
+from symsup.explain.cif import CifExplainer, CifSystem, why_blocking_cif
 
 MODEL = """
 controllable start, stop;
@@ -84,7 +86,7 @@ def dp(tmp_path_factory):
 def _explainers(path, names=None):
     model, automata = load_model(path, names)
     system = CifSystem(model)
-    return system, automata, {m: CifExplainer(model, cif.synthesize(model, method=m), system)
+    return system, automata, {m: CifExplainer(model, symsup.synthesize(model, method=m), system)
                               for m in ("explicit", "symbolic")}
 
 

@@ -6,7 +6,7 @@ import pytest
 from symsup.examples.textbook import small_factory_chain
 from symsup.symbolic.backend import make_backend
 from symsup.symbolic.encoding import Encoding
-from symsup.symbolic.ordering import ORDERS, component_order, incidence, span
+from symsup.symbolic.ordering import ORDERS, incidence, model_order, span, variable_order
 
 from symbolic_helpers import random_problem
 
@@ -14,7 +14,7 @@ from symbolic_helpers import random_problem
 @pytest.mark.parametrize("backend", ["cudd", "autoref"])
 def test_codes_roundtrip_and_valid(backend):
     p = random_problem(7)
-    enc = Encoding(p, component_order(p, "force"))
+    enc = Encoding(p.efa, variable_order(p.efa, "force"))
     b = make_backend(backend, enc.variables)
     enc.bind(b)
     for cv in enc.components:
@@ -32,14 +32,16 @@ def test_codes_roundtrip_and_valid(backend):
 @pytest.mark.parametrize("method", ORDERS)
 def test_orders_are_permutations(method):
     p = small_factory_chain(6, 2)
-    order = component_order(p, method)
+    order = variable_order(p.efa, method)
     assert sorted(order) == list(range(len(p.components)))
 
 
 def test_force_does_not_increase_span():
     p = small_factory_chain(8, 2)
-    inc = incidence(p)
-    assert span(inc, component_order(p, "force")) <= span(inc, component_order(p, "model"))
+    model = model_order(p.efa)
+    assert model == list(range(len(p.components)))  # a problem's model order: plants, then specifications
+    inc = incidence(p.efa, model)
+    assert span(inc, variable_order(p.efa, "force")) <= span(inc, model)
 
 
 def test_restrict_agrees_on_care_set():

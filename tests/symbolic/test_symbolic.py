@@ -92,9 +92,9 @@ def test_shared_generator_many(block):
 def test_clustered_order_and_plant_states():
     from symsup.examples.large import factory_network
     from symsup.symbolic import plant_states
-    from symsup.symbolic.ordering import component_order
+    from symsup.symbolic.ordering import variable_order
     p = factory_network(2, 3)
-    order = component_order(p, "clustered")
+    order = variable_order(p.efa, "clustered")
     assert sorted(order) == list(range(len(p.components)))
     assert synthesize(p, order="clustered").controlled_states == explicit.synthesize(p).controlled_states
     for q in (p, small_factory_chain(3, 2), random_problem(7)):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from symsup.cif.efa import EfaAutomaton, EfaEdge
+from symsup.model.efa import EfaAutomaton, EfaEdge
 
 STAY = None  # the "no edge enabled, stay" option of a monitoring automaton
 

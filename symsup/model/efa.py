@@ -1,8 +1,13 @@
-"""The flat extended finite automaton (EFA) that synthesis works on, and its typed expression IR.
+"""The one intermediate model both engines work on: flat extended finite automata (EFA), with a typed
+expression IR.
 
 Every state variable is integer coded: booleans as 0/1, enumeration literals and locations by their index,
-integers by value, with the domain ``low..high``. Automata with several locations get a location variable.
-:mod:`symsup.cif.resolve` builds an :class:`Efa` from the AST; both engines consume it.
+integers by value, with the domain ``low..high``. A state of the EFA is one value per variable (the order of
+:attr:`Efa.variables`). Automata are plants, requirements, supervisors or input-variable automata; each event
+σ has per-automaton edges (location, guard, updates), and the model has initial, marked and invariant
+predicates. Two front ends compile into it: :meth:`symsup.model.problem.Problem.efa` (plain automata under
+Ramadge–Wonham semantics: one location variable per component, a requirement without a σ-edge blocks σ) and
+:mod:`symsup.cif.resolve` (CIF, after resolution and type checks).
 """
 from __future__ import annotations
 
@@ -208,6 +213,13 @@ class EfaAutomaton:
         return Op("eq", (VarRef(self.loc_var, t), Const(loc, t)), BOOL)
 
     @property
+    def is_plain(self) -> bool:
+        """A location automaton without data: unguarded edges, no updates, no monitors."""
+        return (self.loc_var is not None and not self.variables and not self.monitors and self.kind != "input"
+                and all(e.updates == () and e.havoc is None and isinstance(e.guard, Const) and e.guard.value
+                        for e in self.edges))
+
+    @property
     def restricting(self) -> bool:
         """Plants and supervisors restrict what the plant can do; requirements restrict what is allowed."""
         return self.kind != "requirement"
@@ -215,6 +227,9 @@ class EfaAutomaton:
 
 @dataclass(eq=False)
 class Efa:
+    """The model: variables, events (Σ with Σc flags), automata, and the initial, marked and invariant
+    predicates (lists of conjuncts)."""
+
     variables: list[Variable]
     events: list[tuple[str, bool]]  # (absolute name, controllable)
     automata: list[EfaAutomaton]
@@ -226,4 +241,37 @@ class Efa:
     requirement_needs: dict[int, list[Expr]]
 
     def participants(self, event: int) -> list[int]:
+        """The automata whose alphabet contains ``event`` (the others do not take part in it)."""
         return [i for i, a in enumerate(self.automata) if event in a.alphabet]
+
+    @property
+    def event_index(self) -> dict[str, int]:
+        return {n: i for i, (n, _) in enumerate(self.events)}
+
+    def plant_part(self) -> "Efa":
+        """The plant alone (G without E): requirement automata, invariants and exclusions dropped; the
+        variables stay (the requirements' own ones keep only their initial values)."""
+        return Efa(self.variables, self.events, [a for a in self.automata if a.kind != "requirement"],
+                   self.initial, self.marked, self.plant_invariants, [], self.plant_needs, {})
+
+    def requirement_variables(self) -> list[int]:
+        """The variables owned by requirement automata (their locations and discrete variables)."""
+        return sorted({v for a in self.automata if a.kind == "requirement"
+                       for v in ([a.loc_var] if a.loc_var is not None else []) + list(a.variables)})
+
+    @property
+    def plain(self) -> bool:
+        """Every automaton is a plain location automaton (no guards, updates, data or invariants): the form
+        :meth:`Problem.efa` produces, for which the engines take their table/cube fast paths."""
+        return (not self.plant_invariants and not self.requirement_invariants and not self.plant_needs
+                and not self.requirement_needs and all(a.is_plain for a in self.automata))
+
+
+def any_of(terms: list[Expr]) -> Expr:
+    """The disjunction of ``terms`` as a balanced tree (depth log n), FALSE when empty."""
+    if not terms:
+        return FALSE
+    while len(terms) > 1:
+        terms = [Op("or", (terms[k], terms[k + 1]), BOOL) if k + 1 < len(terms) else terms[k]
+                 for k in range(0, len(terms), 2)]
+    return terms[0]
