@@ -3,8 +3,9 @@
 1. read the bundled plant and specifications (``symsup/examples/data/manipulation4``) — or build the N-agent
    version — and synthesize supC with the chosen engine;
 2. print the supervisor's summary (states, transitions, what Ψ disables);
-3. unless ``--no-sim``, hand the supervisor to the JAX simulator (:mod:`jaxsim.manipulation.demo`): supervised
-   and unsupervised rollouts, plots and a JSON summary.
+3. unless ``--no-sim``, hand the supervisor to the JAX simulator through its documented entry point
+   :func:`jaxsim.manipulation.demo.run_demo` (present with the ``sim`` extra; symsup itself never imports
+   jaxsim otherwise): supervised and unsupervised rollouts, plots and a JSON summary.
 """
 from __future__ import annotations
 
@@ -12,13 +13,16 @@ import argparse
 import json
 import time
 from collections import Counter
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from rich.console import Console
-from rich.table import Table
-
+import symsup
+from symsup.errors import SymsupError
 from symsup.io.atomic import write_text_atomic
 from symsup.model.problem import Problem
+from symsup.supervisor import Supervisor
+
+if TYPE_CHECKING:
+    from rich.console import Console
 
 
 def load_problem(agents: int) -> Problem:
@@ -29,29 +33,22 @@ def load_problem(agents: int) -> Problem:
     return manipulation_problem(agents)
 
 
-def synthesize(problem: Problem, method: str, console: Console):
+def synthesize(problem: Problem, method: str, console: "Console") -> Supervisor:
     with console.status(f"synthesizing supC ({method})") as status:
-        def progress(msg: str) -> None:
-            status.update(msg)
-        if method == "explicit":
-            from symsup.explicit import synthesize as run
-            return run(problem, progress=progress)
-        from symsup.symbolic import synthesize as run
-        return run(problem, progress=progress)
+        return symsup.synthesize(problem, method=method, progress=status.update)
 
 
-def disabled_event_counts(sup) -> Counter:
-    """How many supervisor states disable each controllable event (explicit supervisors)."""
-    counts: Counter = Counter()
-    if hasattr(sup, "disabled"):
-        names = [e.name for e in sup.problem.events]
-        for e, n in enumerate(sup.disabled.sum(axis=0).tolist()):
-            if n:
-                counts[names[e]] = n
-    return counts
+def disabled_event_counts(sup: Supervisor) -> Counter:
+    """How many supervisor states disable each controllable event."""
+    return Counter(sup.disabled_counts())
 
 
 def run(args: argparse.Namespace) -> int:
+    try:
+        from rich.console import Console
+        from rich.table import Table
+    except ImportError:
+        raise SymsupError("symsup demo needs the 'sim' extra: pip install 'symsup[sim]'") from None
     console = Console(stderr=True)
     out = Console()
     problem = load_problem(args.agents)
@@ -85,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _simulate(sup, args: argparse.Namespace, console: Console) -> dict[str, Any]:
+def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
     try:
         from jaxsim.manipulation.demo import run_demo
     except ImportError as exc:

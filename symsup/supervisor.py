@@ -96,6 +96,14 @@ class Supervisor(abc.ABC):
         return [n for n, c in self.model.events
                 if c and self.plant_enables(n, state) and not self.psi(n, state)]
 
+    def disabled_counts(self) -> dict[str, int]:
+        """Per σ ∈ Σc, |{x ∈ X : the plant enables σ at x, Ψ(σ, x) = 0}| (events Ψ never disables omitted)."""
+        counts: dict[str, int] = {}
+        for row in self.state_tuples().tolist():
+            for n in self.disabled_events(row):
+                counts[n] = counts.get(n, 0) + 1
+        return counts
+
     def event_index(self, event: str) -> int:
         try:
             return self.model.event_index[event]

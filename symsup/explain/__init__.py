@@ -19,23 +19,26 @@ from symsup.explain.system import ProductSystem
 from symsup.errors import SymsupError
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
-from symsup.supervisor import ExplicitSupervisor, Supervisor
+from symsup.supervisor import Supervisor
 
 __all__ = ["Explainer", "check_minimal", "why_disabled", "why_removed", "why_blocking", "Explanation",
            "MinimalResult", "Trace"]
 
 
-def regions_for(system: ProductSystem, supervisor: Supervisor) -> Regions:
-    """The engine-specific regions of ``supervisor``: explicit arrays, or BDD layers for a symbolic one."""
+def regions_for(system: ProductSystem, supervisor: Supervisor, engine: str | None = None) -> Regions:
+    """The regions of ``supervisor``'s questions, computed by ``engine`` (default: the engine that synthesized
+    it): explicit arrays on the reachable product, or BDD layers for products too large to enumerate.  Either
+    way X is the supervisor's own ``contains``, so the two engines' supervisors are checked against each other
+    whenever both are explained."""
     if supervisor.problem is not system.problem:
         raise SymsupError("the supervisor was synthesized for another problem")
-    if isinstance(supervisor, ExplicitSupervisor):
-        return ExplicitRegions(system, supervisor)
-    from symsup.symbolic.supervisor import SymbolicSupervisor
-    if isinstance(supervisor, SymbolicSupervisor):
+    engine = engine or supervisor.method
+    if engine == "explicit":
+        return ExplicitRegions(system, contains=supervisor.contains)
+    if engine == "symbolic":
         from symsup.explain.symbolic import SymbolicRegions
-        return SymbolicRegions(system, supervisor)
-    raise SymsupError(f"cannot explain a supervisor of type {type(supervisor).__name__}")
+        return SymbolicRegions(system, supervisor.contains)
+    raise SymsupError(f"unknown explanation engine {engine!r} (choose from explicit, symbolic)")
 
 
 class Explainer:

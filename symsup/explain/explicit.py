@@ -18,7 +18,6 @@ from scipy.sparse import csr_matrix
 from symsup.explain.system import ProductSystem, State
 from symsup.explicit.fixpoint import reach, supremal
 from symsup.explicit.graph import ProductGraph
-from symsup.supervisor import ExplicitSupervisor
 
 
 def fixpoint_states(graph: ProductGraph) -> np.ndarray:
@@ -56,16 +55,11 @@ def backward_layers(graph: ProductGraph, target: np.ndarray, edges: np.ndarray) 
 
 
 class ExplicitRegions:
-    """X, C and the uncontrollable layers towards D_viol / D_block for an :class:`ExplicitSupervisor`."""
+    """X, C and the uncontrollable layers towards D_viol / D_block on the enumerated product graph."""
 
-    def __init__(self, system: ProductSystem, supervisor: ExplicitSupervisor | None = None,
-                 contains: Callable[[State], bool] | None = None) -> None:
-        """X from ``supervisor``'s states, or given as the predicate ``contains`` (CIF supervisors)."""
+    def __init__(self, system: ProductSystem, contains: Callable[[State], bool]) -> None:
+        """X as the predicate ``contains`` (a supervisor's :meth:`~symsup.supervisor.Supervisor.contains`)."""
         self.system = system
-        if contains is None:
-            assert supervisor is not None
-            x = {tuple(r) for r in supervisor.state_tuples.tolist()}
-            contains = x.__contains__
         self._contains = contains
         self._graph: ProductGraph | None = None
         self._dist: dict[str, np.ndarray] = {}

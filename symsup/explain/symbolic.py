@@ -8,21 +8,28 @@ as in :mod:`symsup.explain.explicit`.
 """
 from __future__ import annotations
 
+from typing import Callable
+
 from symsup.explain.system import ProductSystem, State
-from symsup.symbolic.backend import Node
+from symsup.symbolic.backend import Node, make_backend
+from symsup.symbolic.encoding import Encoding
 from symsup.symbolic.fixpoints import Budget, Explorer, supc
-from symsup.symbolic.supervisor import SymbolicSupervisor
+from symsup.symbolic.ordering import DEFAULT_ORDER, variable_order
+from symsup.symbolic.relations import Relations
 
 
 class SymbolicRegions:
-    """X, C and the layers F_k towards D_viol / D_block for a :class:`SymbolicSupervisor`."""
+    """X, C and the layers F_k towards D_viol / D_block, as BDDs of the symbolic engine's own encoding of the
+    problem (a manager of their own); X is the predicate ``contains``."""
 
-    def __init__(self, system: ProductSystem, supervisor: SymbolicSupervisor) -> None:
+    def __init__(self, system: ProductSystem, contains: Callable[[State], bool]) -> None:
         self.system = system
-        self.sup = supervisor
-        self.b = supervisor.backend
-        self.enc = supervisor.encoding
-        self.rels = supervisor.relations
+        self._contains = contains
+        efa = system.problem.efa
+        self.enc = Encoding(efa, variable_order(efa, DEFAULT_ORDER))
+        self.b = make_backend("cudd", self.enc.variables)
+        self.enc.bind(self.b)
+        self.rels = Relations(efa, self.enc, self.b)
         self._c: Node | None = None
         self._coreach: Node | None = None
         self._layers: dict[str, list[Node]] = {}
@@ -49,7 +56,7 @@ class SymbolicRegions:
 
     def in_supervisor(self, q: State) -> bool:
         """q ∈ X."""
-        return self.sup.contains(q)
+        return bool(self._contains(q))
 
     def in_fixpoint(self, q: State) -> bool:
         """q ∈ C."""

@@ -88,6 +88,11 @@ class SymbolicSupervisor(Supervisor):
         e = self.event_index(event)
         return not self.model.events[e][1] or self._holds(self.guard(event), state)
 
+    def disabled_counts(self) -> dict[str, int]:
+        b, x, cur = self.backend, self.controlled, list(self.encoding.current_vars)
+        counts = {n: b.count(x & self.relations.events[n].plant_enabled & ~g, cur) for n, g in self._guards.items()}
+        return {n: c for n, c in counts.items() if c}
+
     def psi_functions(self) -> list[Node]:
         """Ψ(σ_e, ·) for the events of the model in order: g_σ for σ ∈ Σc, the constant true for σ ∈ Σu."""
         return [self._guards[n] if c else self.backend.true for n, c in self.model.events]

@@ -25,7 +25,7 @@ def _pair(seed: int):
 def _check_continuation(system: ProductSystem, sup, ex, start: int) -> None:
     """The run exists in G ‖ E, its continuation is uncontrollable and outside X, and it ends in a violation
     (a plant-enabled uncontrollable event that a specification forbids) or at a state with no way into X."""
-    x = {tuple(r) for r in sup.state_tuples.tolist()}
+    x = {tuple(r) for r in sup.state_tuples().tolist()}
     names = [dict(s) for s in ex.trace.states]
     states = [tuple(c.states.index(n[c.name]) for c in system.components) for n in names]
     for k, ev in enumerate(ex.trace.events):
@@ -80,8 +80,8 @@ def test_disabled_same_and_valid(seed):
         _check_continuation(system, sx, a, 0)
         return
     for x in range(sx.controlled_states):
-        q = tuple(int(v) for v in sx.state_tuples[x])
-        for ev in sx.disabled_events(x):
+        q = tuple(int(v) for v in sx.state_tuples()[x])
+        for ev in sx.disabled_events(q):
             a, b = ex.why_disabled(q, ev), ey.why_disabled(q, ev)
             assert a == b
             if system.step(q, system.event(ev)) is None:
