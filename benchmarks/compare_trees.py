@@ -7,7 +7,8 @@ script exits non-zero otherwise).  The child calls whichever API its tree has: `
 point) or the engines' own ``synthesize`` functions (before the core was unified).
 
     git worktree add ../baseline <ref>
-    .venv/bin/python benchmarks/compare_trees.py --baseline ../baseline --json benchmarks/results/compare_trees.json
+    .venv/bin/python benchmarks/compare_trees.py --baseline ../baseline --json benchmarks/results/compare_trees.json \
+        --markdown benchmarks/results/compare_trees.md
 """
 from __future__ import annotations
 
@@ -98,6 +99,23 @@ def run(tree: pathlib.Path, method: str, source: str, cap: float) -> dict:
     return {"status": "ok", "wall": time.perf_counter() - t0, **json.loads(p.stdout.strip().splitlines()[-1])}
 
 
+def markdown(data: dict) -> str:
+    """The rows as a Markdown table with the machine line above it."""
+    m = data["machine"]
+    lines = [f"Same-run comparison: this tree ({m.get('git')}) against {data['baseline']}, median of "
+             f"{data['repeat']} runs each, alternating; {m.get('cpu')}, {m.get('cores')} cores, load average "
+             f"{m.get('load_average_at_start')}, dd {m['versions'].get('dd')}, numpy {m['versions'].get('numpy')}.",
+             "", "| case | engine | states | new s | old s | new / old |", "|---|---|---:|---:|---:|---:|"]
+    for r in data["rows"]:
+        new, old = r["new"], r["old"]
+        cell = (lambda x: f"{x['seconds']:.2f}" if "seconds" in x else x["status"]["status"])
+        states = new.get("states", old.get("states", ""))
+        ratio = f"{r['ratio']:.2f}" if "ratio" in r else ""
+        count = (f"{states:,}" if states < 10 ** 9 else f"{float(states):.2e}") if isinstance(states, int) else ""
+        lines.append(f"| {r['case']} | {r['method']} | {count} | {cell(new)} | {cell(old)} | {ratio} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--child", nargs=2, metavar=("METHOD", "SOURCE"), help=argparse.SUPPRESS)
@@ -106,6 +124,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cap", type=float, default=300.0, help="seconds per run")
     ap.add_argument("--only", nargs="*", help="substrings of case names to run")
     ap.add_argument("--json", type=pathlib.Path)
+    ap.add_argument("--markdown", type=pathlib.Path, help="also write the table as Markdown")
     args = ap.parse_args(argv)
     if args.child:
         child(*args.child)
@@ -136,6 +155,8 @@ def main(argv: list[str] | None = None) -> int:
     data = {"machine": machine_info(), "baseline": base_rev, "repeat": args.repeat, "rows": rows}
     if args.json:
         args.json.write_text(json.dumps(data, indent=1) + "\n")
+    if args.markdown:
+        args.markdown.write_text(markdown(data))
     return 1 if failed else 0
 
 
