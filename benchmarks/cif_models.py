@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from symsup.cif.ordering import DEFAULT_ORDER, ORDERS
+from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT.parent / "shared" / "models" / "cif" / "benchmarks"
@@ -30,7 +30,8 @@ RESULTS = ROOT / "benchmarks" / "results"
 
 def run(path: Path, time_limit: float, explicit_limit: int, order: str, reorder: bool) -> dict:
     """One model, in this process: a result row."""
-    from symsup.cif import load, synthesize
+    from symsup import synthesize
+    from symsup.cif import load
     from symsup.errors import BudgetExceeded, InputError
 
     row: dict = {"model": str(path.relative_to(MODELS))}
@@ -49,7 +50,7 @@ def run(path: Path, time_limit: float, explicit_limit: int, order: str, reorder:
     if sup.controlled_states <= explicit_limit:
         try:
             row["explicit_states"] = synthesize(model, method="explicit", time_limit=time_limit,
-                                                max_nodes=4 * explicit_limit).controlled_states
+                                                max_states=4 * explicit_limit).controlled_states
         except BudgetExceeded:
             row["explicit_states"] = None
     return row

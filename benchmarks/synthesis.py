@@ -143,8 +143,8 @@ def cif_models(quick: bool) -> list[str]:
 
 def _solve(tool: str, problem, setting: dict[str, Any] | None) -> dict[str, Any]:
     """supC of ``problem`` with ``tool``, timed from the Problem to the state count."""
+    from symsup import synthesize
     if tool == "symbolic":
-        from symsup.symbolic import synthesize
         s = setting or DEFAULT_SETTING
         t = time.perf_counter()
         sup = synthesize(problem, order=s["order"], strategy=s["strategy"], reorder=s["reorder"])
@@ -152,9 +152,8 @@ def _solve(tool: str, problem, setting: dict[str, Any] | None) -> dict[str, Any]
         return {"controlled_states": int(sup.controlled_states), "seconds": seconds,
                 "peak_nodes": sup.stats["peak_nodes"], "product_states": sup.stats.get("product_states")}
     if tool == "explicit":
-        from symsup.explicit import synthesize
         t = time.perf_counter()
-        sup = synthesize(problem)
+        sup = synthesize(problem, method="explicit")
         seconds = time.perf_counter() - t
         return {"controlled_states": int(sup.controlled_states), "seconds": seconds,
                 "product_states": int(sup.stats["product_states"])}
@@ -193,16 +192,16 @@ def _child(tool: str, family: str, params: Any, setting: dict[str, Any] | None, 
     base = {"events": len(problem.events), "components": len(problem.components), "warmup_seconds": warm}
     runner.emit({"status": "ok", **base, **_solve(tool, problem, setting)})
     if extras and tool == "symbolic":  # reachable plant states, after the measurement (a cap keeps it)
-        from symsup.model.problem import Problem
-        from symsup.symbolic import synthesize
-        g = synthesize(Problem(problem.plants), fixpoint_order="reach-ctrl-nb-reach")
-        runner.emit({"plant_states": int(g.stats["product_states"])})
+        from symsup.synthesis import plant_states
+        runner.emit({"plant_states": plant_states(problem)})
 
 
 def _child_cif(tool: str, model: str, setting: dict[str, Any] | None) -> None:
-    from symsup.cif import load, synthesize
+    from symsup import synthesize
+    from symsup.cif import load
     from symsup.errors import InputError
-    import symsup.cif.symbolic  # noqa: F401 — imports before the clock
+    import symsup.symbolic  # noqa: F401 — imports before the clock
+    import symsup.explicit  # noqa: F401
     try:
         m = load(MODELS / model)
     except InputError as exc:
@@ -211,14 +210,14 @@ def _child_cif(tool: str, model: str, setting: dict[str, Any] | None) -> None:
     t = time.perf_counter()
     if tool == "symbolic":
         s = setting or DEFAULT_SETTING
-        sup = synthesize(m, method="symbolic", order=s["order"], reorder=s["reorder"])
+        sup = synthesize(m, order=s["order"], strategy=s["strategy"], reorder=s["reorder"])
         runner.emit({"status": "ok", "controlled_states": int(sup.controlled_states),
                      "seconds": time.perf_counter() - t, "peak_nodes": sup.stats["peak_nodes"],
                      "bdd_vars": sup.stats.get("bdd_vars")})
     else:
-        sup = synthesize(m, method="explicit", max_nodes=4 * CIF_EXPLICIT_LIMIT)
+        sup = synthesize(m, method="explicit", max_states=4 * CIF_EXPLICIT_LIMIT)
         runner.emit({"status": "ok", "controlled_states": int(sup.controlled_states),
-                     "seconds": time.perf_counter() - t, "product_states": sup.stats.get("plant_states")})
+                     "seconds": time.perf_counter() - t, "product_states": sup.stats.get("product_states")})
 
 
 # -- parent side ------------------------------------------------------------------------------------------------
