@@ -30,10 +30,9 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 from jaxsim import des as D  # noqa: E402
+from symsup import synthesize  # noqa: E402
 from symsup.examples.manipulation import manipulation_problem  # noqa: E402
 from symsup.examples.textbook import small_factory_chain  # noqa: E402
-from symsup.explicit import synthesize as explicit_synthesize  # noqa: E402
-from symsup.symbolic import synthesize as symbolic_synthesize  # noqa: E402
 
 
 def visited_states(tables: D.DESTables, envs: int, steps: int, seed: int = 0) -> jax.Array:
@@ -125,14 +124,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", help="also write the JSON object to this file")
     args = ap.parse_args(argv)
 
-    seed = explicit_synthesize(manipulation_problem(4))
-    agents10 = symbolic_synthesize(manipulation_problem(10))
+    seed = synthesize(manipulation_problem(4), method="explicit")
+    agents10 = synthesize(manipulation_problem(10))
     cases = [("manipulation_4", seed, "dense", "controlled"), ("manipulation_4", seed, "nodes", "controlled"),
              ("manipulation_4", seed, "dense", "all"), ("manipulation_4", seed, "nodes", "all"),
-             ("manipulation_4", symbolic_synthesize(manipulation_problem(4)), "nodes", "controlled"),
+             ("manipulation_4", synthesize(manipulation_problem(4)), "nodes", "controlled"),
              ("manipulation_10", agents10, "dense", "controlled"),
              ("manipulation_10", agents10, "nodes", "controlled"),
-             ("factory_chain_10_3", symbolic_synthesize(small_factory_chain(10, 3)), "nodes", "controlled")]
+             ("factory_chain_10_3", synthesize(small_factory_chain(10, 3)), "nodes", "controlled")]
     rows = []
     for name, sup, form, care in cases:
         row = measure(name, sup, form, care, args.envs, args.batches, args.repeats)

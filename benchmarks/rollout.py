@@ -8,9 +8,9 @@ runs after one warm-up (compilation) run.
     python benchmarks/rollout.py --json --out benchmarks/results/rollout.json
 
 ``--devices N`` splits the host into N XLA devices (``--xla_force_host_platform_device_count``) and shards the
-batch over them; ``--chunk`` bounds the environments per vmapped chunk (see :func:`jaxsim.rollout.run`); a
-watchdog (``--timeout``) dumps every thread's stack and exits should XLA ever hang. The last line of ``--json``
-output is one JSON object.
+batch over them; ``--chunk`` bounds the environments per vmapped chunk (see
+:func:`jaxsim.manipulation.rollout.run`); a watchdog (``--timeout``) dumps every thread's stack and exits should
+XLA ever hang. The last line of ``--json`` output is one JSON object.
 """
 from __future__ import annotations
 
@@ -42,15 +42,16 @@ def main() -> None:
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir))
     import jax
 
-    from jaxsim import rollout
-    from jaxsim.des import compile_supervisor
+    from jaxsim.des import compile_supervisor, des_components
+    from jaxsim.manipulation import rollout
     from jaxsim.manipulation.env import ManipulationEnv
+    from symsup import synthesize
     from symsup.examples.manipulation import manipulation_problem
-    from symsup.symbolic import synthesize
 
-    problem = manipulation_problem(4)
-    tables = compile_supervisor(synthesize(problem))
-    bridge = rollout.make_bridge(problem)
+    sup = synthesize(manipulation_problem(4))
+    comps = des_components(sup.model, sup)
+    tables = compile_supervisor(sup, components=comps)
+    bridge = rollout.make_bridge(comps)
     env = ManipulationEnv()
     keys = jax.random.split(jax.random.PRNGKey(0), args.envs)
     res = {}

@@ -1,14 +1,16 @@
-"""Supervisors compiled to lookup tables (:mod:`jaxsim.des.tables`) and a JAX discrete-event runtime
-(:mod:`jaxsim.des.runtime`)."""
+"""Supervisors compiled to lookup tables and a JAX discrete-event runtime.
+
+:mod:`jaxsim.des.components` (the DES a model runs as, and its state map), :mod:`jaxsim.des.tables` (the
+tables and their evaluation), :mod:`jaxsim.des.compile` (``compile_supervisor``), :mod:`jaxsim.des.runtime`.
+"""
+from jaxsim.des.compile import compile_supervisor
+from jaxsim.des.components import Components, des_components
 from jaxsim.des.runtime import (NO_EVENT, DESState, apply, enabled, init, is_marked, plant_enabled, psi,
                                 sample_event, step, successors)
-from jaxsim.des.tables import (DENSE_MAX_BYTES, DenseTable, DESTables, NodeTable, compile_supervisor,
-                               component_arrays, dense_bytes, dense_from_nodes, dense_from_states,
-                               node_table_from_bdds, node_table_from_states, pad_nodes, psi_dense, psi_nodes,
-                               read_sizes, state_sizes, table_bytes)
+from jaxsim.des.tables import (DENSE_MAX_BYTES, DenseTable, DESTables, NodeTable, dense_bytes, dense_from_nodes,
+                               evaluate_nodes, node_table, pad_nodes, psi_dense, psi_nodes, read_sizes, table_bytes)
 
 __all__ = ["NO_EVENT", "DESState", "apply", "enabled", "init", "is_marked", "plant_enabled", "psi",
-           "sample_event", "step", "successors", "DENSE_MAX_BYTES", "DenseTable", "DESTables", "NodeTable",
-           "compile_supervisor", "component_arrays", "dense_bytes", "dense_from_nodes", "dense_from_states",
-           "node_table_from_bdds", "node_table_from_states", "pad_nodes", "psi_dense", "psi_nodes",
-           "read_sizes", "state_sizes", "table_bytes"]
+           "sample_event", "step", "successors", "DENSE_MAX_BYTES", "Components", "DenseTable", "DESTables",
+           "NodeTable", "compile_supervisor", "des_components", "dense_bytes", "dense_from_nodes", "evaluate_nodes",
+           "node_table", "pad_nodes", "psi_dense", "psi_nodes", "read_sizes", "table_bytes"]

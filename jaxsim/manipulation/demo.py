@@ -1,8 +1,11 @@
 """The demo behind ``symsup demo``: synthesize the seed's supervisor, roll out supervised and unsupervised, plot.
 
-:func:`run_demo` synthesizes supC for :func:`symsup.examples.manipulation.manipulation_problem` with the
-symbolic engine, compiles it to lookup tables, rolls out ``n_envs`` environments with the same seeds twice
-(supervised, and with the policy choosing among plant-enabled commands only) and returns a summary; plots go to
+:func:`run_demo` takes a supervisor of the four-agent manipulation model — any
+:class:`~symsup.supervisor.Supervisor`: either engine, from the ``.gen`` problem or the CIF model; its DES
+components (:func:`jaxsim.des.des_components`) are the model's automata — or synthesizes one for
+:func:`symsup.examples.manipulation.manipulation_problem` with the symbolic engine. It compiles it to lookup
+tables, rolls out ``n_envs`` environments with the same seeds twice (supervised, and with the policy choosing
+among plant-enabled commands only) and returns a summary; plots go to
 ``plot_dir``, the summary to ``json_path``.
 """
 from __future__ import annotations
@@ -15,12 +18,14 @@ from typing import Any
 import jax
 import numpy as np
 
+from symsup.supervisor import Supervisor
+
 
 def run_demo(n_envs: int = 256, steps: int = 400, seed: int = 0, json_path: str | None = None,
              plot_dir: str | None = "docs/figures", epsilon: float = 0.3, quiet: bool = False,
-             supervisor=None) -> dict[str, Any]:
-    """Synthesize (unless ``supervisor`` is given: one for the four-agent problem, either engine), compile, roll
-    out supervised and unsupervised; returns the summary dict.
+             supervisor: Supervisor | None = None) -> dict[str, Any]:
+    """Synthesize (unless ``supervisor`` is given: one for the four-agent model, any engine and input form),
+    compile, roll out supervised and unsupervised; returns the summary dict.
 
     ``epsilon``: probability per step that the policy acts at random (among the commands it may issue) instead
     of following the scripted task; the random part is what an unsupervised loop lets violate the specification.
@@ -29,23 +34,23 @@ def run_demo(n_envs: int = 256, steps: int = 400, seed: int = 0, json_path: str 
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
     from rich.table import Table
 
-    from jaxsim import rollout
-    from jaxsim.des import compile_supervisor, table_bytes
+    from jaxsim.des import compile_supervisor, des_components, table_bytes
+    from jaxsim.manipulation import rollout
     from jaxsim.manipulation.env import ManipulationEnv
+    from symsup import synthesize
     from symsup.examples.manipulation import manipulation_problem
-    from symsup.symbolic import synthesize
 
     console = Console(quiet=quiet, stderr=True)
     summary: dict[str, Any] = {"n_envs": n_envs, "steps": steps, "seed": seed, "epsilon": epsilon}
     results = {}
     with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console,
                   transient=True) as prog:
-        task = prog.add_task("synthesizing supC (symbolic)")
+        task = prog.add_task("synthesizing supC (symbolic)" if supervisor is None else "compiling the supervisor")
         t0 = time.perf_counter()
-        problem = manipulation_problem(4) if supervisor is None else supervisor.problem
-        sup = synthesize(problem) if supervisor is None else supervisor
-        tables = compile_supervisor(sup)
-        bridge = rollout.make_bridge(problem)
+        sup = synthesize(manipulation_problem(4)) if supervisor is None else supervisor
+        comps = des_components(sup.model, sup)
+        tables = compile_supervisor(sup, components=comps)
+        bridge = rollout.make_bridge(comps)
         summary.update(controlled_states=int(sup.controlled_states), synthesis_seconds=time.perf_counter() - t0,
                        table_bytes=table_bytes(tables), table_form=type(tables.psi).__name__)
         env = ManipulationEnv()
@@ -87,14 +92,14 @@ def run_demo(n_envs: int = 256, steps: int = 400, seed: int = 0, json_path: str 
     console.print(table)
     console.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs")
     if plot_dir:
-        summary["plots"] = _plots(plot_dir, problem, results, env.params.goal_angle, env.dt)
+        summary["plots"] = _plots(plot_dir, comps.events, results, env.params.goal_angle, env.dt)
     if json_path:
         with open(json_path, "w") as f:
             json.dump(summary, f, indent=2)
     return summary
 
 
-def _plots(plot_dir: str, problem, results, goal: float, dt: float) -> list[str]:
+def _plots(plot_dir: str, names: tuple[str, ...], results, goal: float, dt: float) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -103,7 +108,6 @@ def _plots(plot_dir: str, problem, results, goal: float, dt: float) -> list[str]
     from jaxsim.manipulation.detect import CHANNELS
 
     os.makedirs(plot_dir, exist_ok=True)
-    names = [e.name for e in problem.events]
     fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
     marks = {"rotate": ("^", "tab:green"), "relocate_": ("s", "tab:blue"), "adjust_grasp": ("D", "tab:orange"),
              "unstable_contact": ("x", "tab:red"), "no_force_closure": ("v", "tab:purple"),

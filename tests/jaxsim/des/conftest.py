@@ -8,8 +8,13 @@ import numpy as np
 import pytest
 
 from jaxsim.des import runtime, tables
-from symsup.supervisor import ExplicitSupervisor
-from symsup.symbolic.supervisor import SymbolicSupervisor
+from symsup.model.problem import Problem
+from symsup.supervisor import Supervisor
+
+
+def state_sizes(problem: Problem) -> np.ndarray:
+    """|Q_c| per component of a problem."""
+    return np.array([a.num_states for a in problem.components], dtype=np.int64)
 
 
 def all_states(sizes: np.ndarray) -> np.ndarray:
@@ -31,17 +36,64 @@ def state_codes(sizes: np.ndarray, q: np.ndarray) -> np.ndarray:
     return code
 
 
-def explicit_psi(sup: ExplicitSupervisor, q: np.ndarray) -> np.ndarray:
-    """Ψ from the supervisor's own arrays: ExplicitSupervisor.psi on X, controllable events disabled outside X."""
-    sizes = tables.state_sizes(sup.problem)
-    x_codes = state_codes(sizes, np.asarray(sup.state_tuples))
-    order = np.argsort(x_codes)
-    codes = state_codes(sizes, q)
-    pos = np.clip(np.searchsorted(x_codes[order], codes), 0, len(order) - 1)
-    inside = x_codes[order][pos] == codes
-    controllable = np.array([e.controllable for e in sup.problem.events])
+def row_index(sup: Supervisor):
+    """q ↦ its row in ``sup.state_tuples()`` (−1 off X), for a problem's supervisor (q = the state tuple)."""
+    sizes = state_sizes(sup.problem)
+    codes = state_codes(sizes, sup.state_tuples())
+    order = np.argsort(codes)
+
+    def index(q: np.ndarray) -> np.ndarray:
+        c = state_codes(sizes, q)
+        pos = np.clip(np.searchsorted(codes[order], c), 0, max(len(order) - 1, 0))
+        return np.where(codes[order][pos] == c, order[pos], -1) if len(order) else np.full(len(c), -1)
+
+    return index
+
+
+def problem_arrays(problem: Problem) -> dict[str, np.ndarray]:
+    """The component arrays of a problem straight from its automata: ``next[c, q, e]`` = δ_c(σ_e, q), −1 where
+    undefined, q for σ_e ∉ Σ_c; rows padded with −1 (unmarked) to max_c |Q_c|."""
+    comps, sizes = problem.components, state_sizes(problem)
+    nxt = np.full((len(comps), int(sizes.max()), len(problem.events)), -1, dtype=np.int32)
+    marked = np.zeros(nxt.shape[:2], dtype=bool)
+    for c, a in enumerate(comps):
+        own = np.array([problem.event_index[e.name] for e in a.events])
+        nxt[c, :a.num_states] = np.arange(a.num_states)[:, None]
+        nxt[c, :a.num_states, own] = a.table().T
+        marked[c, :a.num_states] = a.marked_mask()
+    return {"next": nxt, "plant": np.arange(len(comps)) < len(problem.plants), "marked": marked,
+            "initial": np.array([a.initial for a in comps], dtype=np.int32),
+            "controllable": np.array([e.controllable for e in problem.events], dtype=bool)}
+
+
+def plant_enabled(problem: Problem, q: np.ndarray) -> np.ndarray:
+    """bool[n, |Σ|]: every plant with σ in its alphabet has δ(σ, q_c) defined (from the automata's tables)."""
+    out = np.ones((q.shape[0], len(problem.events)), dtype=bool)
+    for c, a in enumerate(problem.plants):
+        glob = [problem.event_index[e.name] for e in a.events]
+        out[:, glob] &= a.table()[q[:, c]] >= 0
+    return out
+
+
+def has_edge(sup: Supervisor) -> np.ndarray:
+    """bool[|X|, |Σ|]: ξ(σ, x) is defined (from ``sup.transitions()``)."""
+    src, ev, _ = sup.transitions()
+    out = np.zeros((sup.controlled_states, len(sup.model.events)), dtype=bool)
+    out[src, ev] = True
+    return out
+
+
+def explicit_psi(sup: Supervisor, q: np.ndarray) -> np.ndarray:
+    """Ψ of an explicit supervisor per its contract, from ξ: 1 for σ ∈ Σu; on X, 1 where ξ has a σ-edge or the
+    plant does not enable σ; 0 for σ ∈ Σc off X.  Checked against ``sup.psi`` on a sample of the states."""
+    controllable = np.array([c for _, c in sup.model.events])
+    x = row_index(sup)(q)
+    inside = x >= 0
     out = np.broadcast_to(~controllable, (q.shape[0], controllable.shape[0])).copy()
-    out[inside] |= ~sup.disabled[order[pos[inside]]]
+    out[inside] |= has_edge(sup)[x[inside]] | ~plant_enabled(sup.problem, q[inside])
+    sample = np.random.default_rng(0).choice(q.shape[0], min(q.shape[0], 200), replace=False)
+    names = [n for n, _ in sup.model.events]
+    assert [[sup.psi(n, s) for n in names] for s in q[sample].tolist()] == out[sample].tolist()
     return out
 
 
@@ -64,20 +116,20 @@ def in_states(sizes: np.ndarray, listed: np.ndarray, q: np.ndarray) -> np.ndarra
     return np.isin(state_codes(sizes, q), state_codes(sizes, listed))
 
 
-def symbolic_psi(sup: SymbolicSupervisor, q: np.ndarray, care: str = "controlled") -> np.ndarray:
+def symbolic_psi(sup: Supervisor, q: np.ndarray, care: str = "controlled") -> np.ndarray:
     """The guards at q via dd; with ``care="all"`` conjoined with X (enumerated by dd's ``pick_iter``)."""
     bdd = sup.backend.bdd
     out = np.stack([bdd_truth(bdd, f, sup.state_bits, q) for f in sup.psi_functions()], axis=1)
     if care == "all":
         controllable = np.array([e.controllable for e in sup.problem.events])
-        inside = in_states(tables.state_sizes(sup.problem), sup.state_tuples(), q)
+        inside = in_states(state_sizes(sup.problem), sup.state_tuples(), q)
         out[:, controllable] &= inside[:, None]
     return out
 
 
 def direct_psi(sup, q: np.ndarray, care: str = "controlled") -> np.ndarray:
     """Ψ at q straight from the supervisor; explicit supervisors always disable Σc off X."""
-    return explicit_psi(sup, q) if isinstance(sup, ExplicitSupervisor) else symbolic_psi(sup, q, care)
+    return explicit_psi(sup, q) if sup.method == "explicit" else symbolic_psi(sup, q, care)
 
 
 _jit_psi = jax.jit(jax.vmap(runtime.psi, in_axes=(None, 0)))
@@ -102,12 +154,13 @@ def evaluate_nodes(nodes: tables.NodeTable, q: np.ndarray) -> np.ndarray:
     return node == 1
 
 
-def closed_loop_coreachable(sup: ExplicitSupervisor) -> np.ndarray:
+def closed_loop_coreachable(sup: Supervisor) -> np.ndarray:
     """x ∈ X from which S reaches Xm (backward fixpoint over ξ, independent of the engine's trimming)."""
-    nxt = np.asarray(sup.next)
-    co = np.asarray(sup.marked, dtype=bool).copy()
+    src, _, dst = sup.transitions()
+    co = np.asarray(sup.marked_rows(), dtype=bool).copy()
     while True:
-        new = co | np.any((nxt >= 0) & co[np.maximum(nxt, 0)], axis=1)
+        new = co.copy()
+        new[src[co[dst]]] = True
         if (new == co).all():
             return co
         co = new
@@ -116,7 +169,9 @@ def closed_loop_coreachable(sup: ExplicitSupervisor) -> np.ndarray:
 @pytest.fixture
 def des() -> types.SimpleNamespace:
     """The helpers above, for the test modules of this directory."""
-    return types.SimpleNamespace(all_states=all_states, random_states=random_states, in_states=in_states,
-                                 state_codes=state_codes, explicit_psi=explicit_psi, bdd_truth=bdd_truth,
+    return types.SimpleNamespace(state_sizes=state_sizes, all_states=all_states, random_states=random_states,
+                                 in_states=in_states, state_codes=state_codes, row_index=row_index, plant_enabled=plant_enabled,
+                                 problem_arrays=problem_arrays,
+                                 has_edge=has_edge, explicit_psi=explicit_psi, bdd_truth=bdd_truth,
                                  direct_psi=direct_psi, jax_psi=jax_psi, evaluate_nodes=evaluate_nodes,
                                  closed_loop_coreachable=closed_loop_coreachable)

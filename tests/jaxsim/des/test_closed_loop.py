@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from jaxsim import des as D
+from symsup import synthesize
 from symsup.examples.manipulation import manipulation_problem
 from symsup.examples.textbook import dining_philosophers, small_factory_chain, transfer_line_chain
-from symsup.explicit import synthesize as explicit_synthesize
-from symsup.symbolic import synthesize as symbolic_synthesize
+from symsup.symbolic.export import export_nodes
 
 WALKERS = 2048
 
@@ -43,19 +43,6 @@ def _run(tables, steps, supervised, seed=0):
     return np.asarray(qs).reshape(-1, qs.shape[-1]), np.asarray(es), final
 
 
-def _explicit_index(sup, des):
-    sizes = D.state_sizes(sup.problem)
-    codes = des.state_codes(sizes, np.asarray(sup.state_tuples))
-    order = np.argsort(codes)
-
-    def index(q):
-        c = des.state_codes(sizes, q)
-        pos = np.clip(np.searchsorted(codes[order], c), 0, len(order) - 1)
-        return np.where(codes[order][pos] == c, order[pos], -1)
-
-    return index
-
-
 EXPLICIT_MODELS = {"seed_manipulation_4": manipulation_problem,
                    "factory_chain_4_2": lambda: small_factory_chain(4, 2),
                    "philosophers_6": lambda: dining_philosophers(6),
@@ -68,9 +55,9 @@ CASES = [("seed_manipulation_4", "nodes"), ("factory_chain_4_2", "dense"),
 
 @pytest.mark.parametrize("model,form", CASES)
 def test_supervised_walk_stays_in_controlled_nonblocking_behaviour(model, form, des):
-    sup = explicit_synthesize(EXPLICIT_MODELS[model]())
+    sup = synthesize(EXPLICIT_MODELS[model](), method="explicit")
     t = D.compile_supervisor(sup, form=form)
-    index = _explicit_index(sup, des)
+    index = des.row_index(sup)
     coreachable = des.closed_loop_coreachable(sup)
     steps = 100 if model.startswith("seed") else 200
     qs, es, final = _run(t, steps=steps, supervised=True)
@@ -80,7 +67,7 @@ def test_supervised_walk_stays_in_controlled_nonblocking_behaviour(model, form, 
     assert int(final.violations.sum()) == 0 and int(final.mismatches.sum()) == 0
     stuck = es == D.NO_EVENT
     if stuck.any():
-        assert np.asarray(sup.marked)[x.reshape(es.shape)[stuck]].all()
+        assert sup.marked_rows()[x.reshape(es.shape)[stuck]].all()
     assert len(np.unique(x)) > min(50, sup.controlled_states // 2)
 
     qs_u, _, final_u = _run(t, steps=steps, supervised=False)
@@ -95,10 +82,10 @@ def test_symbolic_walk_beyond_dense_tables(model, des):
     in X checked on the controlled-behaviour BDD (exported and walked in numpy for every visited state, and
     with dd itself on a sample)."""
     problem = manipulation_problem(6) if model == "seed_manipulation_6" else small_factory_chain(10, 3)
-    sup = symbolic_synthesize(problem)
-    assert D.dense_bytes(D.state_sizes(problem), len(problem.events)) > 1 << 32
+    sup = synthesize(problem)
+    assert D.dense_bytes(des.state_sizes(problem), len(problem.events)) > 1 << 32
     t = D.compile_supervisor(sup, form="nodes")
-    behaviour = D.node_table_from_bdds(sup.backend.bdd, [sup.controlled], sup.state_bits)
+    behaviour = D.node_table(export_nodes(sup.backend.bdd, [sup.controlled], sup.state_bits))
     rng = np.random.default_rng(0)
     for supervised in (True, False):
         qs, _, final = _run(t, steps=60, supervised=supervised)

@@ -7,11 +7,14 @@ import numpy as np
 import pytest
 
 from jaxsim import des as D
+from symsup import synthesize
 from symsup.examples.textbook import buffer, machine, small_factory, small_factory_chain
-from symsup.explicit import synthesize as explicit_synthesize
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
-from symsup.symbolic import synthesize as symbolic_synthesize
+
+
+def explicit_synthesize(problem: Problem):
+    return synthesize(problem, method="explicit")
 
 
 def _state(q) -> D.DESState:
@@ -23,18 +26,18 @@ def _ev(problem, name: str) -> int:
 
 
 @pytest.mark.parametrize("form", ["dense", "nodes"])
-def test_enabled_is_xi_on_every_controlled_state(form):
+def test_enabled_is_xi_on_every_controlled_state(form, des):
     """At every x ∈ X the closed loop allows exactly the events ξ(·, x) defines."""
     sup = explicit_synthesize(small_factory_chain(4, 2))
     t = D.compile_supervisor(sup, form=form)
-    states = jax.vmap(_state)(jnp.asarray(sup.state_tuples, jnp.int32))
+    states = jax.vmap(_state)(jnp.asarray(sup.state_tuples(), jnp.int32))
     got = np.asarray(jax.jit(jax.vmap(D.enabled, in_axes=(None, 0)))(t, states))
-    assert (got == (np.asarray(sup.next) >= 0)).all()
-    assert np.asarray(sup.disabled).any()
+    assert (got == des.has_edge(sup)).all()
+    assert sup.disabled_counts(), "Ψ disables nothing: the check could not fail"
 
 
 def test_enabled_matches_symbolic_supervisor():
-    sup = symbolic_synthesize(small_factory_chain(3, 2))
+    sup = synthesize(small_factory_chain(3, 2))
     t = D.compile_supervisor(sup)
     tuples = sup.state_tuples()
     got = np.asarray(jax.vmap(D.enabled, in_axes=(None, 0))(t, jax.vmap(_state)(jnp.asarray(tuples, jnp.int32))))
@@ -110,7 +113,7 @@ def test_new_supervisor_with_same_shapes_does_not_recompile(form, des):
         return jax.vmap(D.enabled, in_axes=(None, 0))(tables, jax.vmap(_state)(q))
 
     fn = jax.jit(enabled_all)
-    q = des.all_states(D.state_sizes(sups[0].problem))
+    q = des.all_states(des.state_sizes(sups[0].problem))
     results = [np.asarray(fn(t, jnp.asarray(q, jnp.int32))) for t in tabs]
     assert len(traces) == 1
     assert (results[0] != results[1]).any()

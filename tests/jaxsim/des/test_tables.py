@@ -7,18 +7,21 @@ import numpy as np
 import pytest
 
 from jaxsim import des as D
-from jaxsim.des import tables as T
+from symsup import synthesize
 from symsup.examples.textbook import (dining_philosophers, small_factory, small_factory_chain, transfer_line)
-from symsup.explicit import synthesize as explicit_synthesize
-from symsup.symbolic import synthesize as symbolic_synthesize
+from symsup.symbolic.export import export_nodes
 
 SMALL = {"small_factory": small_factory, "transfer_line": transfer_line,
          "factory_chain_4_2": lambda: small_factory_chain(4, 2), "philosophers_5": lambda: dining_philosophers(5)}
 
 
+def explicit_synthesize(problem):
+    return synthesize(problem, method="explicit")
+
+
 def test_component_tables_follow_delta_and_self_loop_foreign_events():
     p = small_factory()
-    arrays = T.component_arrays(p)
+    arrays = D.des_components(p.efa).arrays()
     for c, a in enumerate(p.components):
         for e, ev in enumerate(p.events):
             for q in range(a.num_states):
@@ -30,6 +33,11 @@ def test_component_tables_follow_delta_and_self_loop_foreign_events():
                     assert got == (-1 if d is None else a.states.index(d))
         assert (arrays["next"][c, a.num_states:] == -1).all()
     assert arrays["plant"].tolist() == [True, True, False, False]
+    assert arrays["initial"].tolist() == [a.initial for a in p.components]
+    for c, a in enumerate(p.components):
+        assert arrays["marked"][c].tolist() == [q in a.marked for q in range(a.num_states)] + \
+            [False] * (arrays["marked"].shape[1] - a.num_states)
+    assert arrays["controllable"].tolist() == [e.controllable for e in p.events]
 
 
 @pytest.mark.parametrize("module", [dd.cudd, dd.autoref], ids=["cudd", "autoref"])
@@ -52,11 +60,11 @@ def test_bdd_export_resolves_complemented_edges(module, des):
             f = (f | cube) if rng.random() < 0.6 else bdd.apply("xor", f, cube)
         functions.append(~f if k % 2 else f)
     assert any(f.negated for f in functions[2:])
-    nodes = T.node_table_from_bdds(bdd, functions, bits)
+    nodes = D.node_table(export_nodes(bdd, functions, bits))
     q = des.all_states(sizes)
     expected = np.stack([des.bdd_truth(bdd, f, bits, q) for f in functions], axis=1)
     assert (des.evaluate_nodes(nodes, q) == expected).all()
-    dense = T.dense_from_nodes(sizes, nodes)
+    dense = D.dense_from_nodes(sizes, nodes)
     for psi in (nodes, dense):
         t = D.DESTables(next=np.zeros((5, 7, len(functions)), np.int32), plant=np.ones(5, bool),
                         marked=np.ones((5, 7), bool), initial=np.zeros(5, np.int32),
@@ -67,7 +75,7 @@ def test_bdd_export_resolves_complemented_edges(module, des):
 def _supervisor(engine: str, problem):
     if engine == "explicit":
         return explicit_synthesize(problem)
-    return symbolic_synthesize(problem, backend=engine)
+    return synthesize(problem, backend=engine)
 
 
 @pytest.mark.parametrize("engine", ["explicit", "cudd", "autoref"])
@@ -76,7 +84,7 @@ def test_dense_nodes_direct_agree_on_every_state(model, engine, des):
     """care="all" (Σc disabled off X): one function on every product state."""
     sup = _supervisor(engine, SMALL[model]())
     assert not sup.empty
-    q = des.all_states(T.state_sizes(sup.problem))
+    q = des.all_states(des.state_sizes(sup.problem))
     expected = des.direct_psi(sup, q, care="all")
     controllable = np.array([e.controllable for e in sup.problem.events])
     assert (~expected[:, controllable]).any() and expected[:, controllable].any()
@@ -92,8 +100,8 @@ def test_controlled_care_is_exact_on_x(model, engine, des):
     """care="controlled": both forms equal Ψ on X (symbolic: the guards on every state); the explicit node
     table restricted to X is no larger than the exact one."""
     sup = _supervisor(engine, SMALL[model]())
-    sizes = T.state_sizes(sup.problem)
-    x = np.asarray(sup.state_tuples if engine == "explicit" else sup.state_tuples())
+    sizes = des.state_sizes(sup.problem)
+    x = sup.state_tuples()
     q = x if engine == "explicit" else des.all_states(sizes)
     expected = des.direct_psi(sup, q)
     for form in ("dense", "nodes"):
@@ -109,8 +117,8 @@ def test_large_supervisor_agrees_on_random_states(engine, des):
     """10^5 random product states plus every state of X, both forms (explicit: care="all", whose 22 MB full
     product table is over the ``auto`` limit; symbolic: the guards, dense over the components they read)."""
     sup = _supervisor(engine, small_factory_chain(6, 2))
-    sizes = T.state_sizes(sup.problem)
-    x = np.asarray(sup.state_tuples if engine == "explicit" else sup.state_tuples())
+    sizes = des.state_sizes(sup.problem)
+    x = sup.state_tuples()
     q = np.concatenate([des.random_states(sizes, 100_000, seed=2), x])
     care = "all" if engine == "explicit" else "controlled"
     expected = des.direct_psi(sup, q)
@@ -123,9 +131,9 @@ def test_large_supervisor_agrees_on_random_states(engine, des):
 
 def test_symbolic_beyond_dense_agrees_on_random_states(des):
     """10 machines, 3·10^9 controlled states: no dense table exists; node table = dd on 10^5 states."""
-    sup = symbolic_synthesize(small_factory_chain(10, 3))
-    sizes = T.state_sizes(sup.problem)
-    assert T.dense_bytes(sizes, len(sup.problem.events)) > 1 << 40
+    sup = synthesize(small_factory_chain(10, 3))
+    sizes = des.state_sizes(sup.problem)
+    assert D.dense_bytes(sizes, len(sup.problem.events)) > 1 << 40
     q = des.random_states(sizes, 100_000, seed=3)
     t = D.compile_supervisor(sup)
     assert isinstance(t.psi, D.NodeTable)
@@ -135,8 +143,8 @@ def test_symbolic_beyond_dense_agrees_on_random_states(des):
 def test_explicit_node_table_beyond_dense(des):
     """Philosophers(8): 4·10^8 product codes, node tables from the explicit supervisor's states."""
     sup = explicit_synthesize(dining_philosophers(8))
-    sizes = T.state_sizes(sup.problem)
-    x = np.asarray(sup.state_tuples)
+    sizes = des.state_sizes(sup.problem)
+    x = sup.state_tuples()
     q = np.concatenate([des.random_states(sizes, 100_000, seed=4), x])
     t = D.compile_supervisor(sup, care="all")
     assert isinstance(t.psi, D.NodeTable)
@@ -158,7 +166,7 @@ def test_pad_nodes_keeps_the_function(des):
     sup = explicit_synthesize(small_factory_chain(4, 2))
     t = D.compile_supervisor(sup, form="nodes")
     padded = D.pad_nodes(t.psi, t.psi.num_nodes + 17, t.psi.num_vars + 3)
-    q = des.all_states(T.state_sizes(sup.problem))
+    q = des.all_states(des.state_sizes(sup.problem))
     assert (des.evaluate_nodes(padded, q) == des.evaluate_nodes(t.psi, q)).all()
     assert padded.var.shape == (t.psi.num_nodes + 17,)
     with pytest.raises(ValueError):

@@ -9,19 +9,21 @@ import jax
 import numpy as np
 import pytest
 
-from jaxsim import rollout
+from jaxsim.manipulation import rollout
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), *[os.pardir] * 3))
 
 
 @pytest.fixture(scope="module")
 def loop():
-    from jaxsim.des import compile_supervisor
+    from jaxsim.des import compile_supervisor, des_components
+    from symsup import synthesize
     from symsup.examples.manipulation import manipulation_problem
-    from symsup.symbolic import synthesize
 
     problem = manipulation_problem(4)
-    return problem, compile_supervisor(synthesize(problem)), rollout.make_bridge(problem)
+    sup = synthesize(problem)
+    comps = des_components(sup.model, sup)
+    return problem, compile_supervisor(sup, components=comps), rollout.make_bridge(comps)
 
 
 def test_bridge_matches_plant_events(loop):
@@ -55,13 +57,13 @@ def test_supervised_has_no_violations_unsupervised_does(loop, env):
 
 _SHARDED = textwrap.dedent("""
     import json, jax, numpy as np
-    from jaxsim import rollout
-    from jaxsim.des import compile_supervisor
+    from jaxsim.des import compile_supervisor, des_components
+    from jaxsim.manipulation import rollout
     from jaxsim.manipulation.env import ManipulationEnv
+    from symsup import synthesize
     from symsup.examples.manipulation import manipulation_problem
-    from symsup.symbolic import synthesize
-    problem = manipulation_problem(4)
-    tables, bridge = compile_supervisor(synthesize(problem)), rollout.make_bridge(problem)
+    sup = synthesize(manipulation_problem(4))
+    tables, bridge = compile_supervisor(sup), rollout.make_bridge(des_components(sup.model, sup))
     m, _ = rollout.run(ManipulationEnv(), tables, bridge, jax.random.split(jax.random.PRNGKey(0), 4), 100,
                        epsilon=0.0, chunk=1)
     print(json.dumps({"devices": len(jax.devices()), "shards": len(m.violations.sharding.device_set),

@@ -39,23 +39,25 @@ class Bridge:
     priority: jax.Array
 
 
-def make_bridge(problem) -> Bridge:
-    """Match the plant's events to the physics' commands and detections by name."""
-    names = [e.name for e in problem.events]
+def make_bridge(comps: des.Components) -> Bridge:
+    """Match the model's events to the physics' commands and detections, and its automata (location
+    components: ``GRASP``, ``TASK``, ``AGENT_i``) to the scripted policy's conditions, by name."""
+    names = list(comps.events)
     command = np.array([control.CMD.get(n, 0) for n in names], np.int32)
     event = np.array([names.index(c) if c in names else -1 for c in CHANNELS], np.int32)
-    comps = {a.name: (k, a) for k, a in enumerate(problem.components)}
-    qmax = max(a.num_states for a in problem.components)
-    want = np.zeros((len(names), 2, qmax), bool)
+    want = np.zeros((len(names), 2, comps.next.shape[1]), bool)
     want_comp = np.zeros((len(names), 2), np.int32)
     order = ["adjust_grasp"] + [f"{k}_{i}" for k in ("realign", "relocate") for i in (4, 2, 3, 1)] \
         + [f"approach_{i}" for i in (1, 2, 3, 4)] + ["rotate"] + [f"retract_{i}" for i in (1, 2, 3, 4)]
     priority = np.full(len(names), len(order), np.int32)
 
     def cond(e: int, j: int, comp: str, states: set[str]) -> None:
-        k, a = comps[comp]
+        if comp not in comps.names:
+            raise ValueError(f"the manipulation bridge needs the automaton {comp!r} as a DES component "
+                             f"(components: {', '.join(comps.names)})")
+        k = comps.names.index(comp)
         want_comp[e, j] = k
-        want[e, j, :a.num_states] = [s in states for s in a.states]
+        want[e, j, :len(comps.locations[k])] = [s in states for s in comps.locations[k]]
 
     not_done = {"Idle", "Turning"}
     for rank, n in enumerate(order):
