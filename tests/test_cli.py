@@ -115,3 +115,27 @@ def test_version_is_the_installed_distributions():
     from importlib.metadata import version
     import symsup
     assert symsup.__version__ == version("symsup")
+
+
+COMMON_KEYS = {"plant_states", "method", "controlled_states", "controlled_transitions", "empty", "seconds",
+               "product_states", "iterations", "phase_seconds"}
+
+
+@pytest.mark.parametrize("method", ["explicit", "symbolic"])
+def test_json_keys_same_for_engines_and_inputs(capsys, factory_files, shared_dir, method):
+    """One schema (docs/cli.md): the common keys for both engines, for .gen problems and CIF models alike."""
+    plants, specs = factory_files
+    cif = str(shared_dir / "models" / "cif" / "benchmarks" / "dining_philosophers" / "dining_philosophers.cif")
+    for argv, counts in ((["--plant", *plants, "--spec", *specs], (9, 12, 24)), ([cif], (243, 241, 935))):
+        code, out, _ = run(capsys, "synth", *argv, "--method", method, "--json", "-q")
+        assert code == 0
+        result = json.loads(out)
+        assert COMMON_KEYS <= set(result), COMMON_KEYS - set(result)
+        assert result["method"] == method and isinstance(result["iterations"]["supc"], int)
+        assert (result["plant_states"], result["controlled_states"], result["controlled_transitions"]) == counts
+
+
+def test_bad_engine_option_is_bad_input(capsys, factory_files):
+    plants, specs = factory_files
+    code, _, err = run(capsys, "synth", "--plant", *plants, "--spec", *specs, "--max-nodes", "0")
+    assert code == 2 and "max_nodes" in err and "Traceback" not in err

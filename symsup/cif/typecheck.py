@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Callable
 
 from symsup.cif import ast
-from symsup.model.efa import (BOOL, BoolT, Const, EnumT, Expr, IntT, ListT, Op, Type, compatible, trunc_div,
+from symsup.model.efa import (BOOL, BoolT, Const, Expr, IntT, ListT, Op, Type, compatible, trunc_div,
                             trunc_mod)
 from symsup.errors import InputError
 

@@ -1,4 +1,4 @@
-"""Explanations for CIF models: the enumerated state graph of :mod:`symsup.cif.explicit` as the system.
+"""Explanations for CIF models: the explicit engine's enumerated state graph of the model as the system.
 
 A state is one value per state variable of the flat EFA (location variables of automata with several
 locations, discrete and input variables), written ``name=value,...`` with absolute names: ``p1=left`` (an
@@ -20,18 +20,17 @@ whenever both are explained.
 from __future__ import annotations
 
 import itertools
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from symsup.cif import ast
 from symsup.model.efa import BoolT, Const, Efa, EnumT, Expr, VarRef
-from symsup.cif.explicit import _all, evaluate, explore, move
-from symsup.cif.minimal import MINIMAL_PREFIX, load_model
+from symsup.explicit.evaluate import evaluate, holds_all as _all, move
+from symsup.explicit.statespace import explore
+from symsup.cif.minimal import MINIMAL_PREFIX
 from symsup.cif.model import CifModel
 from symsup.supervisor import Supervisor
-from symsup.errors import InputError, SymsupError
+from symsup.errors import InputError
 from symsup.explain import disabled, minimal
 from symsup.explain.blocking import blocking_witness
 from symsup.explain.explicit import ExplicitRegions

@@ -71,7 +71,7 @@ class SymbolicRegions:
 
     def target(self, target: str) -> Node:
         """D_viol (``violation``) or D_block (``blocking``) over the valid codes."""
-        c, b, valid = self._fixpoint(), self.b, self.enc.valid()
+        c, valid = self._fixpoint(), self.enc.valid()
         if target == "violation":
             return valid & self.rels.bad & ~c
         return valid & ~c & ~self.rels.bad & ~self.rels.marked & ~self.pre(c)

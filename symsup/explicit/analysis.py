@@ -6,7 +6,7 @@ from typing import Sequence
 import numpy as np
 
 from symsup.explicit.fixpoint import reach
-from symsup.explicit.product import explore
+from symsup.explicit.statespace import StateSpace
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
 
@@ -55,6 +55,4 @@ def is_nonblocking(a: Automaton) -> bool:
 
 def is_controllable(plants: Sequence[Automaton], specs: Sequence[Automaton]) -> bool:
     """Is K = L(E) ∩ L(G) controllable w.r.t. L(G) and Σu, i.e. closure(K)·Σu ∩ L(G) ⊆ closure(K)?"""
-    problem = Problem(plants, specs)
-    _, bad = explore(problem.components, problem.events, num_plants=len(problem.plants))
-    return not bool(bad.any())
+    return not bool(StateSpace(Problem(plants, specs).efa).bad.any())

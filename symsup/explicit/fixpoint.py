@@ -15,6 +15,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import breadth_first_order
 
+from symsup.explicit.budget import Budget
 from symsup.explicit.graph import ProductGraph
 
 
@@ -34,14 +35,17 @@ def reach(num_states: int, src: np.ndarray, dst: np.ndarray, sources: np.ndarray
 
 
 def supremal(graph: ProductGraph, progress: Callable[[str], None] | None = None,
-             stats: dict | None = None) -> np.ndarray:
-    """Mask of the states of supC(E, G): controllable, nonblocking, reachable; all False if supC is empty."""
+             stats: dict | None = None, budget: Budget | None = None) -> np.ndarray:
+    """Mask of the states of supC(E, G): controllable, nonblocking, reachable; all False if supC is empty.
+    ``budget``: its time limit is checked once per iteration."""
     n = graph.num_states
     keep = ~graph.bad
     uncontrollable_edge = ~graph.controllable[graph.event]
     u_src, u_dst = graph.src[uncontrollable_edge], graph.dst[uncontrollable_edge]
     iterations = 0
     while True:
+        if budget is not None:
+            budget.check_time("the supC fixpoint")
         iterations += 1
         inside = keep[graph.src] & keep[graph.dst]
         coreach = reach(n, graph.dst[inside], graph.src[inside], keep & graph.marked)  # backward

@@ -6,7 +6,7 @@ dashed (controllable solid).  For a supervisor, every event that Ψ disables at 
 from __future__ import annotations
 
 from symsup.model.automaton import Automaton
-from symsup.supervisor import ExplicitSupervisor
+from symsup.supervisor import Supervisor
 
 
 def _q(s: str) -> str:
@@ -33,8 +33,9 @@ def automaton_to_dot(a: Automaton, disabled: dict[int, list[str]] | None = None)
     return "\n".join(out) + "\n"
 
 
-def supervisor_to_dot(sup: ExplicitSupervisor, name: str = "S") -> str:
+def supervisor_to_dot(sup: Supervisor, name: str = "S") -> str:
     """DOT text for S with Ψ's disablements drawn as red dotted stubs."""
     a = sup.to_automaton(name)
-    disabled = {x: sup.disabled_events(x) for x in range(sup.controlled_states) if sup.disabled[x].any()}
+    rows = sup.state_tuples().tolist()
+    disabled = {x: events for x, row in enumerate(rows) if (events := sup.disabled_events(row))}
     return automaton_to_dot(a, disabled)

@@ -45,7 +45,7 @@ def _problems():
 
 @pytest.mark.parametrize("name,problem", list(_problems()), ids=lambda x: x if isinstance(x, str) else "")
 def test_tct_agrees_with_explicit(name, problem, tmp_path):
-    pytest.importorskip("pitct")
+    import pitct  # noqa: F401  (a declared test dependency)
     from symsup.explicit import plant_states, synthesize
     from tct_bridge import supcon
     res = supcon(problem, str(tmp_path / "tct"))

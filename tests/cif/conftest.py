@@ -1,4 +1,4 @@
-"""Fixtures for the ESCET material in ``../shared`` next to the repository root; tests skip without it."""
+"""Fixtures for the ESCET material in ``../shared`` next to the repository root; missing, they fail (they are part of every checkout)."""
 from __future__ import annotations
 
 import csv
@@ -16,7 +16,7 @@ def datasynth() -> tuple[Path, list[tuple[str, int]]]:
     """(directory, [(model file, ESCET's controlled-system state count)]) from expected.tsv."""
     tsv = TESTS / "expected.tsv"
     if not tsv.exists():
-        pytest.skip("../shared (ESCET datasynth test models) is not available")
+        pytest.fail(f"{tsv} is missing: the ESCET test models in ../shared are required")
     with tsv.open() as f:
         rows = list(csv.reader(f, delimiter="\t"))[1:]
     return TESTS, [(r[0], int(r[1])) for r in rows]
@@ -25,5 +25,5 @@ def datasynth() -> tuple[Path, list[tuple[str, int]]]:
 @pytest.fixture(scope="session")
 def benchmarks() -> Path:
     if not BENCHMARKS.exists():
-        pytest.skip("../shared (ESCET benchmark models) is not available")
+        pytest.fail(f"{BENCHMARKS} is missing: the ESCET benchmark models in ../shared are required")
     return BENCHMARKS

@@ -28,8 +28,6 @@ def test_round_trip_datasynth(method: str, tmp_path: Path, datasynth) -> None:
 
 def test_round_trip_with_imports(tmp_path: Path, benchmarks) -> None:
     src = benchmarks / "festo" / "station6.cif"
-    if not src.exists():
-        pytest.skip("festo benchmark missing")
     model = load(src)
     sup = synthesize(model)
     out = tmp_path / "sub" / "controlled.cif"

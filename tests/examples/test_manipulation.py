@@ -31,13 +31,14 @@ def test_supervisor_enforces_the_legal_behaviours():
     ev = {e.name: k for k, e in enumerate(p.events)}
     comp = {a.name: c for c, a in enumerate(p.components)}
     agent3 = p.components[comp["AGENT_3"]]
-    for x in range(sup.controlled_states):
-        row = sup.state_tuples[x]
+    src, event, _ = sup.transitions()
+    has_edge = {(int(x), int(e)) for x, e in zip(src, event)}
+    for x, row in enumerate(sup.state_tuples()):
         # (i): agent 3 approaches only after agents 1 and 2 have
-        if sup.next[x, ev["approach_3"]] >= 0:
+        if (x, ev["approach_3"]) in has_edge:
             assert all(p.components[comp[f"ORDER_{j}"]].states[row[comp[f"ORDER_{j}"]]] == "ok" for j in (1, 2))
         # (iv): rotate only while the grasp is held
-        if sup.next[x, ev["rotate"]] >= 0:
+        if (x, ev["rotate"]) in has_edge:
             assert p.components[comp["GRASP"]].states[row[comp["GRASP"]]] == "Held"
         # (ii) is enforced by synthesis: after two failures, agent 3 may not start a third relocation
         reloc = p.components[comp["RELOC_3"]]
@@ -51,7 +52,7 @@ def test_relocation_limit_needs_synthesis_not_just_the_spec():
     spec = relocation_spec(3)
     assert all(spec.delta("relocate_3", s) is not None for s in ("0", "1", "2"))  # the spec never disables it
     sup = synthesize(p)
-    assert "relocate_3" in {e for x in range(sup.controlled_states) for e in sup.disabled_events(x)}
+    assert "relocate_3" in {e for row in sup.state_tuples() for e in sup.disabled_events(row)}
 
 
 @pytest.mark.parametrize("n", [3, 4])

@@ -9,7 +9,6 @@ from pathlib import Path
 import pytest
 
 import symsup
-from symsup import cif
 from symsup.cli import main
 from symsup.cif.minimal import load_model
 from symsup.explain.cif import CifExplainer, CifSystem, why_blocking_cif
@@ -75,8 +74,7 @@ def hand(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def dp(tmp_path_factory):
-    if not BENCH.exists():
-        pytest.skip("the CIF benchmarks (../shared/models/cif) are not available")
+    assert BENCH.exists(), f"{BENCH} is missing: the CIF benchmarks in ../shared are required"
     path = tmp_path_factory.mktemp("cif") / "dp.cif"
     shutil.copy(BENCH, path)
     path.write_text(path.read_text() + MINIMAL_DP)

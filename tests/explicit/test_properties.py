@@ -48,12 +48,15 @@ def test_supervisor_is_controllable_nonblocking_and_within_spec(seed):
     plants = [global_table(a, events) for a in problem.plants]
     specs = [global_table(a, events) for a in problem.specs]
     k = len(problem.plants)
-    for x in range(sup.controlled_states):
-        row = sup.state_tuples[x]
+    src, ev_of, _ = sup.transitions()
+    has_edge = {(int(x), int(e)) for x, e in zip(src, ev_of)}
+    for x, row in enumerate(sup.state_tuples()):
         for e, ev in enumerate(events):
             plant_ok = all(t[row[c], e] >= 0 for c, t in enumerate(plants))
             spec_ok = all(t[row[k + c], e] >= 0 for c, t in enumerate(specs))
-            in_s = sup.next[x, e] >= 0
+            in_s = (x, e) in has_edge
+            assert sup.plant_enables(ev.name, row) == plant_ok
+            assert sup.psi(ev.name, row) == (not sup.disabled[x, e])
             assert not in_s or (plant_ok and spec_ok)           # L(S/G) ⊆ E ∩ L(G)
             if plant_ok and not ev.controllable:
                 assert in_s                                      # controllable: Σu never disabled

@@ -109,7 +109,7 @@ def test_round_trip_through_our_writer(seed, tmp_path):
 
 @pytest.mark.parametrize("seed", range(25))
 def test_round_trip_with_libfaudes_both_formats(seed, tmp_path):
-    faudes = pytest.importorskip("faudes")
+    import faudes  # a declared test dependency
     from symsup.io.faudes_bridge import to_faudes
     a = _random(seed)
     # faudes → our reader, token and XML formats

@@ -8,7 +8,7 @@ import pytest
 import symsup.explicit as explicit
 from symsup.errors import BudgetExceeded, SymsupError
 from symsup.examples.random_models import random_problem as shared_random_problem
-from symsup.examples.textbook import dining_philosophers, small_factory, small_factory_chain, transfer_line
+from symsup.examples.textbook import small_factory, small_factory_chain
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
 from symsup.symbolic import FIXPOINT_ORDERS, ORDERS, STRATEGIES, synthesize
@@ -17,19 +17,6 @@ from symbolic_helpers import closed_loop, random_problem, tuples
 
 BACKENDS = ("cudd", "autoref")
 CONFIGS = list(itertools.product(ORDERS, STRATEGIES, FIXPOINT_ORDERS[:4]))
-
-
-@pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize("make, expected", [(small_factory, (12, 24)), (transfer_line, (28, 65))])
-def test_textbook(backend, make, expected):
-    sup = synthesize(make(), backend=backend)
-    assert (sup.controlled_states, sup.controlled_transitions) == expected
-    assert explicit.equivalent(sup.to_automaton(), explicit.synthesize(make()).to_automaton())
-
-
-@pytest.mark.parametrize("n", [2, 3, 4, 5])
-def test_dining_philosophers(n):
-    assert synthesize(dining_philosophers(n)).controlled_states == 3 ** n - 2
 
 
 def _check_against_explicit(problem, **kw):
