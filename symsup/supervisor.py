@@ -48,6 +48,17 @@ class PsiNodes:
     var_comp: np.ndarray
     var_bit: np.ndarray
 
+    def compacted(self) -> "PsiNodes":
+        """The same table without the BDD variables no node tests, the rest renumbered 0..L−1 in order (so
+        children still test later variables than parents); the terminals' variable becomes L."""
+        var = np.asarray(self.var, dtype=np.int64)
+        tested = np.unique(var[2:])
+        renumber = np.full(len(self.var_comp) + 1, tested.shape[0], dtype=np.int64)
+        renumber[tested] = np.arange(tested.shape[0])
+        i64 = (lambda a: np.asarray(a, dtype=np.int64))
+        return PsiNodes(renumber[var], i64(self.low), i64(self.high), i64(self.roots),
+                        i64(self.var_comp)[tested], i64(self.var_bit)[tested])
+
 
 class Supervisor(abc.ABC):
     """The interface of the explicit and the symbolic engine's supervisors, for ``.gen`` and CIF inputs."""

@@ -131,17 +131,11 @@ def node_table(nodes: PsiNodes, component: np.ndarray | None = None) -> NodeTabl
     """A supervisor's Ψ table read on DES states: model variable v is component ``component[v]`` (the identity
     when None), whose q is the code x_v − low_v the table tests. BDD variables that no node tests are dropped
     and the others renumbered 0..L−1 in order (so children still test later variables); terminals get L."""
-    var_comp = np.asarray(nodes.var_comp, dtype=np.int64)
-    comp = var_comp if component is None else np.asarray(component, dtype=np.int64)[var_comp]
-    var = np.asarray(nodes.var, dtype=np.int64)
-    tested = np.unique(var[2:])
-    renumber = np.full(var_comp.shape[0] + 1, tested.shape[0], dtype=np.int64)
-    renumber[tested] = np.arange(tested.shape[0])
-    var = renumber[var]
-    low, high, roots = (np.asarray(a, dtype=np.int64) for a in (nodes.low, nodes.high, nodes.roots))
+    c = nodes.compacted()
+    comp = c.var_comp if component is None else np.asarray(component, dtype=np.int64)[c.var_comp]
     j = (lambda a: jnp.asarray(a, dtype=jnp.int32))
-    return NodeTable(var=j(var), low=j(low), high=j(high), roots=j(roots), var_comp=j(comp[tested]),
-                     var_bit=j(np.asarray(nodes.var_bit)[tested]), depth=j(_depth(var, low, high, roots)))
+    return NodeTable(var=j(c.var), low=j(c.low), high=j(c.high), roots=j(c.roots), var_comp=j(comp),
+                     var_bit=j(c.var_bit), depth=j(_depth(c.var, c.low, c.high, c.roots)))
 
 
 def _depth(var: np.ndarray, low: np.ndarray, high: np.ndarray, roots: np.ndarray) -> int:

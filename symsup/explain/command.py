@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from symsup.errors import InputError
 from symsup.explain import Explainer, why_blocking
@@ -94,12 +94,7 @@ def run(args: argparse.Namespace, load_problem, synthesize) -> int:
                 raise InputError("give --state and --event (or --blocking, or --minimal A.gen)")
             ex = explainer.why_disabled(args.state, args.event)
             data, text, trace = ex.to_dict(), explanation_text(ex, problem), ex.trace
-    if args.dot:
-        if trace is None:
-            raise InputError("there is no run to draw")
-        write_text_atomic(args.dot, trace_dot(trace, problem))
-    sys.stdout.write(json.dumps(data) + "\n" if args.json else text)
-    return 0
+    return _answer(args, data, text, trace, lambda t: trace_dot(t, problem))
 
 
 def run_cif(args: argparse.Namespace) -> int:
@@ -125,9 +120,16 @@ def run_cif(args: argparse.Namespace) -> int:
                 raise InputError("give --state and --event (or --blocking, or --minimal)")
             ex = explainer.why_disabled(args.state, args.event)
             data, text, trace = ex.to_dict(), explanation_text(ex, system), ex.trace
+    return _answer(args, data, text, trace,
+                   lambda t: run_dot(t, {e.name: e.controllable for e in system.events}))
+
+
+def _answer(args: argparse.Namespace, data: dict, text: str, trace: Trace | None,
+            draw: Callable[[Trace], str]) -> int:
+    """Print the answer (JSON or text) and, with ``--dot``, draw its run."""
     if args.dot:
         if trace is None:
             raise InputError("there is no run to draw")
-        write_text_atomic(args.dot, run_dot(trace, {e.name: e.controllable for e in system.events}))
+        write_text_atomic(args.dot, draw(trace))
     sys.stdout.write(json.dumps(data) + "\n" if args.json else text)
     return 0

@@ -37,8 +37,8 @@ def psi_nodes_from_rows(sizes: np.ndarray, codes: np.ndarray, allowed: np.ndarra
     var, low, high = [np.full(2, nv)], [np.arange(2)], [np.arange(2)]
     member = allowed.T & ~always[:, None]
     if n == 0 or not member.any():
-        return _compact(np.concatenate(var), np.concatenate(low), np.concatenate(high), always.astype(np.int64),
-                        var_comp, var_bit)
+        return PsiNodes(np.concatenate(var), np.concatenate(low), np.concatenate(high), always.astype(np.int64),
+                        var_comp, var_bit).compacted()
     bits = (codes[:, var_comp].astype(np.int64) >> var_bit) & 1
     prefix, parents = np.zeros(n, dtype=np.int64), []
     for d in range(nv):
@@ -64,16 +64,5 @@ def psi_nodes_from_rows(sizes: np.ndarray, codes: np.ndarray, allowed: np.ndarra
         high.append(pair % count)
         count += pair.shape[0]
     roots = np.where(always, 1, node[:, 0])
-    return _compact(np.concatenate(var), np.concatenate(low), np.concatenate(high), roots, var_comp, var_bit)
-
-
-def _compact(var: np.ndarray, low: np.ndarray, high: np.ndarray, roots: np.ndarray, var_comp: np.ndarray,
-             var_bit: np.ndarray) -> PsiNodes:
-    """Drop the BDD variables no node tests and renumber the rest 0..L−1; the terminals' variable becomes L."""
-    used = np.unique(var[2:])
-    remap = np.zeros(var_comp.shape[0] + 1, dtype=np.int64)
-    remap[used] = np.arange(used.shape[0])
-    new_var = remap[var]
-    new_var[:2] = used.shape[0]
-    return PsiNodes(var=new_var, low=low.astype(np.int64), high=high.astype(np.int64),
-                    roots=roots.astype(np.int64), var_comp=var_comp[used], var_bit=var_bit[used])
+    return PsiNodes(np.concatenate(var), np.concatenate(low), np.concatenate(high), roots.astype(np.int64),
+                    var_comp, var_bit).compacted()
