@@ -40,6 +40,9 @@ CASES = [
     ("CIF production_cell", "symbolic", "cif:production_cell/production_cell.cif"),
     ("CIF cluster_tool", "symbolic", "cif:cluster_tool/cluster_tool.cif"),
     ("CIF dining_philosophers", "explicit", "cif:dining_philosophers/dining_philosophers.cif"),
+    ("CIF festo station5", "explicit", "cif:festo/station5.cif"),
+    ("CIF mri_event", "explicit", "cif:mri_event/mri.cif"),
+    ("cat-mouse tower 4x2 (code space 1.5e19)", "explicit", "problem:cm:4,2"),
 ]
 
 
