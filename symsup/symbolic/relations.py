@@ -106,15 +106,17 @@ class Relations:
         written: set[int] = set()
         read: set[int] = set()
         rel, plant_en, req_en, err_any, exists = b.true, b.true, b.true, b.false, b.true
-        for a in reversed(parts):  # bottom-up conjunction keeps intermediate BDDs small (model order)
+        def top(a: int) -> int:  # the BDD level of an automaton's first variable
+            names = [n for v in _owned(model.automata[a]) for n in enc.components[v].current]
+            return min((b.level(n) for n in names), default=-1)
+        for a in sorted(parts, key=top, reverse=True):  # bottom-up conjunction keeps intermediate BDDs small
             aut = model.automata[a]
             own = _owned(aut)
             written |= own
             m = self._plain(aut, e) if aut.is_plain else self._general(a, aut, e, own, read)
             if aut.loc_var is not None:
                 read.add(aut.loc_var)
-            stay = (~m.enabled & self._frame(own)) if (m.stay_ok or m.stay_bad) else b.false
-            rel = rel & ((m.ok | stay) if m.stay_ok else m.ok)
+            rel = rel & ((m.ok | (~m.enabled & self._frame(own))) if m.stay_ok else m.ok)
             if aut.kind != "requirement":
                 plant_en = plant_en & (b.true if m.stay_ok else m.enabled)
             elif m.stay_bad:
