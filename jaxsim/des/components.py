@@ -38,7 +38,7 @@ from typing import Callable
 
 import numpy as np
 
-from symsup.explicit.evaluate import evaluate
+from symsup.explicit.evaluate import holds_all, value_rows
 from symsup.explicit.index import SortedIndex, StateCoder
 from symsup.explicit.statespace import StateSpace
 from symsup.model.efa import Efa, Expr, conjuncts, support
@@ -177,13 +177,8 @@ def location_form(model: Efa) -> bool:
 def _per_value(model: Efa, predicate: list[Expr], var: int) -> np.ndarray:
     """``bool[size]``: the conjuncts of ``predicate`` that read at most variable ``var``, at each of its values."""
     v = model.variables[var]
-    probe = np.zeros((v.size, len(model.variables)), dtype=np.int64)
-    probe[:, var] = np.arange(v.low, v.high + 1)
-    out = np.ones(v.size, dtype=bool)
-    for c in conjuncts(predicate):
-        if support(c) <= {var}:
-            out &= evaluate(c, probe) != 0
-    return out
+    probe = value_rows(len(model.variables), var, np.arange(v.low, v.high + 1))
+    return holds_all([c for c in conjuncts(predicate) if support(c) <= {var}], probe)
 
 
 def location_components(model: Efa, initial: InitialState) -> Components:

@@ -94,6 +94,14 @@ def move(efa: Efa, combo: Sequence[Option], src: np.ndarray, value: Values = eva
     return tgt, havoc
 
 
+def value_rows(num_vars: int, var: int, values: np.ndarray) -> np.ndarray:
+    """``int64[len(values), num_vars]``: one row per value of variable ``var``, every other variable 0 — the
+    probe on which an expression that reads only ``var`` is tabulated."""
+    rows = np.zeros((len(values), num_vars), dtype=np.int64)
+    rows[:, var] = values
+    return rows
+
+
 class Evaluator:
     """:func:`evaluate` with single-variable expressions tabulated: for ``support(e) = {v}``,
     ``e(x) = table_e[x_v − low_v]``, the table computed on first use over ``low_v..high_v``."""
@@ -129,6 +137,4 @@ class Evaluator:
         var = self.variables[v]
         if var.size > TABLE_LIMIT:
             return None
-        probe = np.zeros((var.size, len(self.variables)), dtype=np.int64)
-        probe[:, v] = np.arange(var.low, var.high + 1)
-        return e, v, evaluate(e, probe)
+        return e, v, evaluate(e, value_rows(len(self.variables), v, np.arange(var.low, var.high + 1)))

@@ -17,7 +17,7 @@ import numpy as np
 
 from symsup.errors import BudgetExceeded
 from symsup.explicit.budget import Budget
-from symsup.explicit.evaluate import Evaluator
+from symsup.explicit.evaluate import Evaluator, value_rows
 from symsup.explicit.graph import ProductGraph
 from symsup.explicit.index import WORD_BITS, StateCoder, make_index
 from symsup.explicit.step import Stepper
@@ -71,9 +71,7 @@ class StateSpace:
             sup = support(c)
             if len(sup) == 1:
                 (v,) = sup
-                probe = np.zeros((len(candidates[v]), nv), dtype=np.int64)
-                probe[:, v] = candidates[v]
-                candidates[v] = candidates[v][ev.holds(c, probe)]
+                candidates[v] = candidates[v][ev.holds(c, value_rows(nv, v, candidates[v]))]
             elif not sup:
                 if not ev.holds(c, np.zeros((1, nv), dtype=np.int64))[0]:
                     return np.zeros((0, nv), dtype=self.dtype)

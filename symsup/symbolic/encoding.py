@@ -46,6 +46,13 @@ class VariableBits:
     def num_states(self) -> int:
         return self.size
 
+    def value_of(self, assignment: Mapping[str, bool], primed: bool = False) -> int:
+        """The value whose code the current (or next) bits of ``assignment`` hold."""
+        c = 0
+        for name in (self.next if primed else self.current):
+            c = (c << 1) | int(bool(assignment[name]))
+        return self.low + c
+
     def bit_values(self, value: int) -> tuple[bool, ...]:
         """The bits of ``value``'s code, MSB first."""
         c, b = value - self.low, self.bits
@@ -214,13 +221,7 @@ class Encoding:
 
     def decode(self, assignment: Mapping[str, bool], primed: bool = False) -> tuple[int, ...]:
         """The state of an assignment to (at least) the current (or next) BDD variables."""
-        out = []
-        for vb in self.components:
-            c = 0
-            for name in (vb.next if primed else vb.current):
-                c = (c << 1) | int(bool(assignment[name]))
-            out.append(vb.low + c)
-        return tuple(out)
+        return tuple(vb.value_of(assignment, primed) for vb in self.components)
 
     def describe(self) -> list[dict]:
         """The layout as plain data: per variable (in level order) its name, domain and BDD variables."""

@@ -106,6 +106,8 @@ class Relations:
         written: set[int] = set()
         read: set[int] = set()
         rel, plant_en, req_en, err_any, exists = b.true, b.true, b.true, b.false, b.true
+        moves: list[tuple[set[int], _Move]] = []
+
         def top(a: int) -> int:  # the BDD level of an automaton's first variable
             names = [n for v in _owned(model.automata[a]) for n in enc.components[v].current]
             return min((b.level(n) for n in names), default=-1)
@@ -114,6 +116,7 @@ class Relations:
             own = _owned(aut)
             written |= own
             m = self._plain(aut, e) if aut.is_plain else self._general(a, aut, e, own, read)
+            moves.append((own, m))
             if aut.loc_var is not None:
                 read.add(aut.loc_var)
             rel = rel & ((m.ok | (~m.enabled & self._frame(own))) if m.stay_ok else m.ok)
@@ -140,7 +143,7 @@ class Relations:
         if parts and not controllable:
             if inv != b.true:  # the plant invariants couple the participants' targets: project jointly
                 nexts = [n for i in written for n in enc.components[i].next]
-                exists = b.exist(nexts, self._exists_relation(e, parts) & inv)
+                exists = b.exist(nexts, self._exists_relation(moves) & inv)
             bad = plant_se & ((plant_en & err_any) | (exists & ~(req_se & req_en)))
         w = tuple(sorted(written))
         qcur = [n for i in w for n in enc.components[i].current]
@@ -203,14 +206,10 @@ class Relations:
         exists = b.exist(nexts, ok) | (~en if (stay_ok or stay_bad) else b.false)
         return _Move(ok, en, err, stay_ok, stay_bad, exists)
 
-    def _exists_relation(self, e: int, parts: list[int]) -> Node:
-        """∧_a (R_a ∨ stay_a) over the participants, stays that block included: the moves that exist."""
-        b = self.b
-        u = b.true
-        for a in parts:
-            aut = self.model.automata[a]
-            own = _owned(aut)
-            m = self._plain(aut, e) if aut.is_plain else self._general(a, aut, e, own, set())
+    def _exists_relation(self, moves: list[tuple[set[int], _Move]]) -> Node:
+        """∧_a (R_a ∨ stay_a) over the participants' moves, stays that block included: the moves that exist."""
+        u = self.b.true
+        for own, m in moves:
             u = u & ((m.ok | (~m.enabled & self._frame(own))) if (m.stay_ok or m.stay_bad) else m.ok)
         return u
 

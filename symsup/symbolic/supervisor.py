@@ -153,8 +153,7 @@ class SymbolicSupervisor(Supervisor):
                 s = enc.decode(a)
                 d = list(s)
                 for i in r.written:
-                    vb = enc.components[i]
-                    d[i] = vb.low + int("".join("1" if a[n] else "0" for n in vb.next) or "0", 2)
+                    d[i] = enc.components[i].value_of(a, primed=True)
                 src.append(index[s])
                 ev.append(r.index)
                 dst.append(index[tuple(d)])
