@@ -11,22 +11,21 @@ supC is the greatest fixpoint of the first two, started from C0 = S ∧ ¬Bad0 w
 ``fixpoint_order`` names the phases, e.g. ``ctrl-nb-reach``; a leading ``reach`` first restricts the search
 space S to the reachable states of G ‖ E (S is the set of valid codes otherwise).
 
-Each least fixpoint runs over the clusters with a worklist: a cluster is re-applied only when a cluster
-sharing a component with it has changed Z.  Without a constraint W that is exact (events on disjoint
-components commute, so the others cannot fire anew); under W it is not (W may admit a state along one
-interleaving only), so the worklist run is repeated from all clusters until a run adds nothing.  ``chaining`` takes dirty clusters round-robin in a fixed order, one image each of the states added since
-the previous pass began, and unions it in at once; ``saturation`` always takes the dirty cluster lowest in the BDD (largest top level) and applies it to a
-local fixpoint before moving up, the bottom-up discipline of saturation.
+Each least fixpoint runs with one of two strategies.  ``saturation`` (the default) is node-local constrained
+saturation (:mod:`.saturation`): the fixpoint is built bottom-up in the BDD, each cluster fired at its top
+level on nodes whose cofactors are already saturated.  ``chaining`` applies the clusters in passes, each to
+the states added since the previous pass, re-applying a cluster only when one sharing a component with it
+has grown Z; it is kept for comparison.
 """
 from __future__ import annotations
 
-import heapq
 import time
 from typing import Callable
 
 from symsup.errors import BudgetExceeded
 from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.relations import Cluster
+from symsup.symbolic.saturation import Saturation
 
 STRATEGIES = ("chaining", "saturation")
 DEFAULT_STRATEGY = "saturation"
@@ -82,46 +81,47 @@ class Explorer:
 
     def forward(self, init: Node, within: Node | None, clusters: list[Cluster], phase: str) -> Node:
         b = self.b
-        return self._fix(init if within is None else init & within, within, clusters, phase,
-                         lambda c, z: b.image(c.rel, z, c.qcur, c.to_cur))
+        if self.strategy == "saturation":
+            return self._saturate(init, within, clusters, phase, forward=True)
+        return self._chain(init if within is None else init & within, within, clusters, phase,
+                           lambda c, z: b.image(c.rel, z, c.qcur, c.to_cur))
 
     def backward(self, target: Node, within: Node | None, clusters: list[Cluster], phase: str) -> Node:
         b = self.b
-        return self._fix(target, within, clusters, phase,
-                         lambda c, z: b.preimage(c.rel, z, c.qnext, c.to_next))
+        if self.strategy == "saturation":
+            return self._saturate(target, within, clusters, phase, forward=False)
+        return self._chain(target, within, clusters, phase,
+                           lambda c, z: b.preimage(c.rel, z, c.qnext, c.to_next))
 
-    def _fix(self, z: Node, within: Node | None, clusters: list[Cluster], phase: str,
-             step: Callable[[Cluster, Node], Node]) -> Node:
-        deps = _dependencies(clusters)
-        rounds, changed = 0, True
-        while changed:  # under W the worklist is a heuristic: repeat full sweeps until one adds nothing
-            z, changed, rounds = self._worklist(z, within, clusters, deps, step, phase, rounds)
-            if within is None:
-                break
-        self.iterations[phase] = self.iterations.get(phase, 0) + rounds
+    def _saturate(self, z: Node, within: Node | None, clusters: list[Cluster], phase: str,
+                  forward: bool) -> Node:
+        """Node-local saturation (:mod:`.saturation`); iterations count the cluster firings."""
+        n = self.iterations.get(phase, 0)
+        budget = self.budget
+        sat = Saturation(self.b, clusters, forward, lambda fires: budget.tick(phase, n + fires))
+        z = sat.fixpoint(z, within)
+        self.iterations[phase] = n + sat.fires
         return z
 
-    def _worklist(self, z: Node, within: Node | None, clusters: list[Cluster], deps: list[list[int]],
-                  step: Callable[[Cluster, Node], Node], phase: str, rounds: int) -> tuple[Node, bool, int]:
-        """One worklist run from every cluster dirty; returns (Z, whether Z grew, rounds so far)."""
+    def _chain(self, z: Node, within: Node | None, clusters: list[Cluster], phase: str,
+               step: Callable[[Cluster, Node], Node]) -> Node:
+        """Chaining: passes over the clusters in a fixed order, each image of the states added since the
+        previous pass began unioned in at once; a cluster is re-applied only when a cluster sharing a
+        component with it has changed Z.  Without a constraint W that is exact (events on disjoint
+        components commute); under W it is not (W may admit a state along one interleaving only), so passes
+        are repeated from all clusters until one adds nothing."""
         b = self.b
+        deps = _dependencies(clusters)
         n = len(clusters)
-        if self.strategy == "saturation":
-            rank = sorted(range(n), key=lambda i: (-clusters[i].top, -clusters[i].bottom))
-        else:
-            rank = list(range(n))
-        pos = {c: k for k, c in enumerate(rank)}
-        dirty = [True] * n
-        heap = list(range(n))  # positions in ``rank``
-        grew = False
-        if self.strategy == "chaining":
-            prev = z  # states added during the previous pass: the only ones whose successors may be new
-            while heap:
+        rounds = self.iterations.get(phase, 0)
+        while True:
+            dirty = [True] * n
+            todo = list(range(n))
+            prev, grew = z, False  # states added during the previous pass: the only ones whose successors may be new
+            while todo:
                 rounds += 1
-                todo, heap = sorted(heap), []
                 added = b.false
-                for k in todo:
-                    i = rank[k]
+                for i in todo:
                     dirty[i] = False
                     new = step(clusters[i], prev | added)
                     if within is not None:
@@ -131,32 +131,13 @@ class Explorer:
                     if new != b.false:
                         z, added, grew = z | new, added | new, True
                         for j in deps[i]:
-                            if not dirty[j]:
-                                dirty[j] = True
-                                heap.append(pos[j])
-                prev = added
-        else:
-            heapq.heapify(heap)
-            while heap:
-                rounds += 1
-                i = rank[heapq.heappop(heap)]
-                dirty[i] = False
-                frontier, changed = z, False
-                while True:  # local fixpoint of cluster i, on the frontier after the first image
-                    new = step(clusters[i], frontier)
-                    if within is not None:
-                        new = new & within
-                    self.budget.tick(phase, rounds)
-                    frontier = new & ~z
-                    if frontier == b.false:
-                        break
-                    z, changed, grew = z | frontier, True, True
-                if changed:
-                    for j in deps[i]:
-                        if j != i and not dirty[j]:
                             dirty[j] = True
-                            heapq.heappush(heap, pos[j])
-        return z, grew, rounds
+                todo = [i for i in range(n) if dirty[i]]
+                prev = added
+            if within is None or not grew:
+                break
+        self.iterations[phase] = rounds
+        return z
 
 
 def _dependencies(clusters: list[Cluster]) -> list[list[int]]:

@@ -1,0 +1,195 @@
+"""Node-local constrained saturation: the least fixpoint μZ. A ∨ (W ∧ step(Z)) built bottom-up in the BDD.
+
+Saturation (Ciardo, Marmorstein, Siminiceanu 2001/2003) with a constraint (Zhao & Ciardo 2009), on BDDs whose
+current and next copies of each bit sit side by side.  Positions p = 0 … P−1 are the current bits, top first;
+each cluster T_e (an event or a group of events) has a *top* top(e), the highest position of its support, and
+changes only the bits it *writes*.  For a set Z over the positions ≥ p and a constraint W,
+
+    sat_p(Z, W) = the least Y ⊇ Z with Img_e(Y) ∧ W ⊆ Y for every e with top(e) ≥ p     (forward)
+
+(Pre_e for backward fixpoints).  It is computed node by node: the cofactors of a node at position p are
+saturated first (at p + 1, under W's cofactors), then the clusters with top p are fired on the node until it
+stops growing.  Firing computes the relational product and saturates its results on the way up, walking Z, T_e
+and W together: at a position T_e does not write, a cofactor of Z meets the same cofactor of T_e and of W; at
+a written position, the source value a and target value w pair Z_a with T_e[a][w] and W_w (forward; W_a and
+Z_w backward).  The targets are built directly over the current bits (no rename pass), only the part of the
+BDD below the cluster's top is rebuilt, and unions of saturated sets stay saturated (closure under a relation
+is preserved by union), so no result is saturated twice.  Results are memoised per (node, relation, constraint,
+position); the memo lives for one fixpoint.
+
+``Explorer`` in :mod:`.fixpoints` calls :meth:`Saturation.fixpoint` for the ``saturation`` strategy.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+from symsup.symbolic.backend import Backend, Node
+from symsup.symbolic.relations import Cluster
+
+
+class Saturation:
+    """The positions, cluster tops and memo tables of saturation fixpoints over one list of clusters."""
+
+    def __init__(self, b: Backend, clusters: list[Cluster], forward: bool,
+                 tick: Callable[[int], None]) -> None:
+        self.b, self.forward, self.tick = b, forward, tick
+        bdd = b.bdd
+        pairs = _bit_pairs(b)
+        cur_names = sorted(pairs, key=lambda c: min(b.level(c), b.level(pairs[c])))
+        levels: dict[int, int] = {}
+        self.P = P = len(cur_names)
+        self.var = []
+        for p, c in enumerate(cur_names):
+            levels[b.level(c)] = p
+            levels[b.level(pairs[c])] = p
+            self.var.append(b.var(c))
+        self.levels = levels
+        self.cur_level = [b.level(c) for c in cur_names]
+        self.next_level = [b.level(pairs[c]) for c in cur_names]
+        pos_of_name = {c: p for p, c in enumerate(cur_names)} | {pairs[c]: p for p, c in enumerate(cur_names)}
+        self.rels: list[Node] = []
+        self.written: list[frozenset[int]] = []
+        self.last_written: list[int] = []
+        self.at: list[list[int]] = [[] for _ in range(P + 1)]
+        for cl in clusters:
+            w = frozenset(pos_of_name[n] for n in cl.qnext)
+            supp = {pos_of_name[n] for n in bdd.support(cl.rel) if n in pos_of_name} | set(w)
+            if not supp:
+                continue  # a relation without support and writes is the identity: it adds nothing
+            k = len(self.rels)
+            self.rels.append(cl.rel)
+            self.written.append(w)
+            self.last_written.append(max(w, default=-1))
+            self.at[min(supp)].append(k)
+        nxt = [P] * (P + 1)
+        for p in range(P - 1, -1, -1):
+            nxt[p] = p if self.at[p] else nxt[p + 1]
+        self.next_top = nxt
+        self.fires = 0
+        self._sat: dict = {}
+        self._rp: dict = {}
+
+    def fixpoint(self, z: Node, within: Node | None) -> Node:
+        """μY. Z ∨ (W ∧ step(Y)), W = ``within`` (everything if None)."""
+        b = self.b
+        c = b.true if within is None else within
+        need = 4 * self.P + 1000
+        if sys.getrecursionlimit() < need:
+            sys.setrecursionlimit(need)
+        try:
+            return self._saturate(z & c, c, 0)
+        finally:
+            self._sat.clear()
+            self._rp.clear()
+
+    # -- helpers -------------------------------------------------------------------------------------------------
+    def _pos(self, u: Node) -> int:
+        return self.levels.get(u.level, self.P)
+
+    def _split(self, u: Node, level: int) -> tuple[Node, Node]:
+        """(u|bit=0, u|bit=1) for the BDD variable at ``level`` (u's top is at or below it)."""
+        if u.level != level:
+            return u, u
+        lo, hi = u.low, u.high
+        if u.negated:
+            return ~lo, ~hi
+        return lo, hi
+
+    def _mk(self, p: int, r0: Node, r1: Node) -> Node:
+        return r0 if r0 == r1 else self.b.bdd.ite(self.var[p], r1, r0)
+
+    # -- saturation --------------------------------------------------------------------------------------------
+    def _saturate(self, z: Node, c: Node, p: int) -> Node:
+        """sat_p(Z, W) for Z ⊆ W."""
+        b = self.b
+        if z == b.false:
+            return z
+        p = self.next_top[p]
+        if p == self.P or z == c:
+            return z
+        key = (z, c, p)
+        r = self._sat.get(key)
+        if r is not None:
+            return r
+        s = min(self._pos(z), self._pos(c), p)
+        lv = self.cur_level[s]
+        z0, z1 = self._split(z, lv)
+        c0, c1 = self._split(c, lv)
+        r = self._mk(s, self._saturate(z0, c0, s + 1), self._saturate(z1, c1, s + 1))
+        if s == p:
+            r = self._fire(r, c, p)
+        self._sat[key] = r
+        return r
+
+    def _fire(self, r: Node, c: Node, p: int) -> Node:
+        """Fire the clusters with top p on a node whose cofactors are saturated at p + 1, to a fixpoint."""
+        events = self.at[p]
+        while True:
+            old = r
+            for k in events:
+                self.fires += 1
+                self.tick(self.fires)
+                r = r | self._product(r, r, self.rels[k], c, p, k, top=True)
+            if r == old:
+                return r
+
+    def _product(self, z: Node, zc: Node, t: Node, c: Node, p: int, k: int, top: bool = False) -> Node:
+        """sat_p(W ∧ Img_{T}(Z), W) (Pre for backward) of a Z saturated at p under ``zc``; T = t is cluster k
+        below its top.  At the top (``top``) the result's cofactors are saturated but clusters at p are not
+        fired (the caller's loop does that)."""
+        b = self.b
+        F = b.false
+        if z == F or t == F or c == F:
+            return F
+        if t == b.true and self.last_written[k] < p:  # identity below: the image is Z itself
+            return z if zc == c else self._saturate(z & c, c, p)
+        np_ = self.next_top[p]
+        if not top:
+            key = (z, t, c, np_, k)
+            r = self._rp.get(key)
+            if r is not None:
+                return r
+        s = p if top else min(self._pos(z), self._pos(zc), self._pos(t), self._pos(c), np_)
+        if s == self.P:  # constants only: T = true writes free bits, Z = W = true
+            return z & c
+        lc, ln = self.cur_level[s], self.next_level[s]
+        z0, z1 = self._split(z, lc)
+        y0, y1 = (z0, z1) if zc is z else self._split(zc, lc)
+        c0, c1 = self._split(c, lc)
+        if s in self.written[k]:
+            if lc < ln:  # the usual interleaving: current bit above its next copy
+                ta, tb = self._split(t, lc)
+                t00, t01 = self._split(ta, ln)
+                t10, t11 = self._split(tb, ln)
+            else:
+                ta, tb = self._split(t, ln)
+                t00, t10 = self._split(ta, lc)
+                t01, t11 = self._split(tb, lc)
+            q = s + 1
+            if self.forward:  # target w collects the sources a
+                r0 = self._product(z0, y0, t00, c0, q, k) | self._product(z1, y1, t10, c0, q, k)
+                r1 = self._product(z0, y0, t01, c1, q, k) | self._product(z1, y1, t11, c1, q, k)
+            else:  # source a collects the targets w
+                r0 = self._product(z0, y0, t00, c0, q, k) | self._product(z1, y1, t01, c0, q, k)
+                r1 = self._product(z0, y0, t10, c1, q, k) | self._product(z1, y1, t11, c1, q, k)
+        else:
+            t0, t1 = self._split(t, lc)
+            r0 = self._product(z0, y0, t0, c0, s + 1, k)
+            r1 = self._product(z1, y1, t1, c1, s + 1, k)
+        r = self._mk(s, r0, r1)
+        if top:
+            return r
+        if s == np_:
+            r = self._fire(r, c, s)
+        self._rp[key] = r
+        return r
+
+
+def _bit_pairs(b: Backend) -> dict[str, str]:
+    """current → next name of every bit of the manager (:mod:`.encoding` names the next copy of ``v`` ``v'``)."""
+    names = set(b.variables)
+    pairs = {v: v + "'" for v in b.variables if not v.endswith("'")}
+    if any(n not in names for n in pairs.values()):
+        raise ValueError("saturation needs a next copy v' of every current BDD variable v")
+    return pairs
