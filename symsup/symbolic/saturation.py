@@ -35,6 +35,7 @@ class Saturation:
                  tick: Callable[[int], None]) -> None:
         self.b, self.forward, self.tick = b, forward, tick
         bdd = b.bdd
+        self.true, self.false, self.ite = b.true, b.false, bdd.ite
         pairs = _bit_pairs(b)
         cur_names = sorted(pairs, key=lambda c: min(b.level(c), b.level(pairs[c])))
         levels: dict[int, int] = {}
@@ -123,26 +124,33 @@ class Saturation:
         return r
 
     def _fire(self, r: Node, c: Node, p: int) -> Node:
-        """Fire the clusters with top p on a node whose cofactors are saturated at p + 1, to a fixpoint."""
+        """Fire the clusters with top p on a node whose cofactors are saturated at p + 1, to a fixpoint; a
+        cluster is fired again only when the node has grown since it last fired."""
         events = self.at[p]
+        seen = [None] * len(events)
+        product = self._product
         while True:
-            old = r
-            for k in events:
+            grew = False
+            for i, k in enumerate(events):
+                if seen[i] is not None and seen[i] == r:
+                    continue
                 self.fires += 1
                 self.tick(self.fires)
-                r = r | self._product(r, r, self.rels[k], c, p, k, top=True)
-            if r == old:
+                seen[i] = r
+                new = r | product(r, r, self.rels[k], c, p, k, True)
+                if new != r:
+                    r, grew = new, True
+            if not grew:
                 return r
 
     def _product(self, z: Node, zc: Node, t: Node, c: Node, p: int, k: int, top: bool = False) -> Node:
         """sat_p(W ∧ Img_{T}(Z), W) (Pre for backward) of a Z saturated at p under ``zc``; T = t is cluster k
         below its top.  At the top (``top``) the result's cofactors are saturated but clusters at p are not
         fired (the caller's loop does that)."""
-        b = self.b
-        F = b.false
+        F = self.false
         if z == F or t == F or c == F:
             return F
-        if t == b.true and self.last_written[k] < p:  # identity below: the image is Z itself
+        if t == self.true and self.last_written[k] < p:  # identity below: the image is Z itself
             return z if zc == c else self._saturate(z & c, c, p)
         np_ = self.next_top[p]
         if not top:
@@ -150,40 +158,57 @@ class Saturation:
             r = self._rp.get(key)
             if r is not None:
                 return r
-        s = p if top else min(self._pos(z), self._pos(zc), self._pos(t), self._pos(c), np_)
-        if s == self.P:  # constants only: T = true writes free bits, Z = W = true
-            return z & c
+        levels, P = self.levels, self.P
+        lz, lzc, lt, lcc = z.level, zc.level, t.level, c.level
+        if top:
+            s = p
+        else:
+            s = min(levels.get(lz, P), levels.get(lzc, P), levels.get(lt, P), levels.get(lcc, P), np_)
+            if s == P:  # constants only: T = true writes free bits, Z = W = true
+                return z & c
         lc, ln = self.cur_level[s], self.next_level[s]
-        z0, z1 = self._split(z, lc)
-        y0, y1 = (z0, z1) if zc is z else self._split(zc, lc)
-        c0, c1 = self._split(c, lc)
+        z0, z1 = _cofactors(z) if lz == lc else (z, z)
+        if zc is z:
+            y0, y1 = z0, z1
+        else:
+            y0, y1 = _cofactors(zc) if lzc == lc else (zc, zc)
+        c0, c1 = _cofactors(c) if lcc == lc else (c, c)
+        product = self._product
+        q = s + 1
         if s in self.written[k]:
             if lc < ln:  # the usual interleaving: current bit above its next copy
-                ta, tb = self._split(t, lc)
-                t00, t01 = self._split(ta, ln)
-                t10, t11 = self._split(tb, ln)
+                ta, tb = _cofactors(t) if lt == lc else (t, t)
+                t00, t01 = _cofactors(ta) if ta.level == ln else (ta, ta)
+                t10, t11 = _cofactors(tb) if tb.level == ln else (tb, tb)
             else:
-                ta, tb = self._split(t, ln)
-                t00, t10 = self._split(ta, lc)
-                t01, t11 = self._split(tb, lc)
-            q = s + 1
+                ta, tb = _cofactors(t) if lt == ln else (t, t)
+                t00, t10 = _cofactors(ta) if ta.level == lc else (ta, ta)
+                t01, t11 = _cofactors(tb) if tb.level == lc else (tb, tb)
             if self.forward:  # target w collects the sources a
-                r0 = self._product(z0, y0, t00, c0, q, k) | self._product(z1, y1, t10, c0, q, k)
-                r1 = self._product(z0, y0, t01, c1, q, k) | self._product(z1, y1, t11, c1, q, k)
+                r0 = product(z0, y0, t00, c0, q, k) | product(z1, y1, t10, c0, q, k)
+                r1 = product(z0, y0, t01, c1, q, k) | product(z1, y1, t11, c1, q, k)
             else:  # source a collects the targets w
-                r0 = self._product(z0, y0, t00, c0, q, k) | self._product(z1, y1, t01, c0, q, k)
-                r1 = self._product(z0, y0, t10, c1, q, k) | self._product(z1, y1, t11, c1, q, k)
+                r0 = product(z0, y0, t00, c0, q, k) | product(z1, y1, t01, c0, q, k)
+                r1 = product(z0, y0, t10, c1, q, k) | product(z1, y1, t11, c1, q, k)
         else:
-            t0, t1 = self._split(t, lc)
-            r0 = self._product(z0, y0, t0, c0, s + 1, k)
-            r1 = self._product(z1, y1, t1, c1, s + 1, k)
-        r = self._mk(s, r0, r1)
+            t0, t1 = _cofactors(t) if lt == lc else (t, t)
+            r0 = product(z0, y0, t0, c0, q, k)
+            r1 = product(z1, y1, t1, c1, q, k)
+        r = r0 if r0 == r1 else self.ite(self.var[s], r1, r0)
         if top:
             return r
         if s == np_:
             r = self._fire(r, c, s)
         self._rp[key] = r
         return r
+
+
+def _cofactors(u: Node) -> tuple[Node, Node]:
+    """(u|top=0, u|top=1) of a non-constant node, complemented edges resolved."""
+    lo, hi = u.low, u.high
+    if u.negated:
+        return ~lo, ~hi
+    return lo, hi
 
 
 def _bit_pairs(b: Backend) -> dict[str, str]:
