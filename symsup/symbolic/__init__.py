@@ -49,6 +49,7 @@ def _setup(model: Efa, backend: str, order: str, reorder: bool, max_nodes: int |
     enc.bind(b)
     budget = Budget(b, max_nodes, time_limit, progress)
     if reorder:
+        b.keep_adjacent(zip(enc.current_vars, enc.next_vars))  # saturation walks each bit with its next copy
         b.configure_reordering(True)
     return enc, Relations(model, enc, b), budget
 

@@ -63,6 +63,14 @@ class Backend:
         """One pass of sifting now."""
         self.bdd.reorder()
 
+    def keep_adjacent(self, pairs: Iterable[tuple[str, str]]) -> None:
+        """Ask dynamic reordering to keep each pair of (adjacent) variables together; a no-op where the package
+        cannot (saturation then falls back to chaining for a fixpoint whose pairs came apart)."""
+
+    def reordering(self) -> bool:
+        """Whether dynamic reordering is on."""
+        return bool(self.bdd.configure().get("reordering", False))
+
     # -- common ------------------------------------------------------------------------------------------------
     def var(self, name: str) -> Node:
         return self.bdd.var(name)
@@ -140,6 +148,11 @@ class CuddBackend(Backend):
 
     def restrict(self, u: Node, care: Node) -> Node:
         return self._mod.restrict(u, care)
+
+    def keep_adjacent(self, pairs: Iterable[tuple[str, str]]) -> None:
+        for a, c in pairs:
+            if abs(self.level(a) - self.level(c)) == 1:
+                self.bdd.group({a if self.level(a) < self.level(c) else c: 2})
 
     def _statistics(self) -> dict[str, Any]:
         with warnings.catch_warnings():  # dd warns on every call about a changed unit of "mem"

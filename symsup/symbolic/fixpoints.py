@@ -99,6 +99,11 @@ class Explorer:
         n = self.iterations.get(phase, 0)
         budget = self.budget
         sat = Saturation(self.b, clusters, forward, lambda fires: budget.tick(phase, n + fires))
+        if not sat.adjacent:  # dynamic reordering (without groups) separated a bit from its next copy
+            b = self.b
+            step = ((lambda c, u: b.image(c.rel, u, c.qcur, c.to_cur)) if forward else
+                    (lambda c, u: b.preimage(c.rel, u, c.qnext, c.to_next)))
+            return self._chain(z if within is None or not forward else z & within, within, clusters, phase, step)
         z = sat.fixpoint(z, within)
         self.iterations[phase] = n + sat.fires
         return z

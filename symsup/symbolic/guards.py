@@ -10,21 +10,26 @@ from __future__ import annotations
 
 from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.relations import Relations
+from symsup.symbolic.saturation import Saturation
 
 
-def allowed(b: Backend, rels: Relations, event: str, reach: Node) -> Node:
-    """X ∧ Pre_{T_σ}(X): the supervisor states where σ leads into X."""
+def allowed(b: Backend, rels: Relations, event: str, reach: Node, steps: Saturation | None = None) -> Node:
+    """X ∧ Pre_{T_σ}(X): the supervisor states where σ leads into X (in one walk where ``steps`` has the
+    native kernel)."""
     r = rels.events[event]
+    if steps is not None and steps.native:
+        return steps.step(r.rel, r.qnext, reach, reach)
     return b.preimage(r.rel, reach, r.qnext, r.to_next) & reach
 
 
 def compute_guards(b: Backend, rels: Relations, reach: Node) -> dict[str, Node]:
     """g_σ for every σ ∈ Σc, restricted to the care set X ∧ PE_σ."""
     guards: dict[str, Node] = {}
+    steps = Saturation(b, [], forward=False, tick=lambda fires: None)
     for name, r in rels.events.items():
         if not r.controllable:
             continue
-        full = allowed(b, rels, name, reach)
+        full = allowed(b, rels, name, reach, steps)
         care = reach & r.plant_enabled
         g = b.restrict(full, care) if care != b.false else b.false
         guards[name] = g if b.dag_size(g) <= b.dag_size(full) else full

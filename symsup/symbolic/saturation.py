@@ -17,23 +17,49 @@ BDD below the cluster's top is rebuilt, and unions of saturated sets stay satura
 is preserved by union), so no result is saturated twice.  Results are memoised per (node, relation, constraint,
 position); the memo lives for one fixpoint.
 
-``Explorer`` in :mod:`.fixpoints` calls :meth:`Saturation.fixpoint` for the ``saturation`` strategy.
+``Explorer`` in :mod:`.fixpoints` calls :meth:`Saturation.fixpoint` for the ``saturation`` strategy.  On the
+``cudd`` backend the recursion runs in a native kernel (``_saturation.c``, the same algorithm in C over dd.cudd's
+CUDD manager) when it is built; this module's Python recursion is the reference the tests compare it with, and
+the path used for ``autoref`` (and wherever the kernel is missing, or ``SYMSUP_NATIVE=0``).
 """
 from __future__ import annotations
 
+import os
 import sys
-from typing import Callable
+import threading
+from typing import Any, Callable
 
 from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.relations import Cluster
+
+
+def _load_native() -> Any:
+    """The bound native kernel, or None where it is not built or cannot bind to dd.cudd."""
+    try:
+        import dd.cudd
+
+        from symsup.symbolic import _saturation
+        _saturation.bind(dd.cudd.__file__)
+        return _saturation
+    except (ImportError, OSError):
+        return None
+
+
+NATIVE = _load_native()
+
+
+def native_enabled(b: Backend) -> bool:
+    """Whether saturation on ``b`` runs in the native kernel (``SYMSUP_NATIVE=0`` turns it off)."""
+    return NATIVE is not None and b.name == "cudd" and os.environ.get("SYMSUP_NATIVE", "1") != "0"
 
 
 class Saturation:
     """The positions, cluster tops and memo tables of saturation fixpoints over one list of clusters."""
 
     def __init__(self, b: Backend, clusters: list[Cluster], forward: bool,
-                 tick: Callable[[int], None]) -> None:
+                 tick: Callable[[int], None], native: bool | None = None) -> None:
         self.b, self.forward, self.tick = b, forward, tick
+        self.native = native_enabled(b) if native is None else native
         bdd = b.bdd
         self.true, self.false, self.ite = b.true, b.false, bdd.ite
         pairs = _bit_pairs(b)
@@ -46,12 +72,16 @@ class Saturation:
             levels[b.level(pairs[c])] = p
             self.var.append(b.var(c))
         self.levels = levels
+        self.adjacent = all(abs(b.level(c) - b.level(pairs[c])) == 1 for c in cur_names)
         self.cur_level = [b.level(c) for c in cur_names]
         self.next_level = [b.level(pairs[c]) for c in cur_names]
-        pos_of_name = {c: p for p, c in enumerate(cur_names)} | {pairs[c]: p for p, c in enumerate(cur_names)}
+        self.pos_of_name = pos_of_name = ({c: p for p, c in enumerate(cur_names)}
+                                          | {pairs[c]: p for p, c in enumerate(cur_names)})
+        self.cur_names = cur_names
         self.rels: list[Node] = []
         self.written: list[frozenset[int]] = []
         self.last_written: list[int] = []
+        self.tops: list[int] = []
         self.at: list[list[int]] = [[] for _ in range(P + 1)]
         for cl in clusters:
             w = frozenset(pos_of_name[n] for n in cl.qnext)
@@ -63,11 +93,13 @@ class Saturation:
             self.written.append(w)
             self.last_written.append(max(w, default=-1))
             self.at[min(supp)].append(k)
+            self.tops.append(min(supp))
         nxt = [P] * (P + 1)
         for p in range(P - 1, -1, -1):
             nxt[p] = p if self.at[p] else nxt[p + 1]
         self.next_top = nxt
         self.fires = 0
+        self._indices: tuple | None = None
         self._sat: dict = {}
         self._rp: dict = {}
 
@@ -75,14 +107,82 @@ class Saturation:
         """μY. Z ∨ (W ∧ step(Y)), W = ``within`` (everything if None)."""
         b = self.b
         c = b.true if within is None else within
+        z = z & c
+        reordering = b.reordering()
+        if reordering:  # positions are BDD levels: they must not move during the fixpoint
+            b.configure_reordering(False)
+        try:
+            return self._native(z, c) if self.native else self._python(z, c)
+        finally:
+            if reordering:
+                b.configure_reordering(True)
+
+    def _python(self, z: Node, c: Node) -> Node:
         need = 4 * self.P + 1000
         if sys.getrecursionlimit() < need:
             sys.setrecursionlimit(need)
         try:
-            return self._saturate(z & c, c, 0)
+            return self._saturate(z, c, 0)
         finally:
             self._sat.clear()
             self._rp.clear()
+
+    # A recursion step of the kernel takes ~100 bytes of C stack, at most a few per position: deep BDDs run
+    # in a thread with a stack of their own rather than on the main thread's 8 MiB.
+    STACK_PER_POSITION = 4096
+
+    def _native(self, z: Node, c: Node) -> Node:
+        return self._kernel(z, c, self.rels, [sorted(w) for w in self.written], self.tops, self.forward, False)
+
+    def step(self, rel: Node, written: list[str], z: Node, c: Node) -> Node:
+        """W ∧ Pre_T(Z) (Img_T for a forward instance) for one relation T writing the BDD variables ``written``
+        (next copies), in one walk without a rename pass; the native kernel where enabled."""
+        if not self.native:
+            return None
+        w = sorted({self.pos_of_name[n] for n in written})
+        return self._kernel(z, c, [rel], [w], [0], self.forward, True)
+
+    def _kernel(self, z: Node, c: Node, rels: list[Node], written: list[list[int]], tops: list[int],
+                forward: bool, step: bool) -> Node:
+        b = self.b
+        bdd = b.bdd
+        index = bdd._index_of_var
+        if self._indices is None:
+            self._indices = ([index[n] for n in self.cur_names], [index[n + "'"] for n in self.cur_names],
+                             [int(self.cur_level[p] < self.next_level[p]) for p in range(self.P)])
+        cur, nxt, first = self._indices
+        ptr = lambda u: int(u) - 2  # dd.cudd's int(Function) is the DdNode address + 2
+        one = b.true
+        nvars = len(index)
+        args = (one, bdd, nvars, ptr(one), ptr(z), ptr(c), forward, cur, nxt, first,
+                [ptr(r) for r in rels], written, tops, None if step else self.tick, step)
+        out: dict[str, Any] = {}
+
+        def run() -> None:
+            try:
+                out["r"] = NATIVE.fixpoint(*args)
+            except BaseException as exc:  # re-raised in the caller's thread
+                out["error"] = exc
+        stack = self.STACK_PER_POSITION * self.P
+        if stack <= 4 * 2 ** 20:
+            run()
+        else:
+            old = threading.stack_size()
+            threading.stack_size(min(stack + 2 ** 20, 2 ** 30))
+            try:
+                t = threading.Thread(target=run, name="saturation")
+                t.start()
+            finally:
+                threading.stack_size(old)
+            t.join()
+        if "error" in out:
+            raise out.pop("error")
+        r, fires = out["r"]
+        self.fires += fires
+        try:
+            return bdd._add_int(r + 2)
+        finally:
+            NATIVE.release(one, bdd, nvars, ptr(one), r)
 
     # -- helpers -------------------------------------------------------------------------------------------------
     def _pos(self, u: Node) -> int:
