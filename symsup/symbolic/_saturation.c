@@ -407,7 +407,7 @@ static PyObject *py_fixpoint(PyObject *self, PyObject *args) {
         S.last_written[k] = -1;
         for (int i = 0; i < S.nwritten[k]; i++)
             if (S.written[k][i] > S.last_written[k]) S.last_written[k] = S.written[k][i];
-        if (tops[k] < 0 || tops[k] >= P) { PyErr_SetString(PyExc_ValueError, "top out of range"); goto done; }
+        if (!step && (tops[k] < 0 || tops[k] >= P)) { PyErr_SetString(PyExc_ValueError, "top out of range"); goto done; }
         if (!step) S.nat[tops[k]]++;
     }
     for (int p = 0; p < P; p++) if (S.nat[p]) {

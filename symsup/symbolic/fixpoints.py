@@ -48,9 +48,9 @@ class Budget:
         self.images = 0
         self.peak = 0
 
-    def tick(self, phase: str, iteration: int, force: bool = False, image: bool = True) -> None:
-        """Account one image (unless ``image`` is False); raise :class:`BudgetExceeded` past a limit."""
-        self.images += image
+    def tick(self, phase: str, iteration: int, force: bool = False, image: bool = True, images: int = 1) -> None:
+        """Account ``images`` images (none if ``image`` is False); raise :class:`BudgetExceeded` past a limit."""
+        self.images += images if image else 0
         now = time.perf_counter()
         if self.time_limit is not None and now - self.start > self.time_limit:
             raise BudgetExceeded(f"time limit of {self.time_limit:g} s exceeded during {phase} "
@@ -98,13 +98,19 @@ class Explorer:
         """Node-local saturation (:mod:`.saturation`); iterations count the cluster firings."""
         n = self.iterations.get(phase, 0)
         budget = self.budget
-        sat = Saturation(self.b, clusters, forward, lambda fires: budget.tick(phase, n + fires))
+        counted = [0]  # firings already accounted as images (the kernel reports every 1,024th)
+
+        def tick(fires: int) -> None:
+            budget.tick(phase, n + fires, images=fires - counted[0])
+            counted[0] = fires
+        sat = Saturation(self.b, clusters, forward, tick)
         if not sat.adjacent:  # dynamic reordering (without groups) separated a bit from its next copy
             b = self.b
             step = ((lambda c, u: b.image(c.rel, u, c.qcur, c.to_cur)) if forward else
                     (lambda c, u: b.preimage(c.rel, u, c.qnext, c.to_next)))
             return self._chain(z if within is None or not forward else z & within, within, clusters, phase, step)
         z = sat.fixpoint(z, within)
+        budget.images += sat.fires - counted[0]
         self.iterations[phase] = n + sat.fires
         return z
 
