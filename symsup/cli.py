@@ -51,7 +51,7 @@ def engine_options(args: argparse.Namespace, progress: Callable[[str], None] | N
         if getattr(args, "max_nodes", None) is not None:
             options["max_states"] = args.max_nodes
     else:
-        options = given("backend", "order", "strategy", "reorder", "max_nodes", "time_limit")
+        options = given("backend", "order", "strategy", "fixpoint_order", "reorder", "max_nodes", "time_limit")
     return {**options, "progress": progress}
 
 
@@ -128,7 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``symsup`` parser: every option's default in ``--help``, enumerated options as ``choices``."""
     from symsup import __version__
     from symsup.symbolic.backend import BACKENDS
-    from symsup.symbolic.fixpoints import DEFAULT_STRATEGY, STRATEGIES
+    from symsup.symbolic.fixpoints import DEFAULT_FIXPOINT_ORDER, DEFAULT_STRATEGY, FIXPOINT_ORDERS, STRATEGIES
     from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS
 
     class Formatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -152,6 +152,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--order", choices=ORDERS, default=DEFAULT_ORDER, help="static BDD variable order (symbolic)")
     s.add_argument("--strategy", choices=STRATEGIES, default=DEFAULT_STRATEGY,
                    help="reachability exploration (symbolic)")
+    s.add_argument("--fixpoint-order", choices=FIXPOINT_ORDERS, default=DEFAULT_FIXPOINT_ORDER,
+                   help="the supC phases (symbolic; without a trailing 'reach' the count is of every controllable "
+                   "nonblocking state, reachable or not, as ESCET's default; docs/options.md)")
     s.add_argument("--reorder", action="store_true", help="enable CUDD's dynamic sifting")
     s.add_argument("--max-nodes", type=int, help="live BDD node budget, none if not given (exit 3 when exceeded)")
     s.add_argument("--time-limit", type=float, help="time budget in seconds, none if not given (exit 3 when "

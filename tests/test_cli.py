@@ -100,8 +100,29 @@ def test_synth_help_shows_defaults_and_choices(capsys):
     out = " ".join(capsys.readouterr().out.split())  # argparse wraps lines
     assert exc.value.code == 0
     assert "(default: saturation)" in out and "{chaining,saturation}" in out
-    assert "{model,force,cuthill-mckee,clustered,sloan}" in out and "(default: force)" in out
+    assert "{model,force,cuthill-mckee,clustered,sloan,sorted,dcsh,slidwin,escet}" in out and "(default: force)" in out
     assert "{cudd,autoref}" in out and "(default: symbolic)" in out
+    assert "--fixpoint-order" in out and "(default: reach-ctrl-nb-reach)" in out
+
+
+def test_fixpoint_order_without_reach_counts_every_fixpoint_state(tmp_path, capsys):
+    """--fixpoint-order ctrl-nb (ESCET's default: no forward reachability) reports the whole supC fixpoint:
+    at least the reachable count, with reachable=false; the default reports the reachable states only."""
+    problem = small_factory()
+    files = []
+    for a in problem.plants + problem.specs:
+        path = tmp_path / f"{a.name}.gen"
+        write_gen(a, path)
+        files.append(str(path))
+    n = len(problem.plants)
+    results = {}
+    for order in ("reach-ctrl-nb-reach", "ctrl-nb"):
+        assert main(["synth", "--plant", *files[:n], "--spec", *files[n:], "--json", "-q",
+                     "--fixpoint-order", order]) == 0
+        results[order] = json.loads(capsys.readouterr().out)
+    reach, whole = results["reach-ctrl-nb-reach"], results["ctrl-nb"]
+    assert reach["reachable"] is True and whole["reachable"] is False
+    assert reach["controlled_states"] == 12 and whole["controlled_states"] > 12
 
 
 def test_bad_order_is_a_usage_error(capsys):

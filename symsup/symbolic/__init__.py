@@ -15,11 +15,12 @@ from symsup.model.efa import Efa
 from symsup.model.problem import Problem
 from symsup.symbolic.backend import BACKENDS, make_backend
 from symsup.symbolic.encoding import Encoding
-from symsup.symbolic.fixpoints import (DEFAULT_STRATEGY, FIXPOINT_ORDERS, STRATEGIES, Budget, Explorer,
+from symsup.symbolic.fixpoints import (DEFAULT_FIXPOINT_ORDER, DEFAULT_STRATEGY, FIXPOINT_ORDERS, STRATEGIES, Budget, Explorer,
                                        parse_order, supc)
 from symsup.symbolic.guards import compute_guards
 from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS, variable_order
 from symsup.symbolic.relations import Relations
+from symsup.symbolic.saturation import native_enabled
 from symsup.symbolic.supervisor import SymbolicSupervisor
 
 __all__ = ["synthesize", "plant_states", "SymbolicSupervisor", "Encoding", "BACKENDS", "ORDERS", "STRATEGIES",
@@ -55,7 +56,7 @@ def _setup(model: Efa, backend: str, order: str, reorder: bool, max_nodes: int |
 
 
 def synthesize(model: Problem | Efa, *, backend: str = "cudd", order: str = DEFAULT_ORDER,
-               strategy: str = DEFAULT_STRATEGY, fixpoint_order: str = "reach-ctrl-nb-reach",
+               strategy: str = DEFAULT_STRATEGY, fixpoint_order: str = DEFAULT_FIXPOINT_ORDER,
                reorder: bool = False, max_nodes: int | None = None, time_limit: float | None = None,
                progress: Progress | None = None) -> SymbolicSupervisor:
     """supC(E, G) of ``model`` with BDDs.
@@ -94,7 +95,8 @@ def _synthesize(model: Efa, problem: Problem | None, backend: str, order: str, s
     stats = {"peak_nodes": max(budget.peak, b.peak_nodes()), "images": budget.images,
              "iterations": {"supc": rounds, **explorer.iterations}, "phase_seconds": seconds,
              "bdd_vars": len(enc.variables), "clusters": len(rels.clusters), "backend": b.name,
-             "order": order, "strategy": strategy, "fixpoint_order": fixpoint_order, "reorder": reorder}
+             "order": order, "strategy": strategy, "fixpoint_order": fixpoint_order, "reorder": reorder,
+             "reachable": last, "kernel": "native" if strategy == "saturation" and native_enabled(b) else "python"}
     if first:
         stats["product_states"] = b.count(space, list(enc.current_vars))
     return SymbolicSupervisor(model, problem, b, enc, rels, reach, guards, stats, reachable=last)

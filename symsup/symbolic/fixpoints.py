@@ -29,6 +29,7 @@ from symsup.symbolic.saturation import Saturation
 
 STRATEGIES = ("chaining", "saturation")
 DEFAULT_STRATEGY = "saturation"
+DEFAULT_FIXPOINT_ORDER = "reach-ctrl-nb-reach"
 FIXPOINT_ORDERS = ("ctrl-nb-reach", "nb-ctrl-reach", "reach-ctrl-nb-reach", "reach-nb-ctrl-reach",
                    "ctrl-nb", "nb-ctrl")
 
