@@ -242,7 +242,15 @@ class Efa:
 
     def participants(self, event: int) -> list[int]:
         """The automata whose alphabet contains ``event`` (the others do not take part in it)."""
-        return [i for i, a in enumerate(self.automata) if event in a.alphabet]
+        index = self.__dict__.get("_participants")
+        if index is None or index[0] != (len(self.automata), len(self.events)):  # built once; again if extended
+            table: list[list[int]] = [[] for _ in self.events]
+            for i, a in enumerate(self.automata):
+                for e in sorted(a.alphabet):
+                    if e < len(table):
+                        table[e].append(i)
+            index = self.__dict__["_participants"] = ((len(self.automata), len(self.events)), table)
+        return list(index[1][event]) if event < len(index[1]) else []
 
     @property
     def event_index(self) -> dict[str, int]:

@@ -2,8 +2,8 @@
 
 ``synthesize(model)`` compiles a :class:`~symsup.model.problem.Problem` to its EFA (``problem.efa``), encodes
 each variable in ⌈log2 n⌉ BDD variables (current and next interleaved, :mod:`.encoding`), builds the per-event
-partitioned relation (:mod:`.relations`), runs the supC fixpoints (:mod:`.fixpoints`), derives the guards
-(:mod:`.guards`) and returns a :class:`SymbolicSupervisor`.
+partitioned relation (:mod:`.relations`), runs the supC fixpoints (:mod:`.fixpoints`) and returns a
+:class:`SymbolicSupervisor`, which derives the guards (:mod:`.guards`) on first use.
 """
 from __future__ import annotations
 
@@ -17,7 +17,6 @@ from symsup.symbolic.backend import BACKENDS, make_backend
 from symsup.symbolic.encoding import Encoding
 from symsup.symbolic.fixpoints import (DEFAULT_FIXPOINT_ORDER, DEFAULT_STRATEGY, FIXPOINT_ORDERS, STRATEGIES, Budget, Explorer,
                                        parse_order, supc)
-from symsup.symbolic.guards import compute_guards
 from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS, variable_order
 from symsup.symbolic.relations import Relations
 from symsup.symbolic.saturation import native_enabled
@@ -85,9 +84,6 @@ def _synthesize(model: Efa, problem: Problem | None, backend: str, order: str, s
     try:
         reach, _, space, rounds = supc(b, explorer, rels.clusters, rels.valid, rels.initial, rels.marked,
                                        rels.bad, fixpoint_order, seconds)
-        t = time.perf_counter()
-        guards = compute_guards(b, rels, reach)
-        seconds["guards"] = time.perf_counter() - t
     finally:
         if reorder:
             b.configure_reordering(False)
@@ -99,7 +95,7 @@ def _synthesize(model: Efa, problem: Problem | None, backend: str, order: str, s
              "reachable": last, "kernel": "native" if strategy == "saturation" and native_enabled(b) else "python"}
     if first:
         stats["product_states"] = b.count(space, list(enc.current_vars))
-    return SymbolicSupervisor(model, problem, b, enc, rels, reach, guards, stats, reachable=last)
+    return SymbolicSupervisor(model, problem, b, enc, rels, reach, None, stats, reachable=last)
 
 
 def plant_states(model: Problem | Efa, *, backend: str = "cudd", order: str = DEFAULT_ORDER,

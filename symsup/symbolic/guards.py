@@ -8,6 +8,8 @@ it smaller.
 """
 from __future__ import annotations
 
+from typing import Callable
+
 from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.relations import Relations
 from symsup.symbolic.saturation import Saturation
@@ -22,14 +24,18 @@ def allowed(b: Backend, rels: Relations, event: str, reach: Node, steps: Saturat
     return b.preimage(r.rel, reach, r.qnext, r.to_next) & reach
 
 
-def compute_guards(b: Backend, rels: Relations, reach: Node) -> dict[str, Node]:
-    """g_σ for every σ ∈ Σc, restricted to the care set X ∧ PE_σ."""
+def compute_guards(b: Backend, rels: Relations, reach: Node,
+                   allowed_in: Callable[[str], Node] | None = None) -> dict[str, Node]:
+    """g_σ for every σ ∈ Σc, restricted to the care set X ∧ PE_σ; ``allowed_in(σ)`` gives X ∧ Pre_{T_σ}(X)
+    where the caller caches it."""
     guards: dict[str, Node] = {}
-    steps = Saturation(b, [], forward=False, tick=lambda fires: None)
+    if allowed_in is None:
+        steps = Saturation(b, [], forward=False, tick=lambda fires: None)
+        allowed_in = lambda name: allowed(b, rels, name, reach, steps)  # noqa: E731
     for name, r in rels.events.items():
         if not r.controllable:
             continue
-        full = allowed(b, rels, name, reach, steps)
+        full = allowed_in(name)
         care = reach & r.plant_enabled
         g = b.restrict(full, care) if care != b.false else b.false
         guards[name] = g if b.dag_size(g) <= b.dag_size(full) else full

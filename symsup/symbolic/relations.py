@@ -83,20 +83,11 @@ class Relations:
         for e, (name, controllable) in enumerate(model.events):
             self.events[name] = self._event(e, name, controllable)
         self.valid = enc.valid()
-        init = self.valid
-        for c in conjuncts(model.initial) + conjuncts(model.plant_invariants):
-            init = init & enc.pred(c)
-        self.initial = init
-        marked = b.true
-        for c in conjuncts(model.marked):
-            marked = marked & enc.pred(c)
-        self.marked = marked
-        bad = b.false
-        for c in conjuncts(model.requirement_invariants):
-            bad = bad | ~enc.pred(c)
-        for r in self.events.values():
-            bad = bad | r.bad
-        self.bad = bad & self.valid
+        self.initial = self.valid & balanced(b, [enc.pred(c) for c in conjuncts(model.initial)
+                                                 + conjuncts(model.plant_invariants)], "and")
+        self.marked = balanced(b, [enc.pred(c) for c in conjuncts(model.marked)], "and")
+        bad = [~enc.pred(c) for c in conjuncts(model.requirement_invariants)]
+        self.bad = balanced(b, bad + [r.bad for r in self.events.values()], "or") & self.valid
         self.clusters = self._cluster()
 
     # -- one event ---------------------------------------------------------------------------------------------
@@ -237,6 +228,19 @@ class Relations:
             out.append(Cluster(tuple(r.event for r in rels), ctrl, supp, rel, qcur, qnext,
                                dict(zip(qnext, qcur)), dict(zip(qcur, qnext)), min(levels), max(levels)))
         return out
+
+
+def balanced(b: Backend, nodes: list[Node], op: str) -> Node:
+    """∧ (``op="and"``) or ∨ of ``nodes`` as a balanced tree: many local BDDs combine in O(total · log n)
+    instead of the O(n · total) of a left fold."""
+    nodes = list(nodes)
+    if not nodes:
+        return b.true if op == "and" else b.false
+    while len(nodes) > 1:
+        pairs = [(nodes[i] & nodes[i + 1]) if op == "and" else (nodes[i] | nodes[i + 1])
+                 for i in range(0, len(nodes) - 1, 2)]
+        nodes = pairs + ([nodes[-1]] if len(nodes) % 2 else [])
+    return nodes[0]
 
 
 def _owned(aut: EfaAutomaton) -> set[int]:

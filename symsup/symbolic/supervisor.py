@@ -7,6 +7,7 @@ where the plant enables σ (elsewhere its value is unspecified: it was simplifie
 """
 from __future__ import annotations
 
+import time
 from functools import cached_property
 from typing import Any, Sequence
 
@@ -19,7 +20,9 @@ from symsup.supervisor import MAX_EXPLICIT_STATES, Cube, PsiNodes, State, Superv
 from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.encoding import Encoding
 from symsup.symbolic.export import export_nodes
+from symsup.symbolic.guards import allowed, compute_guards
 from symsup.symbolic.relations import Relations
+from symsup.symbolic.saturation import Saturation
 
 MAX_CUBES = 200_000
 
@@ -31,12 +34,15 @@ class SymbolicSupervisor(Supervisor):
     method = "symbolic"
 
     def __init__(self, model: Efa, problem: Problem | None, backend: Backend, encoding: Encoding,
-                 relations: Relations, controlled: Node, guards: dict[str, Node], stats: dict[str, Any],
+                 relations: Relations, controlled: Node, guards: dict[str, Node] | None, stats: dict[str, Any],
                  reachable: bool) -> None:
+        """``guards``: the g_σ, or None to derive them on first use (their seconds then join
+        ``stats["phase_seconds"]["guards"]``)."""
         self.model, self.problem = model, problem
         self.backend, self.encoding, self.relations = backend, encoding, relations
         self.controlled = controlled
         self._guards = guards
+        self._allowed: dict[str, Node] = {}
         self.stats = stats
         self.reachable = reachable
 
@@ -57,7 +63,7 @@ class SymbolicSupervisor(Supervisor):
             if r.rel == b.false:
                 continue
             if r.deterministic:  # one successor per (x, σ): count the sources
-                total += b.count(x & b.preimage(r.rel, x, r.qnext, r.to_next), cur)
+                total += b.count(self.allowed(r.event), cur)
             else:
                 total += b.count(x & r.rel & self.encoding.primed(x, r.written), cur + r.qnext)
         return total
@@ -69,14 +75,29 @@ class SymbolicSupervisor(Supervisor):
     def contains(self, state: State) -> bool:
         return self._holds(self.controlled, state)
 
+    def allowed(self, event: str) -> Node:
+        """X ∧ Pre_{T_σ}(X), the states of X where σ leads into X (cached: the guards and ξ share it)."""
+        u = self._allowed.get(event)
+        if u is None:
+            if self._steps is None:
+                self._steps = Saturation(self.backend, [], forward=False, tick=lambda fires: None)
+            u = self._allowed[event] = allowed(self.backend, self.relations, event, self.controlled, self._steps)
+        return u
+
+    _steps: Saturation | None = None
+
     @property
     def guards(self) -> dict[str, Node]:
+        if self._guards is None:
+            t = time.perf_counter()
+            self._guards = compute_guards(self.backend, self.relations, self.controlled, self.allowed)
+            self.stats.setdefault("phase_seconds", {})["guards"] = time.perf_counter() - t
         return self._guards
 
     def guard(self, event: str) -> Node:
         """g_σ of a controllable event (a BDD over current variables of ``encoding``)."""
         try:
-            return self._guards[event]
+            return self.guards[event]
         except KeyError:
             raise SymsupError(f"{event!r} is not a controllable event of the model") from None
 
@@ -90,12 +111,13 @@ class SymbolicSupervisor(Supervisor):
 
     def disabled_counts(self) -> dict[str, int]:
         b, x, cur = self.backend, self.controlled, list(self.encoding.current_vars)
-        counts = {n: b.count(x & self.relations.events[n].plant_enabled & ~g, cur) for n, g in self._guards.items()}
+        counts = {n: b.count(x & self.relations.events[n].plant_enabled & ~g, cur) for n, g in self.guards.items()}
         return {n: c for n, c in counts.items() if c}
 
     def psi_functions(self) -> list[Node]:
         """Ψ(σ_e, ·) for the events of the model in order: g_σ for σ ∈ Σc, the constant true for σ ∈ Σu."""
-        return [self._guards[n] if c else self.backend.true for n, c in self.model.events]
+        guards = self.guards
+        return [guards[n] if c else self.backend.true for n, c in self.model.events]
 
     @property
     def state_bits(self) -> list[tuple[str, ...]]:
