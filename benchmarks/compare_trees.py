@@ -29,16 +29,23 @@ MODELS = ROOT.parent / "shared" / "models" / "cif" / "benchmarks"
 CASES = [
     ("small-factory 8x3", "symbolic", "problem:sf:8,3"),
     ("small-factory 16x3", "symbolic", "problem:sf:16,3"),
+    ("small-factory 32x3 (plant 1.9e15)", "symbolic", "problem:sf:32,3"),
     ("cat-mouse tower 3x2", "symbolic", "problem:cm:3,2"),
+    ("cat-mouse tower 5x2", "symbolic", "problem:cm:5,2"),
     ("manipulation 4 agents", "symbolic", "problem:mp:4"),
     ("factory network 2x25", "symbolic", "problem:fn:2,25"),
+    ("factory network 10x25 (1,000 events)", "symbolic", "problem:fn:10,25"),
     ("dining philosophers 16", "symbolic", "problem:dp:16"),
     ("small-factory 5x5", "explicit", "problem:sf:5,5"),
     ("small-factory 6x3", "explicit", "problem:sf:6,3"),
     ("manipulation 4 agents", "explicit", "problem:mp:4"),
     ("CIF cat_mouse_tower v1_n10_k1", "symbolic", "cif:cat_mouse_tower/cat_mouse_tower_v1_n10_k1.cif"),
+    ("CIF cat_mouse_tower v1_n10_k2", "symbolic", "cif:cat_mouse_tower/cat_mouse_tower_v1_n10_k2.cif"),
     ("CIF production_cell", "symbolic", "cif:production_cell/production_cell.cif"),
     ("CIF cluster_tool", "symbolic", "cif:cluster_tool/cluster_tool.cif"),
+    ("CIF waterway_lock", "symbolic", "cif:waterway_lock/waterway_lock.cif"),
+    ("CIF sudoku", "symbolic", "cif:sudoku/sudoku.cif"),
+    ("CIF wafer_scanner n1", "symbolic", "cif:wafer_scanner/wafer_scanner_n1/Resources.cif"),
     ("CIF dining_philosophers", "explicit", "cif:dining_philosophers/dining_philosophers.cif"),
     ("CIF festo station5", "explicit", "cif:festo/station5.cif"),
     ("CIF mri_event", "explicit", "cif:mri_event/mri.cif"),
@@ -111,9 +118,15 @@ def markdown(data: dict) -> str:
              "", "| case | engine | states | new s | old s | new / old |", "|---|---|---:|---:|---:|---:|"]
     for r in data["rows"]:
         new, old = r["new"], r["old"]
-        cell = (lambda x: f"{x['seconds']:.2f}" if "seconds" in x else x["status"]["status"])
+        def cell(x: dict) -> str:
+            if "seconds" in x:
+                return f"{x['seconds']:.2f}"
+            st = x["status"]
+            return f"> {st['wall']:.0f} (timeout)" if st["status"] == "timeout" else st["status"]
         states = new.get("states", old.get("states", ""))
-        ratio = f"{r['ratio']:.2f}" if "ratio" in r else ""
+        ratio = (f"{r['ratio']:.3f}" if "ratio" in r else
+                 f"< {new['seconds'] / old['status']['wall']:.3f}" if "seconds" in new and "status" in old
+                 and old["status"]["status"] == "timeout" else "")
         count = (f"{states:,}" if states < 10 ** 9 else f"{float(states):.2e}") if isinstance(states, int) else ""
         lines.append(f"| {r['case']} | {r['method']} | {count} | {cell(new)} | {cell(old)} | {ratio} |")
     return "\n".join(lines) + "\n"

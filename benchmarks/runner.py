@@ -129,7 +129,7 @@ class Ladder:
             self.stopped[tool] = f"{status} at {size}"
 
 
-def machine_info(modules: tuple[str, ...] = ("dd", "faudes", "pitct", "numpy", "matplotlib", "lark")) -> dict:
+def machine_info(modules: tuple[str, ...] = ("dd", "faudes", "pitct", "numpy", "jax", "matplotlib", "lark")) -> dict:
     """Cores, memory, load and package versions of this machine."""
     from importlib import metadata
     info: dict[str, Any] = {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
@@ -165,4 +165,9 @@ def machine_info(modules: tuple[str, ...] = ("dd", "faudes", "pitct", "numpy", "
         except metadata.PackageNotFoundError:
             versions[m] = None
     info["versions"] = versions
+    try:  # whether symbolic saturation ran in the C kernel (symsup/symbolic/_saturation.c) or in Python
+        from symsup.symbolic.saturation import NATIVE
+        info["saturation_kernel"] = "native" if NATIVE is not None else "python"
+    except ImportError:
+        pass
     return info
