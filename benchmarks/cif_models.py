@@ -2,6 +2,7 @@
 explicit engine's count where the controlled system is small.
 
     .venv/bin/python benchmarks/cif_models.py [--time-limit S] [--explicit-limit N] [--order O] [--reorder]
+                                              [--fixpoint-order F] [--name STEM]
                                               [--total-limit S] [--only SUBSTRING ...]
 
 Every ``.cif`` file under ../shared/models/cif/benchmarks is run in its own process (files that are only
@@ -14,13 +15,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import re
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+from symsup.symbolic.fixpoints import DEFAULT_FIXPOINT_ORDER, FIXPOINT_ORDERS
 from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,7 +29,8 @@ MODELS = ROOT.parent / "shared" / "models" / "cif" / "benchmarks"
 RESULTS = ROOT / "benchmarks" / "results"
 
 
-def run(path: Path, time_limit: float, explicit_limit: int, order: str, reorder: bool) -> dict:
+def run(path: Path, time_limit: float, explicit_limit: int, order: str, reorder: bool,
+        fixpoint_order: str = DEFAULT_FIXPOINT_ORDER) -> dict:
     """One model, in this process: a result row."""
     from symsup import synthesize
     from symsup.cif import load
@@ -38,7 +40,8 @@ def run(path: Path, time_limit: float, explicit_limit: int, order: str, reorder:
     t = time.perf_counter()
     try:
         model = load(path)
-        sup = synthesize(model, method="symbolic", time_limit=time_limit, order=order, reorder=reorder)
+        sup = synthesize(model, method="symbolic", time_limit=time_limit, order=order, reorder=reorder,
+                         fixpoint_order=fixpoint_order)
     except InputError as exc:
         row["status"] = f"rejected: {exc.message}"
         return row
@@ -46,8 +49,8 @@ def run(path: Path, time_limit: float, explicit_limit: int, order: str, reorder:
         row.update(status=f"limit: {exc}", seconds=round(time.perf_counter() - t, 2))
         return row
     row.update(status="ok", controlled_states=sup.controlled_states, seconds=round(time.perf_counter() - t, 2),
-               peak_nodes=sup.stats["peak_nodes"], bdd_vars=sup.stats["bdd_vars"])
-    if sup.controlled_states <= explicit_limit:
+               peak_nodes=sup.stats["peak_nodes"], bdd_vars=sup.stats["bdd_vars"], reachable=sup.stats["reachable"])
+    if sup.controlled_states <= explicit_limit and sup.stats["reachable"]:
         try:
             row["explicit_states"] = synthesize(model, method="explicit", time_limit=time_limit,
                                                 max_states=4 * explicit_limit).controlled_states
@@ -59,7 +62,8 @@ def run(path: Path, time_limit: float, explicit_limit: int, order: str, reorder:
 def run_isolated(path: Path, args: argparse.Namespace) -> dict:
     """:func:`run` in a child process, killed past twice the time limit plus 60 s."""
     cmd = [sys.executable, __file__, "--one", str(path), "--time-limit", str(args.time_limit),
-           "--explicit-limit", str(args.explicit_limit), "--order", args.order] + ["--reorder"] * args.reorder
+           "--explicit-limit", str(args.explicit_limit), "--order", args.order,
+           "--fixpoint-order", args.fixpoint_order] + ["--reorder"] * args.reorder
     t = time.perf_counter()
     try:
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=2 * args.time_limit + 60,
@@ -104,20 +108,30 @@ def importers() -> dict[str, list[str]]:
     return out
 
 
-def write_results(rows: list[dict], settings: dict) -> None:
+def write_results(rows: list[dict], settings: dict, name: str = "cif_models") -> None:
     parts = importers()
     for r in rows:
         if r["model"] in parts:
             r["imported_by"] = parts[r["model"]]
     RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "cif_models.json").write_text(json.dumps({"settings": settings, "models": rows}, indent=1) + "\n")
-    (RESULTS / "cif_models.md").write_text(markdown(rows, settings))
+    (RESULTS / f"{name}.json").write_text(json.dumps({"settings": settings, "models": rows}, indent=1) + "\n")
+    (RESULTS / f"{name}.md").write_text(markdown(rows, settings))
 
 
 def markdown(rows: list[dict], settings: dict) -> str:
+    m = settings["machine"]
+    where = (m if isinstance(m, str) else
+             f"{m.get('cpu')}, {m.get('cores')} cores shared with other jobs (load average "
+             f"{m.get('load_average_at_start')} at the start), symsup {m.get('git')}, Python {m.get('python')}, "
+             + ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items() if v)
+             + f", saturation kernel {m.get('saturation_kernel')}")
+    fixpoints = settings.get("fixpoint_order", DEFAULT_FIXPOINT_ORDER)
+    counted = ("reachable controlled states" if fixpoints.endswith("reach") else
+               "every state of the supC fixpoint, reachable or not (no forward reachability, as ESCET's default)")
     lines = [f"ESCET benchmark models (`{settings['command']}`): symbolic engine, static variable order "
-             f"`{settings['order']}`{' with dynamic reordering' if settings['reorder'] else ''}, time limit "
-             f"{settings['time_limit']:g} s per model and engine, on {settings['machine']}. Seconds include "
+             f"`{settings['order']}`{' with dynamic reordering' if settings['reorder'] else ''}, fixpoint order "
+             f"`{fixpoints}` (controlled states: {counted}), time limit "
+             f"{settings['time_limit']:g} s per model and engine, on {where}. Seconds include "
              "loading; explicit: the explicit engine's count where the controlled system has at most "
              f"{settings['explicit_limit']} states; files that other files import are marked (imported by ...): "
              "parts of a model, not all of them standalone. Files that load the same model as an earlier one "
@@ -143,22 +157,27 @@ def main() -> None:
     ap.add_argument("--total-limit", type=float, default=900.0, help="seconds for the whole run")
     ap.add_argument("--order", choices=ORDERS, default=DEFAULT_ORDER)
     ap.add_argument("--reorder", action="store_true")
+    ap.add_argument("--fixpoint-order", choices=FIXPOINT_ORDERS, default=DEFAULT_FIXPOINT_ORDER)
+    ap.add_argument("--name", default="cif_models", help="results file stem under benchmarks/results")
     ap.add_argument("--only", nargs="*", default=None, help="run only the models whose path contains one of these")
     ap.add_argument("--one", type=Path, help=argparse.SUPPRESS)
     ap.add_argument("--render", action="store_true", help="only rewrite the results from cif_models.json")
     args = ap.parse_args()
     if args.render:
-        data = json.loads((RESULTS / "cif_models.json").read_text())
-        write_results(data["models"], data["settings"])
+        data = json.loads((RESULTS / f"{args.name}.json").read_text())
+        write_results(data["models"], data["settings"], args.name)
         return
     if args.one is not None:
-        print(json.dumps(run(args.one, args.time_limit, args.explicit_limit, args.order, args.reorder)))
+        print(json.dumps(run(args.one, args.time_limit, args.explicit_limit, args.order, args.reorder,
+                             args.fixpoint_order)))
         return
     paths = [p for p in sorted(MODELS.rglob("*.cif"))
              if args.only is None or any(s in str(p.relative_to(MODELS)) for s in args.only)]
     graph = {p.resolve(): q for p, q in imports().items()}
     first: dict[frozenset[Path], Path] = {}
     rows = []
+    from runner import machine_info
+    machine = machine_info()
     t = time.perf_counter()
     for path in paths:
         same = first.setdefault(closure(path, graph), path)
@@ -173,11 +192,10 @@ def main() -> None:
         print(json.dumps(rows[-1]), flush=True)
     settings = {"command": "python " + " ".join([Path(sys.argv[0]).as_posix()] + sys.argv[1:]),
                 "time_limit": args.time_limit, "total_limit": args.total_limit,
-                "explicit_limit": args.explicit_limit, "order": args.order,
-                "reorder": args.reorder, "total_seconds": round(time.perf_counter() - t, 1),
-                "machine": f"{platform.machine()}, {os.cpu_count()} cores shared with other jobs"}
+                "explicit_limit": args.explicit_limit, "order": args.order, "fixpoint_order": args.fixpoint_order,
+                "reorder": args.reorder, "total_seconds": round(time.perf_counter() - t, 1), "machine": machine}
     if args.only is None:
-        write_results(rows, settings)
+        write_results(rows, settings, args.name)
     else:
         print(markdown(rows, settings))
 

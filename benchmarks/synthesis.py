@@ -374,7 +374,26 @@ def check_and_fill(rows: list[dict[str, Any]]) -> list[str]:
 def _count(x: Any) -> str:
     if x is None:
         return "–"
-    return f"{x:.3g}" if isinstance(x, float) else (f"{x:.2e}" if x >= 1e6 else str(x))
+    if isinstance(x, float):
+        return f"{x:.3g}"
+    return sci(x) if x >= 10 ** 6 else str(x)
+
+
+def sci(n: int) -> str:
+    """``d.dde+N`` of an exact integer of any size (float formatting overflows past 1.8e308)."""
+    if n < 10 ** 300:
+        return f"{n:.2e}"
+    digits = str(n)
+    head = round(int(digits[:4]) / 10) / 100  # three significant digits
+    exp = len(digits) - 1
+    if head >= 10:
+        head, exp = head / 10, exp + 1
+    return f"{head:.2f}e+{exp}"
+
+
+def _axis(n: int) -> float:
+    """A count as a float for a log axis (beyond the float range: the largest float)."""
+    return float(n) if n < 10 ** 308 else 1.7e308
 
 
 def _cell(r: dict[str, Any] | None) -> str:
@@ -481,10 +500,10 @@ def plot(data: dict[str, Any], path: pathlib.Path) -> None:
             tool, _, variant = series.partition(":")
             rs = [r for r in data["rows"] if r["family"] == fam and r["tool"] == tool
                   and r["variant"] == (variant or "default") and r.get("product_states")]
-            pts = sorted((r["product_states"], r["seconds"]) for r in rs if r["status"] == "ok")
+            pts = sorted((_axis(r["product_states"]), r["seconds"]) for r in rs if r["status"] == "ok")
             if pts:
                 ax.plot(*zip(*pts), color=color, marker=marker, label=series.replace(":", " "), ms=4)
-            cut = [(r["product_states"], r["cap_seconds"]) for r in rs if r["status"] in ("timeout", "memory")]
+            cut = [(_axis(r["product_states"]), r["cap_seconds"]) for r in rs if r["status"] in ("timeout", "memory")]
             if cut:
                 ax.scatter(*zip(*cut), color=color, marker="x", s=50)
         ax.set_xscale("log")
@@ -497,7 +516,7 @@ def plot(data: dict[str, Any], path: pathlib.Path) -> None:
     if has_escet:
         ax = axes.flat[len(fams)]
         for tool, (color, marker) in styles.items():
-            pts = [(r["controlled_states"], r["seconds"]) for r in data["rows"]
+            pts = [(_axis(r["controlled_states"]), r["seconds"]) for r in data["rows"]
                    if r["family"] == "escet" and r["tool"] == tool and r["status"] == "ok"]
             if pts:
                 ax.scatter(*zip(*pts), color=color, marker=marker, label=tool, s=18)

@@ -1,0 +1,177 @@
+"""Regenerate the README's result tables from the results files (never hand-copied).
+
+    .venv/bin/python benchmarks/readme_tables.py [--check]
+
+The README marks each generated block with ``<!-- generated: NAME -->`` … ``<!-- /generated -->``; this
+script replaces the inside of each block from ``benchmarks/results/``:
+
+* ``scoreboard``: per scalable family, from ``synthesis.json``: the largest size libFAUDES finished within the
+  cap, with libFAUDES, the symbolic and the explicit engine there, and the largest size the symbolic engine
+  finished within the cap;
+* ``symbolic-vs-explicit``: the slowest symbolic/explicit ratio over the rows above 10^4 states of G ‖ E;
+* ``compare-trees``: ``compare_trees.md`` (this tree against a baseline, same run);
+* ``cif-models``: ``cif_models.json`` (default settings) beside ``cif_models_escet.json`` (ESCET's order chain,
+  no forward reachability), one row per model that ran.
+
+``--check`` exits 1 if the README is not up to date (nothing is written).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import re
+import sys
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+RESULTS = HERE / "results"
+README = ROOT / "README.md"
+sys.path.insert(0, str(HERE))
+
+from synthesis import _count, sci  # noqa: E402  (benchmarks/synthesis.py: one number format for all tables)
+
+
+def _machine_line(m: dict) -> str:
+    versions = ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items() if v)
+    return (f"symsup {m.get('git')}, {m.get('cpu')}, {m.get('cores')} cores, load average "
+            f"{m.get('load_average_at_start')} at the start; Python {m.get('python')}, {versions}; saturation "
+            f"kernel {m.get('saturation_kernel', '?')}")
+
+
+def _seconds(r: dict | None) -> str:
+    if r is None:
+        return "–"
+    if r["status"] == "ok":
+        s = r["seconds"]
+        return f"{s:.3f}" if s < 10 else f"{s:.1f}"
+    return f"> {r.get('cap_seconds', 0):g}" if r["status"] == "timeout" else r["status"]
+
+
+def scoreboard(data: dict) -> str:
+    rows = [r for r in data["rows"] if r["family"] != "escet" and r["variant"] == "default"]
+    by: dict[str, dict[str, dict[str, dict]]] = {}
+    for r in rows:
+        by.setdefault(r["family"], {}).setdefault(json.dumps(r["params"]), {})[r["tool"]] = r
+    cap = data["settings"]["cap"]
+    lines = [f"From `benchmarks/results/synthesis.json` (`{data['settings']['command']}`, {data['finished_at']}; "
+             f"{_machine_line(data['machine'])}). Cap {cap:g} s per tool and size.", "",
+             "| family | largest size libFAUDES finishes | G ‖ E | libFAUDES s | symbolic s | explicit s | "
+             "libFAUDES / symbolic | largest symbolic size | G ‖ E | symbolic s |",
+             "|---|---|---:|---:|---:|---:|---:|---|---:|---:|"]
+    for fam, sizes in by.items():
+        ok = lambda t, tool: t.get(tool) is not None and t[tool]["status"] == "ok"  # noqa: E731
+        fau = [(p, t) for p, t in sizes.items() if ok(t, "libfaudes")]
+        sym = [(p, t) for p, t in sizes.items() if ok(t, "symbolic")]
+        cells = [fam]
+        if fau:
+            p, t = fau[-1]
+            ratio = (t["libfaudes"]["seconds"] / t["symbolic"]["seconds"]) if ok(t, "symbolic") else None
+            cells += [",".join(map(str, json.loads(p))), _count(t["libfaudes"].get("product_states")),
+                      _seconds(t["libfaudes"]), _seconds(t.get("symbolic")), _seconds(t.get("explicit")),
+                      f"**{ratio:.0f}×**" if ratio and ratio >= 10 else (f"{ratio:.2f}×" if ratio else "–")]
+        else:
+            cells += ["–"] * 6
+        if sym:
+            p, t = sym[-1]
+            product = next((t[x].get("product_states") for x in t if t[x].get("product_states")), None)
+            cells += [",".join(map(str, json.loads(p))), _count(product), _seconds(t["symbolic"])]
+        else:
+            cells += ["–"] * 3
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def symbolic_vs_explicit(data: dict) -> str:
+    worst = None
+    for fam_rows in _pairs(data):
+        sym, exp = fam_rows
+        if (sym.get("product_states") or exp.get("product_states") or 0) <= 10 ** 4:
+            continue
+        ratio = sym["seconds"] / exp["seconds"]
+        if worst is None or ratio > worst[0]:
+            worst = (ratio, sym, exp)
+    if worst is None:
+        return "No row above 10^4 states where both engines finished."
+    ratio, sym, exp = worst
+    product = sym.get("product_states") or exp.get("product_states")
+    return (f"Symbolic against explicit on every row above 10^4 states of G ‖ E where both finished: the "
+            f"slowest symbolic/explicit ratio is {ratio:.2f} ({sym['family']} {sym['params']}, "
+            f"{_count(product)} states: symbolic {_seconds(sym)} s, explicit {_seconds(exp)} s).")
+
+
+def _pairs(data: dict):
+    by: dict[tuple, dict] = {}
+    for r in data["rows"]:
+        if r["variant"] == "default" and r["status"] == "ok" and r["tool"] in ("symbolic", "explicit"):
+            by.setdefault((r["family"], json.dumps(r["params"])), {})[r["tool"]] = r
+    for t in by.values():
+        if len(t) == 2:
+            yield t["symbolic"], t["explicit"]
+
+
+def cif_models(default: dict, escet: dict | None) -> str:
+    s = default["settings"]
+    lines = [f"From `benchmarks/results/cif_models.json` (`{s['command']}`) and, right columns, "
+             + (f"`cif_models_escet.json` (`{escet['settings']['command']}`)" if escet else "–")
+             + f"; {_machine_line(s['machine']) if isinstance(s['machine'], dict) else s['machine']}. "
+             "Seconds include loading. *default*: order `force`, forward reachability (reachable controlled "
+             "states); *ESCET-like*: order `escet`, no forward reachability (every state of the supC fixpoint, "
+             "ESCET's default count).", "",
+             "| model | default: controlled states | s | ESCET-like: states | s |", "|---|---:|---:|---:|---:|"]
+    other = {r["model"]: r for r in (escet or {"models": []})["models"]}
+
+    def cell(r: dict | None) -> tuple[str, str]:
+        if r is None:
+            return "–", "–"
+        if r["status"] == "ok":
+            return sci(r["controlled_states"]) if r["controlled_states"] >= 10 ** 6 else str(r["controlled_states"]), \
+                f"{r['seconds']:.2f}"
+        if r["status"].startswith("limit"):
+            return "time limit", f"> {s['time_limit']:g}"
+        return r["status"][:40], "–"
+    for r in default["models"]:
+        if not (r["status"] == "ok" or r["status"].startswith(("limit", "killed"))):
+            continue  # parts of models and import cycles: listed in cif_models.md
+        a, b = cell(r), cell(other.get(r["model"]))
+        lines.append(f"| {r['model']} | {a[0]} | {a[1]} | {b[0]} | {b[1]} |")
+    return "\n".join(lines)
+
+
+def blocks() -> dict[str, str]:
+    out = {}
+    synth = RESULTS / "synthesis.json"
+    if synth.exists():
+        data = json.loads(synth.read_text())
+        out["scoreboard"] = scoreboard(data)
+        out["symbolic-vs-explicit"] = symbolic_vs_explicit(data)
+    if (RESULTS / "compare_trees.md").exists():
+        out["compare-trees"] = (RESULTS / "compare_trees.md").read_text().strip()
+    if (RESULTS / "cif_models.json").exists():
+        escet = RESULTS / "cif_models_escet.json"
+        out["cif-models"] = cif_models(json.loads((RESULTS / "cif_models.json").read_text()),
+                                       json.loads(escet.read_text()) if escet.exists() else None)
+    return out
+
+
+def render(text: str, generated: dict[str, str]) -> str:
+    def replace(m: re.Match) -> str:
+        name = m.group(1)
+        return f"<!-- generated: {name} -->\n{generated[name]}\n<!-- /generated -->" if name in generated else m.group(0)
+    return re.sub(r"<!-- generated: ([\w-]+) -->\n.*?<!-- /generated -->", replace, text, flags=re.S)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true")
+    args = ap.parse_args()
+    old = README.read_text()
+    new = render(old, blocks())
+    if args.check:
+        return 0 if new == old else 1
+    README.write_text(new)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
