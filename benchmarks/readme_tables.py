@@ -9,6 +9,7 @@ script replaces the inside of each block from ``benchmarks/results/``:
   cap, with libFAUDES, the symbolic and the explicit engine there, and the largest size the symbolic engine
   finished within the cap;
 * ``symbolic-vs-explicit``: the slowest symbolic/explicit ratio over the rows above 10^4 states of G ‖ E;
+* ``scale``: ``scale.md`` (the largest models, ``benchmarks/scale.py``);
 * ``compare-trees``: ``compare_trees.md`` (this tree against a baseline, same run);
 * ``cif-models``: ``cif_models.json`` (default settings) beside ``cif_models_escet.json`` (ESCET's order chain,
   no forward reachability), one row per model that ran.
@@ -145,6 +146,8 @@ def blocks() -> dict[str, str]:
         data = json.loads(synth.read_text())
         out["scoreboard"] = scoreboard(data)
         out["symbolic-vs-explicit"] = symbolic_vs_explicit(data)
+    if (RESULTS / "scale.md").exists():
+        out["scale"] = (RESULTS / "scale.md").read_text().strip()
     if (RESULTS / "compare_trees.md").exists():
         out["compare-trees"] = (RESULTS / "compare_trees.md").read_text().strip()
     if (RESULTS / "cif_models.json").exists():
