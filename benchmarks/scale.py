@@ -38,13 +38,15 @@ def child(name: str, cap: float) -> dict:
     sup = symsup.synthesize(problem, method="symbolic", time_limit=cap)
     n = sup.controlled_states
     seconds = time.perf_counter() - t0
+    row = {"case": name, "events": len(problem.efa.events), "components": len(problem.efa.variables),
+           "controlled_states": str(n), "digits": len(str(n)), "seconds": round(seconds, 3),
+           "guard_seconds": None, "phase_seconds": {k: round(v, 3) for k, v in sup.stats["phase_seconds"].items()},
+           "peak_nodes": sup.stats["peak_nodes"], "kernel": sup.stats["kernel"], "status": "ok"}
+    print(json.dumps(row), flush=True)  # the synthesis result survives if the guards outlast the process limit
     t1 = time.perf_counter()
-    guards = len(sup.guards)
-    return {"case": name, "events": len(problem.efa.events), "components": len(problem.efa.variables),
-            "controlled_states": str(n), "digits": len(str(n)), "seconds": round(seconds, 3),
-            "guard_seconds": round(time.perf_counter() - t1, 3), "guards": guards,
-            "phase_seconds": {k: round(v, 3) for k, v in sup.stats["phase_seconds"].items()},
-            "peak_nodes": sup.stats["peak_nodes"], "kernel": sup.stats["kernel"], "status": "ok"}
+    row["guards"] = len(sup.guards)
+    row["guard_seconds"] = round(time.perf_counter() - t1, 3)
+    return row
 
 
 def markdown(data: dict) -> str:
@@ -62,8 +64,9 @@ def markdown(data: dict) -> str:
         count = r["controlled_states"]
         shown = count if r["digits"] <= 12 else f"{count[0]}.{count[1:3]}e+{r['digits'] - 1}"
         phases = ", ".join(f"{k} {v:g}" for k, v in r["phase_seconds"].items() if k != "guards")
+        guards = f"{r['guard_seconds']:.1f}" if r.get("guard_seconds") is not None else r.get("guard_status", "–")
         lines.append(f"| {r['case']} | {r['events']:,} | {r['components']:,} | {shown} | {r['seconds']:.1f} | "
-                     f"{r['guard_seconds']:.1f} | {r['peak_nodes']:,} | {phases} |")
+                     f"{guards} | {r['peak_nodes']:,} | {phases} |")
     return "\n".join(lines) + "\n"
 
 
@@ -88,8 +91,10 @@ def main() -> int:
                                capture_output=True, text=True, timeout=2 * args.cap + 60, cwd=ROOT)
             row = (json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else
                    {"case": name, "status": f"failed: {(p.stderr.strip().splitlines() or [''])[-1]}"})
-        except subprocess.TimeoutExpired:
-            row = {"case": name, "status": f"killed after {2 * args.cap + 60:g} s"}
+        except subprocess.TimeoutExpired as exc:
+            out = (exc.stdout.decode() if isinstance(exc.stdout, bytes) else exc.stdout or "").strip().splitlines()
+            row = (json.loads(out[-1]) | {"guard_status": f"not finished: killed after {2 * args.cap + 60:g} s"}
+                   if out else {"case": name, "status": f"killed after {2 * args.cap + 60:g} s"})
         data["rows"].append(row)
         print(json.dumps(row), flush=True)
     RESULTS.mkdir(exist_ok=True)

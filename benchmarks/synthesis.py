@@ -392,8 +392,9 @@ def sci(n: int) -> str:
 
 
 def _axis(n: int) -> float:
-    """A count as a float for a log axis (beyond the float range: the largest float)."""
-    return float(n) if n < 10 ** 308 else 1.7e308
+    """A count as a float for a log axis; counts beyond 10^250 are drawn at 10^250 (near the end of the float
+    range a log axis cannot place them)."""
+    return float(n) if n < 10 ** 250 else 1e250
 
 
 def _cell(r: dict[str, Any] | None) -> str:
@@ -529,7 +530,7 @@ def plot(data: dict[str, Any], path: pathlib.Path) -> None:
         ax.legend(fontsize=7)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
-    fig.suptitle("supC synthesis time (x: cap exceeded, plotted at the cap)", fontsize=10)
+    fig.suptitle("supC synthesis time (x: cap exceeded, plotted at the cap; counts above 10^250 drawn at 10^250)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
