@@ -9,6 +9,7 @@ script replaces the inside of each block from ``benchmarks/results/``:
   cap, with libFAUDES, the symbolic and the explicit engine there, and the largest size the symbolic engine
   finished within the cap;
 * ``symbolic-vs-explicit``: the slowest symbolic/explicit ratio over the rows above 10^4 states of G ‖ E;
+* ``orders``: one line from ``orders.json`` (one hard model under every static order);
 * ``scale``: ``scale.md`` (the largest models, ``benchmarks/scale.py``);
 * ``compare-trees``: ``compare_trees.md`` (this tree against a baseline, same run);
 * ``cif-models``: ``cif_models.json`` (default settings) beside ``cif_models_escet.json`` (ESCET's order chain,
@@ -139,8 +140,22 @@ def cif_models(default: dict, escet: dict | None) -> str:
     return "\n".join(lines)
 
 
+def orders(data: dict) -> str:
+    ok = [r for r in data["rows"] if r["status"] == "ok"]
+    if not ok:
+        return "No order finished."
+    nodes = [r["peak_nodes"] for r in ok]
+    fires = [r["firings"] for r in ok]
+    secs = [r["seconds"] for r in ok]
+    return (f"{data['case']}, {ok[0]['controlled_states']:,} controlled states, under each of {len(ok)} static "
+            f"orders (`benchmarks/results/orders.md`): {min(nodes):,}–{max(nodes):,} peak BDD nodes, "
+            f"{min(fires):,}–{max(fires):,} cluster firings, {min(secs):.1f}–{max(secs):.1f} s")
+
+
 def blocks() -> dict[str, str]:
     out = {}
+    if (RESULTS / "orders.json").exists():
+        out["orders"] = orders(json.loads((RESULTS / "orders.json").read_text()))
     synth = RESULTS / "synthesis.json"
     if synth.exists():
         data = json.loads(synth.read_text())

@@ -1,0 +1,77 @@
+"""One model under every static variable order: seconds, cluster firings, peak nodes (saturation strategy).
+
+    .venv/bin/python benchmarks/orders.py [--tower FLOORS ANIMALS] [--cap S]
+
+Each order runs in its own process. The default case is the cat-and-mouse tower that the symbolic engine finds
+hard (the README's "where it still loses"). Writes ``benchmarks/results/orders.{json,md}``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import subprocess
+import sys
+import time
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+RESULTS = HERE / "results"
+
+
+def child(floors: int, animals: int, order: str, cap: float) -> dict:
+    import symsup
+    from symsup.examples.towers import cat_mouse_tower
+    problem = cat_mouse_tower(floors, animals)
+    t = time.perf_counter()
+    sup = symsup.synthesize(problem, order=order, time_limit=cap)
+    n = sup.controlled_states
+    return {"order": order, "controlled_states": n, "seconds": round(time.perf_counter() - t, 3),
+            "firings": sup.stats["images"], "peak_nodes": sup.stats["peak_nodes"],
+            "phase_seconds": {k: round(v, 3) for k, v in sup.stats["phase_seconds"].items()}, "status": "ok"}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--tower", type=int, nargs=2, default=(3, 2), metavar=("FLOORS", "ANIMALS"))
+    ap.add_argument("--cap", type=float, default=120.0)
+    ap.add_argument("--child", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        print(json.dumps(child(*args.tower, args.child, args.cap)))
+        return 0
+    from symsup.symbolic.ordering import ORDERS
+    sys.path.insert(0, str(HERE))
+    from runner import machine_info
+    rows = []
+    for order in ORDERS:
+        cmd = [sys.executable, __file__, "--child", order, "--tower", *map(str, args.tower), "--cap", str(args.cap)]
+        try:
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=2 * args.cap + 60, cwd=ROOT)
+            row = (json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else
+                   {"order": order, "status": f"failed: {(p.stderr.strip().splitlines() or [''])[-1]}"})
+        except subprocess.TimeoutExpired:
+            row = {"order": order, "status": "killed"}
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    m = machine_info()
+    data = {"machine": m, "command": "python benchmarks/orders.py " + " ".join(sys.argv[1:]),
+            "case": f"cat_mouse_tower({args.tower[0]}, {args.tower[1]})", "rows": rows}
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "orders.json").write_text(json.dumps(data, indent=1) + "\n")
+    lines = [f"{data['case']} under every static order (`{data['command']}`; symsup {m.get('git')}, {m.get('cpu')}, "
+             f"{m.get('cores')} cores shared, load average {m.get('load_average_at_start')}; saturation kernel "
+             f"{m.get('saturation_kernel')}). Firings: cluster firings of all fixpoints.", "",
+             "| order | controlled states | seconds | firings | peak nodes |", "|---|---:|---:|---:|---:|"]
+    for r in rows:
+        if r["status"] == "ok":
+            lines.append(f"| {r['order']} | {r['controlled_states']:,} | {r['seconds']:.2f} | {r['firings']:,} | "
+                         f"{r['peak_nodes']:,} |")
+        else:
+            lines.append(f"| {r['order']} | {r['status']} | | | |")
+    (RESULTS / "orders.md").write_text("\n".join(lines) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
