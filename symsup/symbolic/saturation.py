@@ -34,14 +34,23 @@ from symsup.symbolic.relations import Cluster
 
 
 def _load_native() -> Any:
-    """The bound native kernel, or None where it is not built or cannot bind to dd.cudd."""
+    """The bound native kernel, or None where it is not built, cannot bind to dd.cudd, or cannot find the CUDD
+    manager inside a dd.cudd object (a trivial fixpoint on a fresh manager is the probe)."""
     try:
         import dd.cudd
 
         from symsup.symbolic import _saturation
         _saturation.bind(dd.cudd.__file__)
-        return _saturation
-    except (ImportError, OSError):
+        bdd = dd.cudd.BDD()
+        bdd.declare("x", "x'")
+        one, x = bdd.true, bdd.var("x")
+        ptr = lambda u: int(u) - 2  # noqa: E731  (dd.cudd's int(Function) is the DdNode address + 2)
+        r, _ = _saturation.fixpoint(one, bdd, 2, ptr(one), ptr(x), ptr(one), True, [0], [1], [1], [], [], [], None)
+        ok = r == ptr(x)
+        _saturation.release(one, bdd, 2, ptr(one), r)
+        del one, x
+        return _saturation if ok else None
+    except (ImportError, OSError, RuntimeError, ValueError):
         return None
 
 
