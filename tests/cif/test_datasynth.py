@@ -1,5 +1,6 @@
-"""ESCET's datasynth test models under every static variable order: the counts of expected.tsv must not depend on
-the order (the default order, and every engine, are covered by ``tests/engines/test_escet.py``)."""
+"""ESCET's datasynth test models under every static variable order and both strategies: the counts of
+expected.tsv must not depend on them (the default order and strategy, on every engine, are covered by
+``tests/engines/test_escet.py``)."""
 from __future__ import annotations
 
 import pytest
@@ -7,15 +8,14 @@ import pytest
 from symsup import synthesize
 from symsup.cif import load
 from symsup.errors import InputError
+from symsup.symbolic.fixpoints import DEFAULT_STRATEGY, STRATEGIES
 from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS
 
-FAST_ORDER = "model"
-OTHER_ORDERS = [FAST_ORDER] + [pytest.param(o, marks=pytest.mark.slow) for o in ORDERS
-                               if o not in (DEFAULT_ORDER, FAST_ORDER)]
+CONFIGS = [(o, s) for o in ORDERS for s in STRATEGIES if (o, s) != (DEFAULT_ORDER, DEFAULT_STRATEGY)]
 
 
-@pytest.mark.parametrize("order", OTHER_ORDERS)
-def test_datasynth_models_under_order(order: str, datasynth) -> None:
+@pytest.mark.parametrize("order, strategy", CONFIGS)
+def test_datasynth_models_under_order(order: str, strategy: str, datasynth) -> None:
     tests, rows = datasynth
     mismatches, matched = [], 0
     for name, count in rows:
@@ -23,7 +23,7 @@ def test_datasynth_models_under_order(order: str, datasynth) -> None:
             model = load(tests / name)
         except InputError:
             continue  # rejections are checked (with their message) by tests/engines/test_escet.py
-        got = synthesize(model, order=order).controlled_states
+        got = synthesize(model, order=order, strategy=strategy).controlled_states
         if got == count:
             matched += 1
         else:
