@@ -33,10 +33,13 @@ def compute_guards(b: Backend, rels: Relations, reach: Node,
         steps = Saturation(b, [], forward=False, tick=lambda fires: None)
         allowed_in = lambda name: allowed(b, rels, name, reach, steps)  # noqa: E731
     for name, r in rels.events.items():
-        if not r.controllable:
-            continue
-        full = allowed_in(name)
-        care = reach & r.plant_enabled
-        g = b.restrict(full, care) if care != b.false else b.false
-        guards[name] = g if b.dag_size(g) <= b.dag_size(full) else full
+        if r.controllable:
+            guards[name] = guard_of(b, rels, name, reach, allowed_in(name))
     return guards
+
+
+def guard_of(b: Backend, rels: Relations, event: str, reach: Node, full: Node) -> Node:
+    """g_σ from ``full`` = X ∧ Pre_{T_σ}(X): restricted to X ∧ PE_σ where that makes it smaller."""
+    care = reach & rels.events[event].plant_enabled
+    g = b.restrict(full, care) if care != b.false else b.false
+    return g if b.dag_size(g) <= b.dag_size(full) else full

@@ -20,7 +20,7 @@ from symsup.supervisor import MAX_EXPLICIT_STATES, Cube, PsiNodes, State, Superv
 from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.encoding import Encoding
 from symsup.symbolic.export import export_nodes
-from symsup.symbolic.guards import allowed, compute_guards
+from symsup.symbolic.guards import allowed, compute_guards, guard_of
 from symsup.symbolic.relations import Relations
 from symsup.symbolic.saturation import Saturation
 
@@ -43,6 +43,7 @@ class SymbolicSupervisor(Supervisor):
         self.controlled = controlled
         self._guards = guards
         self._allowed: dict[str, Node] = {}
+        self._single: dict[str, Node] = {}  # guards derived one at a time, before all of them were asked for
         self.stats = stats
         self.reachable = reachable
 
@@ -95,11 +96,22 @@ class SymbolicSupervisor(Supervisor):
         return self._guards
 
     def guard(self, event: str) -> Node:
-        """g_σ of a controllable event (a BDD over current variables of ``encoding``)."""
-        try:
-            return self.guards[event]
-        except KeyError:
-            raise SymsupError(f"{event!r} is not a controllable event of the model") from None
+        """g_σ of a controllable event (a BDD over current variables of ``encoding``); derived alone when the
+        guards have not all been derived yet (one walk of X on a model with thousands of events)."""
+        if self._guards is not None:
+            try:
+                return self._guards[event]
+            except KeyError:
+                pass
+        else:
+            r = self.relations.events.get(event)
+            if r is not None and r.controllable:
+                g = self._single.get(event)
+                if g is None:
+                    g = self._single[event] = guard_of(self.backend, self.relations, event, self.controlled,
+                                                       self.allowed(event))
+                return g
+        raise SymsupError(f"{event!r} is not a controllable event of the model")
 
     def plant_enables(self, event: str, state: State) -> bool:
         self.event_index(event)

@@ -189,3 +189,17 @@ def test_bad_options():
     for kw in ({"backend": "nope"}, {"order": "nope"}, {"strategy": "nope"}, {"fixpoint_order": "nope"}):
         with pytest.raises((SymsupError, ValueError)):
             synthesize(p, **kw)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_single_guard_equals_the_full_derivation(seed):
+    """guard(σ) before the guards were all derived computes σ's alone, and it is the node the full derivation
+    gives; asking for one does not derive the others (no "guards" phase yet)."""
+    problem = random_problem(300 + seed)
+    first = synthesize(problem)
+    events = [n for n, c in first.model.events if c]
+    single = {n: first.guard(n) for n in events}
+    assert "guards" not in first.stats["phase_seconds"]
+    assert single == first.guards and "guards" in first.stats["phase_seconds"]
+    with pytest.raises(SymsupError, match="not a controllable event"):
+        first.guard("no such event")
