@@ -20,6 +20,14 @@ from symsup.errors import SymsupError
 Node = Any  # a dd ``Function`` of the active manager
 
 
+def children(u: Node) -> tuple[Node, Node]:
+    """(u|top=0, u|top=1) of a non-constant node of either package, complemented edges resolved."""
+    lo, hi = u.low, u.high
+    if u.negated:
+        return ~lo, ~hi
+    return lo, hi
+
+
 class Backend:
     """One BDD manager; variables are declared once, in level order (top first)."""
 
@@ -86,10 +94,7 @@ class Backend:
 
     def cofactors(self, u: Node) -> tuple[str, Node, Node]:
         """(top variable, u|var=0, u|var=1) of a non-constant node, complemented edges resolved."""
-        lo, hi = u.low, u.high
-        if u.negated:
-            lo, hi = ~lo, ~hi
-        return u.var, lo, hi
+        return (u.var, *children(u))
 
     def evaluate(self, u: Node, assignment: Mapping[str, bool]) -> bool:
         """u(assignment); variables missing from the assignment must not be in u's support."""

@@ -82,21 +82,24 @@ class Explorer:
 
     def forward(self, init: Node, within: Node | None, clusters: list[Cluster], phase: str) -> Node:
         b = self.b
-        if self.strategy == "saturation":
-            return self._saturate(init, within, clusters, phase, forward=True)
+        z = self._saturate(init, within, clusters, phase, forward=True) if self.strategy == "saturation" else None
+        if z is not None:
+            return z
         return self._chain(init if within is None else init & within, within, clusters, phase,
                            lambda c, z: b.image(c.rel, z, c.qcur, c.to_cur))
 
     def backward(self, target: Node, within: Node | None, clusters: list[Cluster], phase: str) -> Node:
         b = self.b
-        if self.strategy == "saturation":
-            return self._saturate(target, within, clusters, phase, forward=False)
+        z = self._saturate(target, within, clusters, phase, forward=False) if self.strategy == "saturation" else None
+        if z is not None:
+            return z
         return self._chain(target, within, clusters, phase,
                            lambda c, z: b.preimage(c.rel, z, c.qnext, c.to_next))
 
     def _saturate(self, z: Node, within: Node | None, clusters: list[Cluster], phase: str,
-                  forward: bool) -> Node:
-        """Node-local saturation (:mod:`.saturation`); iterations count the cluster firings."""
+                  forward: bool) -> Node | None:
+        """Node-local saturation (:mod:`.saturation`), iterations counting the cluster firings; None where
+        dynamic reordering (without groups) separated a bit from its next copy: then the caller chains."""
         n = self.iterations.get(phase, 0)
         budget = self.budget
         counted = [0]  # firings already accounted as images (the kernel reports every 1,024th)
@@ -105,11 +108,8 @@ class Explorer:
             budget.tick(phase, n + fires, images=fires - counted[0])
             counted[0] = fires
         sat = Saturation(self.b, clusters, forward, tick)
-        if not sat.adjacent:  # dynamic reordering (without groups) separated a bit from its next copy
-            b = self.b
-            step = ((lambda c, u: b.image(c.rel, u, c.qcur, c.to_cur)) if forward else
-                    (lambda c, u: b.preimage(c.rel, u, c.qnext, c.to_next)))
-            return self._chain(z if within is None or not forward else z & within, within, clusters, phase, step)
+        if not sat.adjacent:
+            return None
         z = sat.fixpoint(z, within)
         budget.images += sat.fires - counted[0]
         self.iterations[phase] = n + sat.fires

@@ -29,8 +29,13 @@ import sys
 import threading
 from typing import Any, Callable
 
-from symsup.symbolic.backend import Backend, Node
+from symsup.symbolic.backend import Backend, Node, children
 from symsup.symbolic.relations import Cluster
+
+
+def _ptr(u: Node) -> int:
+    """The DdNode address of a dd.cudd Function (``int(u)`` is the address + 2)."""
+    return int(u) - 2
 
 
 def _load_native() -> Any:
@@ -44,10 +49,10 @@ def _load_native() -> Any:
         bdd = dd.cudd.BDD()
         bdd.declare("x", "x'")
         one, x = bdd.true, bdd.var("x")
-        ptr = lambda u: int(u) - 2  # noqa: E731  (dd.cudd's int(Function) is the DdNode address + 2)
-        r, _ = _saturation.fixpoint(one, bdd, 2, ptr(one), ptr(x), ptr(one), True, [0], [1], [1], [], [], [], None)
-        ok = r == ptr(x)
-        _saturation.release(one, bdd, 2, ptr(one), r)
+        r, _ = _saturation.fixpoint(one, bdd, 2, _ptr(one), _ptr(x), _ptr(one), True, [0], [1], [1], [], [], [],
+                                    None)
+        ok = r == _ptr(x)
+        _saturation.release(one, bdd, 2, _ptr(one), r)
         del one, x
         return _saturation if ok else None
     except (ImportError, OSError, RuntimeError, ValueError):
@@ -147,7 +152,7 @@ class Saturation:
         """W ∧ Pre_T(Z) (Img_T for a forward instance) for one relation T writing the BDD variables ``written``
         (next copies), in one walk without a rename pass; the native kernel where enabled."""
         if not self.native:
-            return None
+            raise ValueError("a one-walk step needs the native kernel (see native_enabled)")
         w = sorted({self.pos_of_name[n] for n in written})
         return self._kernel(z, c, [rel], [w], [0], self.forward, True)
 
@@ -160,11 +165,10 @@ class Saturation:
             self._indices = ([index[n] for n in self.cur_names], [index[n + "'"] for n in self.cur_names],
                              [int(self.cur_level[p] < self.next_level[p]) for p in range(self.P)])
         cur, nxt, first = self._indices
-        ptr = lambda u: int(u) - 2  # dd.cudd's int(Function) is the DdNode address + 2
         one = b.true
         nvars = len(index)
-        args = (one, bdd, nvars, ptr(one), ptr(z), ptr(c), forward, cur, nxt, first,
-                [ptr(r) for r in rels], written, tops, None if step else self.tick, step)
+        args = (one, bdd, nvars, _ptr(one), _ptr(z), _ptr(c), forward, cur, nxt, first,
+                [_ptr(r) for r in rels], written, tops, None if step else self.tick, step)
         out: dict[str, Any] = {}
 
         def run() -> None:
@@ -191,23 +195,14 @@ class Saturation:
         try:
             return bdd._add_int(r + 2)
         finally:
-            NATIVE.release(one, bdd, nvars, ptr(one), r)
+            NATIVE.release(one, bdd, nvars, _ptr(one), r)
 
     # -- helpers -------------------------------------------------------------------------------------------------
     def _pos(self, u: Node) -> int:
         return self.levels.get(u.level, self.P)
 
-    def _split(self, u: Node, level: int) -> tuple[Node, Node]:
-        """(u|bit=0, u|bit=1) for the BDD variable at ``level`` (u's top is at or below it)."""
-        if u.level != level:
-            return u, u
-        lo, hi = u.low, u.high
-        if u.negated:
-            return ~lo, ~hi
-        return lo, hi
-
     def _mk(self, p: int, r0: Node, r1: Node) -> Node:
-        return r0 if r0 == r1 else self.b.bdd.ite(self.var[p], r1, r0)
+        return r0 if r0 == r1 else self.ite(self.var[p], r1, r0)
 
     # -- saturation --------------------------------------------------------------------------------------------
     def _saturate(self, z: Node, c: Node, p: int) -> Node:
@@ -224,8 +219,8 @@ class Saturation:
             return r
         s = min(self._pos(z), self._pos(c), p)
         lv = self.cur_level[s]
-        z0, z1 = self._split(z, lv)
-        c0, c1 = self._split(c, lv)
+        z0, z1 = children(z) if z.level == lv else (z, z)
+        c0, c1 = children(c) if c.level == lv else (c, c)
         r = self._mk(s, self._saturate(z0, c0, s + 1), self._saturate(z1, c1, s + 1))
         if s == p:
             r = self._fire(r, c, p)
@@ -276,23 +271,23 @@ class Saturation:
             if s == P:  # constants only: T = true writes free bits, Z = W = true
                 return z & c
         lc, ln = self.cur_level[s], self.next_level[s]
-        z0, z1 = _cofactors(z) if lz == lc else (z, z)
+        z0, z1 = children(z) if lz == lc else (z, z)
         if zc is z:
             y0, y1 = z0, z1
         else:
-            y0, y1 = _cofactors(zc) if lzc == lc else (zc, zc)
-        c0, c1 = _cofactors(c) if lcc == lc else (c, c)
+            y0, y1 = children(zc) if lzc == lc else (zc, zc)
+        c0, c1 = children(c) if lcc == lc else (c, c)
         product = self._product
         q = s + 1
         if s in self.written[k]:
             if lc < ln:  # the usual interleaving: current bit above its next copy
-                ta, tb = _cofactors(t) if lt == lc else (t, t)
-                t00, t01 = _cofactors(ta) if ta.level == ln else (ta, ta)
-                t10, t11 = _cofactors(tb) if tb.level == ln else (tb, tb)
+                ta, tb = children(t) if lt == lc else (t, t)
+                t00, t01 = children(ta) if ta.level == ln else (ta, ta)
+                t10, t11 = children(tb) if tb.level == ln else (tb, tb)
             else:
-                ta, tb = _cofactors(t) if lt == ln else (t, t)
-                t00, t10 = _cofactors(ta) if ta.level == lc else (ta, ta)
-                t01, t11 = _cofactors(tb) if tb.level == lc else (tb, tb)
+                ta, tb = children(t) if lt == ln else (t, t)
+                t00, t10 = children(ta) if ta.level == lc else (ta, ta)
+                t01, t11 = children(tb) if tb.level == lc else (tb, tb)
             if self.forward:  # target w collects the sources a
                 r0 = product(z0, y0, t00, c0, q, k) | product(z1, y1, t10, c0, q, k)
                 r1 = product(z0, y0, t01, c1, q, k) | product(z1, y1, t11, c1, q, k)
@@ -300,24 +295,16 @@ class Saturation:
                 r0 = product(z0, y0, t00, c0, q, k) | product(z1, y1, t01, c0, q, k)
                 r1 = product(z0, y0, t10, c1, q, k) | product(z1, y1, t11, c1, q, k)
         else:
-            t0, t1 = _cofactors(t) if lt == lc else (t, t)
+            t0, t1 = children(t) if lt == lc else (t, t)
             r0 = product(z0, y0, t0, c0, q, k)
             r1 = product(z1, y1, t1, c1, q, k)
-        r = r0 if r0 == r1 else self.ite(self.var[s], r1, r0)
+        r = self._mk(s, r0, r1)
         if top:
             return r
         if s == np_:
             r = self._fire(r, c, s)
         self._rp[key] = r
         return r
-
-
-def _cofactors(u: Node) -> tuple[Node, Node]:
-    """(u|top=0, u|top=1) of a non-constant node, complemented edges resolved."""
-    lo, hi = u.low, u.high
-    if u.negated:
-        return ~lo, ~hi
-    return lo, hi
 
 
 def _bit_pairs(b: Backend) -> dict[str, str]:
