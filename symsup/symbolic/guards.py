@@ -24,18 +24,11 @@ def allowed(b: Backend, rels: Relations, event: str, reach: Node, steps: Saturat
     return b.preimage(r.rel, reach, r.qnext, r.to_next) & reach
 
 
-def compute_guards(b: Backend, rels: Relations, reach: Node,
-                   allowed_in: Callable[[str], Node] | None = None) -> dict[str, Node]:
+def compute_guards(b: Backend, rels: Relations, reach: Node, allowed_in: Callable[[str], Node]) -> dict[str, Node]:
     """g_σ for every σ ∈ Σc, restricted to the care set X ∧ PE_σ; ``allowed_in(σ)`` gives X ∧ Pre_{T_σ}(X)
-    where the caller caches it."""
-    guards: dict[str, Node] = {}
-    if allowed_in is None:
-        steps = Saturation(b, [], forward=False, tick=lambda fires: None)
-        allowed_in = lambda name: allowed(b, rels, name, reach, steps)  # noqa: E731
-    for name, r in rels.events.items():
-        if r.controllable:
-            guards[name] = guard_of(b, rels, name, reach, allowed_in(name))
-    return guards
+    (the supervisor caches it)."""
+    return {name: guard_of(b, rels, name, reach, allowed_in(name))
+            for name, r in rels.events.items() if r.controllable}
 
 
 def guard_of(b: Backend, rels: Relations, event: str, reach: Node, full: Node) -> Node:

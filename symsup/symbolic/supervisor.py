@@ -44,6 +44,7 @@ class SymbolicSupervisor(Supervisor):
         self._guards = guards
         self._allowed: dict[str, Node] = {}
         self._single: dict[str, Node] = {}  # guards derived one at a time, before all of them were asked for
+        self._steps: Saturation | None = None  # the one-walk X ∧ Pre_σ(X), built on first use
         self.stats = stats
         self.reachable = reachable
 
@@ -84,8 +85,6 @@ class SymbolicSupervisor(Supervisor):
                 self._steps = Saturation(self.backend, [], forward=False, tick=lambda fires: None)
             u = self._allowed[event] = allowed(self.backend, self.relations, event, self.controlled, self._steps)
         return u
-
-    _steps: Saturation | None = None
 
     @property
     def guards(self) -> dict[str, Node]:
