@@ -10,12 +10,10 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
-import subprocess
 import sys
 import time
 
 HERE = pathlib.Path(__file__).resolve().parent
-ROOT = HERE.parent
 RESULTS = HERE / "results"
 
 
@@ -42,16 +40,11 @@ def main() -> int:
         return 0
     from symsup.symbolic.ordering import ORDERS
     sys.path.insert(0, str(HERE))
-    from runner import machine_info
+    from runner import machine_info, measure
     rows = []
     for order in ORDERS:
-        cmd = [sys.executable, __file__, "--child", order, "--tower", *map(str, args.tower), "--cap", str(args.cap)]
-        try:
-            p = subprocess.run(cmd, capture_output=True, text=True, timeout=2 * args.cap + 60, cwd=ROOT)
-            row = (json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else
-                   {"order": order, "status": f"failed: {(p.stderr.strip().splitlines() or [''])[-1]}"})
-        except subprocess.TimeoutExpired:
-            row = {"order": order, "status": "killed"}
+        row = {"order": order, **measure([__file__, "--child", order, "--tower", *map(str, args.tower),
+                                          "--cap", str(args.cap)], 2 * args.cap + 60)}
         rows.append(row)
         print(json.dumps(row), flush=True)
     m = machine_info()
@@ -68,7 +61,7 @@ def main() -> int:
             lines.append(f"| {r['order']} | {r['controlled_states']:,} | {r['seconds']:.2f} | {r['firings']:,} | "
                          f"{r['peak_nodes']:,} |")
         else:
-            lines.append(f"| {r['order']} | {r['status']} | | | |")
+            lines.append(f"| {r['order']} | {r['status']}: {r.get('error', '')} | | | |")
     (RESULTS / "orders.md").write_text("\n".join(lines) + "\n")
     return 0
 

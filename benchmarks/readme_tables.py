@@ -31,7 +31,7 @@ RESULTS = HERE / "results"
 README = ROOT / "README.md"
 sys.path.insert(0, str(HERE))
 
-from synthesis import _count, sci  # noqa: E402  (benchmarks/synthesis.py: one number format for all tables)
+from synthesis import _cell, _count  # noqa: E402  (benchmarks/synthesis.py: one number format for all tables)
 
 
 def _machine_line(m: dict) -> str:
@@ -39,15 +39,6 @@ def _machine_line(m: dict) -> str:
     return (f"symsup {m.get('git')}, {m.get('cpu')}, {m.get('cores')} cores, load average "
             f"{m.get('load_average_at_start')} at the start; Python {m.get('python')}, {versions}; saturation "
             f"kernel {m.get('saturation_kernel', '?')}")
-
-
-def _seconds(r: dict | None) -> str:
-    if r is None:
-        return "–"
-    if r["status"] == "ok":
-        s = r["seconds"]
-        return f"{s:.3f}" if s < 10 else f"{s:.1f}"
-    return f"> {r.get('cap_seconds', 0):g}" if r["status"] == "timeout" else r["status"]
 
 
 def scoreboard(data: dict) -> str:
@@ -70,14 +61,14 @@ def scoreboard(data: dict) -> str:
             p, t = fau[-1]
             ratio = (t["libfaudes"]["seconds"] / t["symbolic"]["seconds"]) if ok(t, "symbolic") else None
             cells += [",".join(map(str, json.loads(p))), _count(t["libfaudes"].get("product_states")),
-                      _seconds(t["libfaudes"]), _seconds(t.get("symbolic")), _seconds(t.get("explicit")),
+                      _cell(t["libfaudes"]), _cell(t.get("symbolic")), _cell(t.get("explicit")),
                       f"**{ratio:.0f}×**" if ratio and ratio >= 10 else (f"{ratio:.2f}×" if ratio else "–")]
         else:
             cells += ["–"] * 6
         if sym:
             p, t = sym[-1]
             product = next((t[x].get("product_states") for x in t if t[x].get("product_states")), None)
-            cells += [",".join(map(str, json.loads(p))), _count(product), _seconds(t["symbolic"])]
+            cells += [",".join(map(str, json.loads(p))), _count(product), _cell(t["symbolic"])]
         else:
             cells += ["–"] * 3
         lines.append("| " + " | ".join(cells) + " |")
@@ -99,7 +90,7 @@ def symbolic_vs_explicit(data: dict) -> str:
     product = sym.get("product_states") or exp.get("product_states")
     return (f"Symbolic against explicit on every row above 10^4 states of G ‖ E where both finished: the "
             f"slowest symbolic/explicit ratio is {ratio:.2f} ({sym['family']} {sym['params']}, "
-            f"{_count(product)} states: symbolic {_seconds(sym)} s, explicit {_seconds(exp)} s).")
+            f"{_count(product)} states: symbolic {_cell(sym)} s, explicit {_cell(exp)} s).")
 
 
 def _pairs(data: dict):
@@ -127,8 +118,7 @@ def cif_models(default: dict, escet: dict | None) -> str:
         if r is None:
             return "–", "–"
         if r["status"] == "ok":
-            return sci(r["controlled_states"]) if r["controlled_states"] >= 10 ** 6 else str(r["controlled_states"]), \
-                f"{r['seconds']:.2f}"
+            return _count(r["controlled_states"]), f"{r['seconds']:.2f}"
         if r["status"].startswith("limit"):
             return "time limit", f"> {s['time_limit']:g}"
         return r["status"][:40], "–"

@@ -12,12 +12,10 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
-import subprocess
 import sys
 import time
 
 HERE = pathlib.Path(__file__).resolve().parent
-ROOT = HERE.parent
 RESULTS = HERE / "results"
 
 CASES = {  # name: (module, function, args)
@@ -50,6 +48,7 @@ def child(name: str, cap: float) -> dict:
 
 
 def markdown(data: dict) -> str:
+    from synthesis import _count  # benchmarks/synthesis.py: one number format for all tables
     m = data["machine"]
     lines = [f"Largest models (`{data['command']}`): symsup {m.get('git')}, {m.get('cpu')}, {m.get('cores')} cores "
              f"shared with other jobs, load average {m.get('load_average_at_start')} at the start; "
@@ -59,10 +58,9 @@ def markdown(data: dict) -> str:
              "|---|---:|---:|---|---:|---:|---:|---|"]
     for r in data["rows"]:
         if r["status"] != "ok":
-            lines.append(f"| {r['case']} | | | {r['status']} | | | | |")
+            lines.append(f"| {r['case']} | | | {r['status']}: {r.get('error', '')} | | | | |")
             continue
-        count = r["controlled_states"]
-        shown = count if r["digits"] <= 12 else f"{count[0]}.{count[1:3]}e+{r['digits'] - 1}"
+        shown = _count(int(r["controlled_states"]))
         phases = ", ".join(f"{k} {v:g}" for k, v in r["phase_seconds"].items() if k != "guards")
         guards = f"{r['guard_seconds']:.1f}" if r.get("guard_seconds") is not None else r.get("guard_status", "–")
         lines.append(f"| {r['case']} | {r['events']:,} | {r['components']:,} | {shown} | {r['seconds']:.1f} | "
@@ -75,26 +73,27 @@ def main() -> int:
     ap.add_argument("--cap", type=float, default=300.0)
     ap.add_argument("--only", nargs="*")
     ap.add_argument("--child", help=argparse.SUPPRESS)
+    ap.add_argument("--render", action="store_true", help="only rewrite scale.md from scale.json")
     args = ap.parse_args()
+    if args.render:
+        sys.path.insert(0, str(HERE))
+        (RESULTS / "scale.md").write_text(markdown(json.loads((RESULTS / "scale.json").read_text())))
+        return 0
     if args.child:
         print(json.dumps(child(args.child, args.cap)))
         return 0
     sys.path.insert(0, str(HERE))
-    from runner import machine_info
+    from runner import machine_info, measure
     data = {"machine": machine_info(), "command": "python benchmarks/scale.py " + " ".join(sys.argv[1:]),
             "rows": []}
+    limit = 2 * args.cap + 60
     for name in CASES:
         if args.only and not any(s in name for s in args.only):
             continue
-        try:
-            p = subprocess.run([sys.executable, __file__, "--child", name, "--cap", str(args.cap)],
-                               capture_output=True, text=True, timeout=2 * args.cap + 60, cwd=ROOT)
-            row = (json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else
-                   {"case": name, "status": f"failed: {(p.stderr.strip().splitlines() or [''])[-1]}"})
-        except subprocess.TimeoutExpired as exc:
-            out = (exc.stdout.decode() if isinstance(exc.stdout, bytes) else exc.stdout or "").strip().splitlines()
-            row = (json.loads(out[-1]) | {"guard_status": f"not finished: killed after {2 * args.cap + 60:g} s"}
-                   if out else {"case": name, "status": f"killed after {2 * args.cap + 60:g} s"})
+        # the child reports the synthesis, then the guards: a cap in between keeps the synthesis row
+        row = {"case": name, **measure([__file__, "--child", name, "--cap", str(args.cap)], limit)}
+        if row["status"] == "ok" and row.get("guard_seconds") is None:
+            row["guard_status"] = f"not finished: killed after {limit:g} s"
         data["rows"].append(row)
         print(json.dumps(row), flush=True)
     RESULTS.mkdir(exist_ok=True)
