@@ -119,12 +119,9 @@ def write_results(rows: list[dict], settings: dict, name: str = "cif_models") ->
 
 
 def markdown(rows: list[dict], settings: dict) -> str:
+    from runner import machine_line
     m = settings["machine"]
-    where = (m if isinstance(m, str) else
-             f"{m.get('cpu')}, {m.get('cores')} cores shared with other jobs (load average "
-             f"{m.get('load_average_at_start')} at the start), symsup {m.get('git')}, Python {m.get('python')}, "
-             + ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items() if v)
-             + f", saturation kernel {m.get('saturation_kernel')}")
+    where = m if isinstance(m, str) else machine_line(m)
     fixpoints = settings.get("fixpoint_order", DEFAULT_FIXPOINT_ORDER)
     counted = ("reachable controlled states" if fixpoints.endswith("reach") else
                "every state of the supC fixpoint, reachable or not (no forward reachability, as ESCET's default)")

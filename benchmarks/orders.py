@@ -29,12 +29,31 @@ def child(floors: int, animals: int, order: str, cap: float) -> dict:
             "phase_seconds": {k: round(v, 3) for k, v in sup.stats["phase_seconds"].items()}, "status": "ok"}
 
 
+def markdown(data: dict) -> str:
+    from runner import machine_line
+    lines = [f"{data['case']} under every static order (`{data['command']}`; {machine_line(data['machine'])}). "
+             "Firings: cluster firings of all fixpoints.", "",
+             "| order | controlled states | seconds | firings | peak nodes |", "|---|---:|---:|---:|---:|"]
+    for r in data["rows"]:
+        if r["status"] == "ok":
+            lines.append(f"| {r['order']} | {r['controlled_states']:,} | {r['seconds']:.2f} | {r['firings']:,} | "
+                         f"{r['peak_nodes']:,} |")
+        else:
+            lines.append(f"| {r['order']} | {r['status']}: {r.get('error', '')} | | | |")
+    return "\n".join(lines) + "\n"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tower", type=int, nargs=2, default=(3, 2), metavar=("FLOORS", "ANIMALS"))
     ap.add_argument("--cap", type=float, default=120.0)
     ap.add_argument("--child", help=argparse.SUPPRESS)
+    ap.add_argument("--render", action="store_true", help="only rewrite orders.md from orders.json")
     args = ap.parse_args()
+    if args.render:
+        sys.path.insert(0, str(HERE))
+        (RESULTS / "orders.md").write_text(markdown(json.loads((RESULTS / "orders.json").read_text())))
+        return 0
     if args.child:
         print(json.dumps(child(*args.tower, args.child, args.cap)))
         return 0
@@ -47,22 +66,11 @@ def main() -> int:
                                           "--cap", str(args.cap)], 2 * args.cap + 60)}
         rows.append(row)
         print(json.dumps(row), flush=True)
-    m = machine_info()
-    data = {"machine": m, "command": "python benchmarks/orders.py " + " ".join(sys.argv[1:]),
+    data = {"machine": machine_info(), "command": "python benchmarks/orders.py " + " ".join(sys.argv[1:]),
             "case": f"cat_mouse_tower({args.tower[0]}, {args.tower[1]})", "rows": rows}
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "orders.json").write_text(json.dumps(data, indent=1) + "\n")
-    lines = [f"{data['case']} under every static order (`{data['command']}`; symsup {m.get('git')}, {m.get('cpu')}, "
-             f"{m.get('cores')} cores shared, load average {m.get('load_average_at_start')}; saturation kernel "
-             f"{m.get('saturation_kernel')}). Firings: cluster firings of all fixpoints.", "",
-             "| order | controlled states | seconds | firings | peak nodes |", "|---|---:|---:|---:|---:|"]
-    for r in rows:
-        if r["status"] == "ok":
-            lines.append(f"| {r['order']} | {r['controlled_states']:,} | {r['seconds']:.2f} | {r['firings']:,} | "
-                         f"{r['peak_nodes']:,} |")
-        else:
-            lines.append(f"| {r['order']} | {r['status']}: {r.get('error', '')} | | | |")
-    (RESULTS / "orders.md").write_text("\n".join(lines) + "\n")
+    (RESULTS / "orders.md").write_text(markdown(data))
     return 0
 
 

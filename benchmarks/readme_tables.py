@@ -31,14 +31,8 @@ RESULTS = HERE / "results"
 README = ROOT / "README.md"
 sys.path.insert(0, str(HERE))
 
+from runner import machine_line  # noqa: E402
 from synthesis import _cell, _count  # noqa: E402  (benchmarks/synthesis.py: one number format for all tables)
-
-
-def _machine_line(m: dict) -> str:
-    versions = ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items() if v)
-    return (f"symsup {m.get('git')}, {m.get('cpu')}, {m.get('cores')} cores, load average "
-            f"{m.get('load_average_at_start')} at the start; Python {m.get('python')}, {versions}; saturation "
-            f"kernel {m.get('saturation_kernel', '?')}")
 
 
 def scoreboard(data: dict) -> str:
@@ -48,7 +42,7 @@ def scoreboard(data: dict) -> str:
         by.setdefault(r["family"], {}).setdefault(json.dumps(r["params"]), {})[r["tool"]] = r
     cap = data["settings"]["cap"]
     lines = [f"From `benchmarks/results/synthesis.json` (`{data['settings']['command']}`, {data['finished_at']}; "
-             f"{_machine_line(data['machine'])}). Cap {cap:g} s per tool and size.", "",
+             f"{machine_line(data['machine'])}). Cap {cap:g} s per tool and size.", "",
              "| family | largest size libFAUDES finishes | G ‖ E | libFAUDES s | symbolic s | explicit s | "
              "libFAUDES / symbolic | largest symbolic size | G ‖ E | symbolic s |",
              "|---|---|---:|---:|---:|---:|---:|---|---:|---:|"]
@@ -107,7 +101,7 @@ def cif_models(default: dict, escet: dict | None) -> str:
     s = default["settings"]
     lines = [f"From `benchmarks/results/cif_models.json` (`{s['command']}`) and, right columns, "
              + (f"`cif_models_escet.json` (`{escet['settings']['command']}`)" if escet else "–")
-             + f"; {_machine_line(s['machine']) if isinstance(s['machine'], dict) else s['machine']}. "
+             + f"; {machine_line(s['machine']) if isinstance(s['machine'], dict) else s['machine']}. "
              "Seconds include loading. *default*: order `force`, forward reachability (reachable controlled "
              "states); *ESCET-like*: order `escet`, no forward reachability (every state of the supC fixpoint, "
              "ESCET's default count).", "",

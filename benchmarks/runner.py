@@ -115,6 +115,14 @@ def measure(argv: list[str], cap: float, mem_cap_mb: float | None = None,
     return result
 
 
+def machine_line(m: dict) -> str:
+    """One line naming what a results file was measured on (the fields of :func:`machine_info`)."""
+    versions = ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items() if v)
+    return (f"symsup {m.get('git')}, {m.get('cpu')}, {m.get('cores')} cores shared with other jobs, load average "
+            f"{m.get('load_average_at_start')} at the start; Python {m.get('python')}, {versions}; saturation "
+            f"kernel {m.get('saturation_kernel', '?')}")
+
+
 class Ladder:
     """Which tools still run on a family: a tool that fails a size is stopped for the larger sizes."""
 

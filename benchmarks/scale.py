@@ -48,11 +48,9 @@ def child(name: str, cap: float) -> dict:
 
 
 def markdown(data: dict) -> str:
+    from runner import machine_line
     from synthesis import _count  # benchmarks/synthesis.py: one number format for all tables
-    m = data["machine"]
-    lines = [f"Largest models (`{data['command']}`): symsup {m.get('git')}, {m.get('cpu')}, {m.get('cores')} cores "
-             f"shared with other jobs, load average {m.get('load_average_at_start')} at the start; "
-             + ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items() if v) + ". *seconds*: problem to "
+    lines = [f"Largest models (`{data['command']}`): {machine_line(data['machine'])}. *seconds*: problem to "
              "exact controlled-state count; *guards s*: deriving every guard afterwards.", "",
              "| case | events | components | controlled states | seconds | guards s | peak nodes | phases |",
              "|---|---:|---:|---|---:|---:|---:|---|"]
