@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from symsup import Automaton, Problem
-from symsup.examples.random_models import random_problem
+from symsup.examples.random_models import random_problem, varied_parameters
 from symsup.examples.textbook import small_factory
 from symsup.explicit import (accessible, coaccessible, is_controllable, is_nonblocking, synchronous_product,
                              synthesize, trim)
@@ -36,11 +36,21 @@ def test_synchronous_product_counts():
     assert g.num_states == 9 and g.num_transitions == 24
 
 
-@pytest.mark.parametrize("seed", range(150))
+SEEDS = range(150)
+
+
+def test_random_cases_are_mostly_nonempty():
+    empty = sum(synthesize(random_problem(seed, **varied_parameters(seed))).empty for seed in SEEDS)
+    assert empty <= 0.2 * len(SEEDS), f"{empty} of {len(SEEDS)} random cases have an empty supervisor"
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_supervisor_is_controllable_nonblocking_and_within_spec(seed):
-    problem = random_problem(seed, plants=1 + seed % 3, specs=1 + seed % 2)
+    problem = random_problem(seed, **varied_parameters(seed))
     sup = synthesize(problem)
-    if sup.empty:
+    if sup.empty:  # supC = ∅ only if E ∩ L(G) itself is not controllable or not nonblocking
+        closed = synchronous_product(problem.plants + problem.specs)
+        assert not (is_controllable(problem.plants, problem.specs) and is_nonblocking(closed)), seed
         return
     s = sup.to_automaton()
     assert is_nonblocking(s) and np.all(accessible(s))

@@ -12,29 +12,43 @@ from symsup.symbolic import SymbolicSupervisor
 
 
 def random_problem(seed: int) -> Problem:
-    """2–3 plants and 1–2 specifications over a shared alphabet of 3–7 events (mixed controllability)."""
+    """2–3 plants and 1–2 specifications over a shared alphabet of 3–7 events (mixed controllability).
+
+    Each component is laid on a cycle 0 → 1 → … → 0 (strongly connected, 0 marked) before random edges are
+    added, and specifications follow most uncontrollable events they do not constrain (self-loops), so supC is
+    non-empty in most cases (``test_random_cases_are_mostly_nonempty`` counts them).
+    """
     rng = random.Random(seed)
     events = {f"e{k}": rng.random() < 0.55 for k in range(rng.randint(3, 7))}
     names = list(events)
 
-    def automaton(name: str, alphabet: list[str], n: int, density: float) -> Automaton:
-        trans = [(str(q), e, str(rng.randrange(n))) for q in range(n) for e in alphabet if rng.random() < density]
-        marked = [str(q) for q in range(n) if rng.random() < 0.4] or [str(rng.randrange(n))]
+    def automaton(name: str, alphabet: list[str], n: int, density: float, tolerance: float) -> Automaton:
+        succ = {(q, rng.choice(alphabet)): (q + 1) % n for q in range(n)}
+        for q in range(n):
+            for e in alphabet:
+                if (q, e) in succ:
+                    continue
+                if rng.random() < density:
+                    succ[q, e] = rng.randrange(n)
+                elif not events[e] and rng.random() < tolerance:
+                    succ[q, e] = q
+        trans = [(str(q), e, str(d)) for (q, e), d in succ.items()]
+        marked = ["0"] + [str(q) for q in range(1, n) if rng.random() < 0.5]
         return Automaton.build(name, {e: events[e] for e in alphabet}, trans, "0", marked,
                                states=[str(q) for q in range(n)])
 
     plants = []
     for i in range(rng.randint(2, 3)):
         alphabet = rng.sample(names, rng.randint(2, len(names)))
-        plants.append(automaton(f"G{i}", alphabet, rng.randint(2, 5), rng.uniform(0.4, 0.9)))
+        plants.append(automaton(f"G{i}", alphabet, rng.randint(2, 5), rng.uniform(0.4, 0.9), 0.0))
     if any(not any(e in p.event_index for p in plants) for e in names):  # every event in some plant
         covered = {e for p in plants for e in p.event_names}
-        plants.append(automaton("Gx", sorted(set(names) - covered) or names[:1], 2, 0.8))
+        plants.append(automaton("Gx", sorted(set(names) - covered) or names[:1], 2, 0.8, 0.0))
     specs = []
     plant_events = sorted({e for p in plants for e in p.event_names})
     for j in range(rng.randint(1, 2)):
         alphabet = rng.sample(plant_events, rng.randint(1, len(plant_events)))
-        specs.append(automaton(f"E{j}", alphabet, rng.randint(2, 6), rng.uniform(0.5, 0.95)))
+        specs.append(automaton(f"E{j}", alphabet, rng.randint(2, 6), rng.uniform(0.5, 0.95), 0.95))
     return Problem(plants, specs)
 
 

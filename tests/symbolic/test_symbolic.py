@@ -7,7 +7,7 @@ import pytest
 
 import symsup.explicit as explicit
 from symsup.errors import BudgetExceeded, SymsupError
-from symsup.examples.random_models import random_problem as shared_random_problem
+from symsup.examples.random_models import random_problem as shared_random_problem, varied_parameters
 from symsup.examples.textbook import small_factory, small_factory_chain
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
@@ -51,10 +51,16 @@ def test_random_many(seed):
 
 
 def shared_case(seed):
-    """The explicit engine's libFAUDES differential cases (same generator, same parameter sweep)."""
-    return shared_random_problem(seed, plants=1 + seed % 3, specs=1 + (seed // 3) % 2, max_states=3 + seed % 5,
-                                 events=3 + seed % 6, density=(0.4, 0.55, 0.7)[seed % 3],
-                                 controllable_fraction=(0.3, 0.6, 0.85)[(seed // 2) % 3])
+    """The libFAUDES differential's cases (same generator, same parameter sweep)."""
+    return shared_random_problem(seed, **varied_parameters(seed))
+
+
+def test_random_cases_are_mostly_nonempty():
+    """The random problems these tests run on are mostly non-trivial (an empty supC checks little)."""
+    for cases in ([random_problem(s) for s in range(120)], [random_problem(3000 + s) for s in range(25)],
+                  [shared_case(s) for s in range(200)]):
+        empty = sum(explicit.synthesize(p).empty for p in cases)
+        assert empty <= 0.2 * len(cases), f"{empty} of {len(cases)} random cases have an empty supervisor"
 
 
 @pytest.mark.parametrize("block", range(4))
@@ -105,7 +111,8 @@ def test_counts_independent_of_configuration(seed):
 def test_guards_rederive_controlled_behaviour(backend, seed):
     problem = random_problem(3000 + seed) if seed else small_factory_chain(3, 1)
     sup = synthesize(problem, backend=backend)
-    if sup.empty:
+    if sup.empty:  # counted in test_random_cases_are_mostly_nonempty; no initial state survives
+        assert sup.controlled_states == 0 and not sup.contains(tuple(a.initial for a in problem.components))
         return
     reached, transitions, nonblocking = closed_loop(sup)
     assert reached == tuples(sup)
