@@ -1,4 +1,5 @@
-"""The written controlled system parses again, and re-synthesizing it changes nothing."""
+"""The written controlled system parses again and re-synthesizes to the same counts (the guards themselves are
+checked by test_writer.py, which takes the requirements out)."""
 from __future__ import annotations
 
 from pathlib import Path
