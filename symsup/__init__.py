@@ -13,14 +13,17 @@ from symsup.supervisor import Supervisor
 from symsup.synthesis import METHODS, synthesize
 
 __all__ = ["Automaton", "Event", "Problem", "Efa", "Supervisor", "ExplicitSupervisor", "SymbolicSupervisor",
-           "synthesize", "METHODS", "InputError", "BudgetExceeded", "SymsupError"]
+           "synthesize", "reduce", "METHODS", "InputError", "BudgetExceeded", "SymsupError"]
 
 
 def __getattr__(name: str):
-    """The engines' supervisor classes, imported on first use (the engines load their BDD or numpy code)."""
+    """The engines' supervisor classes and ``reduce``, imported on first use (the engines load their BDD or numpy code)."""
     if name == "ExplicitSupervisor":
         from symsup.explicit.supervisor import ExplicitSupervisor
         return ExplicitSupervisor
+    if name == "reduce":  # supervisor reduction (symsup.reduction)
+        from symsup.reduction import reduce
+        return reduce
     if name == "SymbolicSupervisor":
         from symsup.symbolic.supervisor import SymbolicSupervisor
         return SymbolicSupervisor
