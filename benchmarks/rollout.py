@@ -51,7 +51,7 @@ def main() -> None:
     sup = synthesize(manipulation_problem(4))
     comps = des_components(sup.model, sup)
     tables = compile_supervisor(sup, components=comps)
-    bridge = rollout.make_bridge(comps)
+    bridge = rollout.make_bridge(comps, tables)
     env = ManipulationEnv()
     keys = jax.random.split(jax.random.PRNGKey(0), args.envs)
     res = {}

@@ -50,7 +50,7 @@ def run_demo(n_envs: int = 256, steps: int = 400, seed: int = 0, json_path: str 
         sup = synthesize(manipulation_problem(4)) if supervisor is None else supervisor
         comps = des_components(sup.model, sup)
         tables = compile_supervisor(sup, components=comps)
-        bridge = rollout.make_bridge(comps)
+        bridge = rollout.make_bridge(comps, tables)
         summary.update(controlled_states=int(sup.controlled_states), synthesis_seconds=time.perf_counter() - t0,
                        table_bytes=table_bytes(tables), table_form=type(tables.psi).__name__)
         env = ManipulationEnv()

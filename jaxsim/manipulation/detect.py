@@ -2,8 +2,10 @@
 
 Levels (:class:`Levels`): touching(i) (hysteresis: on when dist ≤ 0 and f_n > ``touch_force``, off when
 dist > ``break_dist``), force closure of the touching contacts (:func:`jaxsim.manipulation.grasp.force_closure`
-with the model's μ), unstable contact (some touching contact has f_t² > μ² f_n² for ``slip_steps`` steps in a
-row: impacts are transient), workspace(i) (agent i's desired set-point lies outside its ring), misaligned(i) (the
+with the model's μ) over the contacts the plant model counts (:func:`grasping`: not those of a relocating,
+blocked or free finger), unstable contact (some touching contact has f_t² > μ² f_n² for ``slip_steps`` steps in a
+row: impacts are transient), workspace(i) (agent i's desired set-point lies outside its ring while holding;
+latched while the agent stays in its grasp, so the limit is reported once), misaligned(i) (the
 angle between agent i's push direction b_i → slot and the inward surface normal exceeds ``misalign_angle``), goal
 (orientation within ``goal_tol`` of the target, in force closure). Detected events (:data:`CHANNELS`) are the
 rising edges of these levels (contact_break_i and no_force_closure: falling edges of touching(i) and closure),
@@ -55,16 +57,27 @@ def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller
            clipped: jax.Array, p: Params) -> Levels:
     """The detection levels after a physics step."""
     touching = jnp.where(prev.touching, con.dist <= p.break_dist, (con.dist <= 0) & (con.f_n > p.touch_force))
-    closure = grasp.force_closure(con.pos, con.normal, touching, obj[:2], p.mu_model, p.half_size, p.fc_margin)
     outside = jnp.any(touching & (con.f_t ** 2 > p.mu_model ** 2 * con.f_n ** 2) & (con.f_n > p.touch_force))
     slip_steps = jnp.where(outside, prev.slip_steps + 1, 0).astype(jnp.int32)
-    closure = closure & (jnp.sum(touching) >= p.min_closure_contacts)
-    pushing = (ctrl.mode == control.APPROACH) | (ctrl.mode == control.RETURN)
+    mode = ctrl.mode
+    pushing = (mode == control.APPROACH) | (mode == control.RETURN)
     misaligned = pushing & (control.misalignment(obj, ctrl.slot, p) > p.misalign_angle)
+    counted = touching & grasping(mode, misaligned)
+    closure = grasp.force_closure(con.pos, con.normal, counted, obj[:2], p.mu_model, p.half_size, p.fc_margin)
+    closure = closure & (jnp.sum(counted) >= p.min_closure_contacts)
     goal = closure & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol)
+    held = (mode == control.HOLD) | (mode == control.APPROACH)
     return Levels(touching=touching, closure=closure, unstable=slip_steps >= p.slip_steps, slip_steps=slip_steps,
-                  workspace=clipped & (ctrl.mode == control.HOLD),
+                  workspace=(clipped & (mode == control.HOLD)) | (prev.workspace & held),
                   misaligned=misaligned, goal=goal)
+
+
+def grasping(mode: jax.Array, misaligned: jax.Array) -> jax.Array:
+    """bool[4]: the agents whose touching contact the plant model counts (its CONTACTS): approaching (the contact
+    is being made), holding, retracting (until the contact breaks) or ending a relocation; not those lifting off,
+    moving, blocked, or free at home."""
+    return ((mode == control.APPROACH) | (mode == control.HOLD) | (mode == control.RETRACT)
+            | ((mode == control.RETURN) & ~misaligned))
 
 
 def edges(prev: Levels, new: Levels, relocating: jax.Array, relocated: jax.Array) -> jax.Array:

@@ -58,6 +58,7 @@ class ManipulationEnv(PipelineEnv):
         obj, fingers = ps.q[:3], ps.q[3:].reshape(-1, 2)
         lv = detect.levels(prev, con, obj, ctrl, clipped, p)
         relocating = (ctrl.mode == control.LEAVE) | (ctrl.mode == control.MOVE) | (ctrl.mode == control.RETURN)
-        new_ctrl, relocated = control.advance(ctrl, lv.touching, lv.misaligned, fingers, target, clipped, obj[2], p)
+        new_ctrl, relocated = control.advance(ctrl, lv.touching, lv.misaligned, lv.closure, fingers, target, clipped,
+                                              obj[2], p)
         return State(pipeline_state=ps, ctrl=new_ctrl, levels=lv, contact=con,
                      detected=detect.edges(prev, lv, relocating, relocated))

@@ -40,13 +40,14 @@ class Params:
     ls_iterations: int = 10
     base_radius: float = 0.25
     r_min: float = 0.04
-    r_max: float = 0.16
-    home_radius: float = 0.075      # distance from b_i of the free home position (towards the object)
+    r_max: float = 0.17
+    home_radius: float = 0.045      # distance from b_i of the free home position (towards the object; 0.205 m
+                                    # from the centre, clear of the turning box's corner at 0.156 m)
     slot_offset: float = 0.02
     grip_depth: float = 0.012       # commanded penetration of the set-point: grip force ≈ kp · depth
     approach_depth: float = 0.006
     clearance: float = 0.03         # stand-off when relocating
-    rotate_rate: float = 0.5        # rad/s: ramp of the grasp reference orientation while rotating
+    rotate_rate: float = 1.0        # rad/s: ramp of the grasp reference orientation while rotating
     max_lead: float = 0.15          # rad: most the reference may lead the object
     goal_angle: float = 0.5         # rad: task target orientation
     goal_tol: float = 0.05

@@ -23,7 +23,7 @@ def loop():
     problem = manipulation_problem(4)
     sup = synthesize(problem)
     comps = des_components(sup.model, sup)
-    return problem, compile_supervisor(sup, components=comps), rollout.make_bridge(comps)
+    return problem, compile_supervisor(sup, components=comps), rollout.make_bridge(comps, compile_supervisor(sup, components=comps))
 
 
 def test_bridge_matches_plant_events(loop):
@@ -63,7 +63,9 @@ _SHARDED = textwrap.dedent("""
     from symsup import synthesize
     from symsup.examples.manipulation import manipulation_problem
     sup = synthesize(manipulation_problem(4))
-    tables, bridge = compile_supervisor(sup), rollout.make_bridge(des_components(sup.model, sup))
+    comps = des_components(sup.model, sup)
+    tables = compile_supervisor(sup, components=comps)
+    bridge = rollout.make_bridge(comps, tables)
     m, _ = rollout.run(ManipulationEnv(), tables, bridge, jax.random.split(jax.random.PRNGKey(0), 4), 100,
                        epsilon=0.0, chunk=1)
     print(json.dumps({"devices": len(jax.devices()), "shards": len(m.violations.sharding.device_set),
