@@ -77,7 +77,17 @@ def cmd_synth(args: argparse.Namespace) -> int:
         from symsup.explain.command import cif_minimal_fields, minimal_fields
         result.update(cif_minimal_fields(args.model, model, sup, args.minimal) if args.model
                       else minimal_fields(model, sup, args.minimal))
-    if args.output:
+    reduced = None
+    if args.reduce:  # supervisor reduction (symsup.reduction, docs/reduction.md)
+        if args.output and not args.output.endswith(".gen"):
+            raise InputError(f"{args.output}: with --reduce, -o writes the reduced supervisor as .gen")
+        from symsup.reduction import reduce
+        reduced = reduce(sup, progress=progress, time_limit=budgets.get("time_limit"),
+                         name=Path(args.output).stem if args.output else "R")
+        result.update(reduced.summary())
+    if reduced is not None and args.output:
+        write_gen(reduced.automaton, args.output)
+    elif args.output:
         if args.model:
             from symsup.cif import write_controlled
             write_controlled(model, sup, args.output)
@@ -162,6 +172,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("-o", "--output", help="write the supervisor (.gen, or .cif for a CIF model)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    s.add_argument("--reduce", action="store_true", help="also reduce the supervisor (Su & Wonham): R with "
+                   "L(R) ∩ L(G) = L(S/G), Lm(R) ∩ Lm(G) = Lm(S/G); -o then writes R (.gen)")
     s.add_argument("--minimal", nargs="*", metavar="A.gen", help="minimal behaviour A: check A ⊆ L(S/G) "
                    "(CIF: the model's minimal_* automata, or the automata NAME ...)")
     s.set_defaults(func=cmd_synth)

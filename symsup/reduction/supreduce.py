@@ -47,10 +47,11 @@ from symsup.supervisor import Supervisor
 
 DEFAULT_MAX_STATES = 5_000_000
 """The largest supervisor :func:`reduce` enumerates."""
-DEFAULT_TRIES = 4
-"""Orders of the greedy merging tried by default (the supervisor's order, its reverse, then random ones)."""
+DEFAULT_TRIES = 16
+"""Orders of the greedy merging tried by default per start (the supervisor's order, its reverse, then random)."""
 GREEDY_PAIR_LIMIT = 4_000_000
-"""Beyond this many (start cells)² only the first order is tried."""
+"""Orders per start are also bounded by this many cell pairs: ⌊limit / k²⌋ orders (at least one) for k cells;
+the discrete start is used only where |X|² is within it."""
 
 
 @dataclass(frozen=True)
@@ -102,7 +103,7 @@ class Reduced:
     def summary(self) -> dict[str, Any]:
         """The ``--reduce`` JSON keys (``docs/cli.md``)."""
         return {"reduced_states": self.num_states, "reduced_transitions": self.num_transitions,
-                "reduce_seconds": round(self.seconds, 6), **self.stats}
+                "reduce_seconds": round(self.seconds, 6)}
 
 
 # -- control data -------------------------------------------------------------------------------------------------
@@ -376,17 +377,11 @@ def greedy(enabled: list[int], disabled: list[int], flags: list[int], succ: list
 
 
 # -- the whole reduction ----------------------------------------------------------------------------------------------
-def reduce_data(data: ControlData, *, tries: int = DEFAULT_TRIES, seed: int = 0, time_limit: float | None = None,
-                progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
-    """The cells (labels 0..k−1, x0's cell 0, numbered by first row) of a control congruence of ``data``."""
-    t0 = time.perf_counter()
-    deadline = t0 + time_limit if time_limit is not None else float("inf")
-    n = data.num_states
-    succ = successor_matrix(data)
-    start, keep = projection_start(data, succ, deadline)
+def merge_from(data: ControlData, start: np.ndarray, orders: int, rng: np.random.Generator, deadline: float
+               ) -> list[np.ndarray]:
+    """Stage 2 from the congruence ``start`` (labels 0..k−1), in up to ``orders`` orders of its cells (natural,
+    reversed, random; one only when k² > GREEDY_PAIR_LIMIT): the resulting cells of X per order."""
     k = int(start.max(initial=-1)) + 1
-    if progress:
-        progress(f"reduce: {n} states; start congruence of {k} cells (variables kept: {len(keep)})")
     enabled = _masks(data.enabled, start, k)
     disabled = _masks(data.disabled, start, k)
     t, m = data.plant_marked, data.marked
@@ -395,27 +390,39 @@ def reduce_data(data: ControlData, *, tries: int = DEFAULT_TRIES, seed: int = 0,
         flags[c] |= 1
     for c in np.unique(start[t & ~m]).tolist():
         flags[c] |= 2
-    cs, ct = start[data.src], start[data.dst]
     csucc: list[dict[int, int]] = [{} for _ in range(k)]
-    for a, e, b in zip(cs.tolist(), data.event.tolist(), ct.tolist()):
+    for a, e, b in zip(start[data.src].tolist(), data.event.tolist(), start[data.dst].tolist()):
         csucc[a][e] = b
+    orders = max(1, min(orders, GREEDY_PAIR_LIMIT // max(k * k, 1)))
+    sequences = [list(range(k))]
+    if orders > 1 and k > 2:
+        sequences.append([0] + list(range(k - 1, 0, -1)))
+        while len(sequences) < orders:
+            sequences.append([0] + (1 + rng.permutation(k - 1)).tolist())
+    return [_relabel(np.asarray(greedy(enabled, disabled, flags, csucc, order, deadline), dtype=np.int64)[start])
+            for order in sequences]
+
+
+def reduce_data(data: ControlData, *, tries: int = DEFAULT_TRIES, seed: int = 0, time_limit: float | None = None,
+                progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    """The cells (labels 0..k−1, x0's cell 0, numbered by first row) of a control congruence of ``data``: the
+    smallest of stage 2 run from the projected start congruence and, where |X|² ≤ GREEDY_PAIR_LIMIT, from the
+    discrete partition (Su & Wonham's own start), each in ``tries`` orders."""
+    t0 = time.perf_counter()
+    deadline = t0 + time_limit if time_limit is not None else float("inf")
+    n = data.num_states
+    succ = successor_matrix(data)
+    start, keep = projection_start(data, succ, deadline)
+    k = int(start.max(initial=-1)) + 1
+    if progress:
+        progress(f"reduce: {n} states; start congruence of {k} cells (variables kept: {len(keep)})")
     rng = np.random.default_rng(seed)
-    orders = [list(range(k))]
-    if k * k <= GREEDY_PAIR_LIMIT:
-        orders.append(list(range(k - 1, -1, -1)))
-        while len(orders) < tries:
-            orders.append([0] + (1 + rng.permutation(k - 1)).tolist())
-    best: np.ndarray | None = None
-    sizes = []
-    for order in orders[:max(tries, 1)]:
-        roots = np.asarray(greedy(enabled, disabled, flags, csucc, order, deadline), dtype=np.int64)
-        cells = _relabel(roots[start])
-        sizes.append(int(cells.max(initial=-1)) + 1)
-        if best is None or sizes[-1] < int(best.max()) + 1:
-            best = cells
-        if progress:
-            progress(f"reduce: order {len(sizes)}: {sizes[-1]} cells")
-    assert best is not None
+    starts = [start] + ([np.arange(n, dtype=np.int64)] if n * n <= GREEDY_PAIR_LIMIT and k < n else [])
+    results = [cells for s in starts for cells in merge_from(data, s, tries, rng, deadline)]
+    sizes = [int(c.max(initial=-1)) + 1 for c in results]
+    best = results[int(np.argmin(sizes))]
+    if progress:
+        progress(f"reduce: {min(sizes)} cells (tries: {sizes})")
     if not (consistent(data, best) and congruent(data, best)):  # the theorem's premises, re-checked
         raise SymsupError("reduce: internal error: the partition found is not a control congruence")
     return best, {"reduce_start_cells": k, "reduce_kept_variables": len(keep), "reduce_tries": sizes}
