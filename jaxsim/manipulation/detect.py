@@ -5,9 +5,9 @@ dist > ``break_dist``), force closure of the touching contacts (:func:`jaxsim.ma
 with the model's μ) over the contacts the plant model counts (:func:`grasping`: not those of a relocating,
 blocked or free finger), unstable contact (some touching contact has f_t² > μ² f_n² for ``slip_steps`` steps in a
 row: impacts are transient), workspace(i) (agent i's desired set-point lies outside its ring while holding;
-latched while the agent stays in its grasp, so the limit is reported once), misaligned(i) (the
-angle between agent i's push direction b_i → slot and the inward surface normal exceeds ``misalign_angle``), goal
-(orientation within ``goal_tol`` of the target, in force closure). Detected events (:data:`CHANNELS`) are the
+latched while it holds, so the limit is reported once per grasp), misaligned(i) (before contact, the angle
+between agent i's push direction b_i → slot and the inward surface normal exceeds ``misalign_angle``), goal
+(orientation within ``goal_tol`` of the target, in force closure; latched: reported once). Detected events (:data:`CHANNELS`) are the
 rising edges of these levels (contact_break_i and no_force_closure: falling edges of touching(i) and closure),
 restricted to where the controllers' abstraction defines them: contact edges of an agent that is relocating are
 part of the commanded relocation (its end is relocated_i), misalignment is judged while approaching or returning,
@@ -61,14 +61,14 @@ def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller
     slip_steps = jnp.where(outside, prev.slip_steps + 1, 0).astype(jnp.int32)
     mode = ctrl.mode
     pushing = (mode == control.APPROACH) | (mode == control.RETURN)
-    misaligned = pushing & (control.misalignment(obj, ctrl.slot, p) > p.misalign_angle)
+    misaligned = pushing & ~touching & (control.misalignment(obj, ctrl.slot, p) > p.misalign_angle)
     counted = touching & grasping(mode, misaligned)
     closure = grasp.force_closure(con.pos, con.normal, counted, obj[:2], p.mu_model, p.half_size, p.fc_margin)
     closure = closure & (jnp.sum(counted) >= p.min_closure_contacts)
-    goal = closure & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol)
-    held = (mode == control.HOLD) | (mode == control.APPROACH)
+    goal = prev.goal | (closure & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol))
+    hold = mode == control.HOLD
     return Levels(touching=touching, closure=closure, unstable=slip_steps >= p.slip_steps, slip_steps=slip_steps,
-                  workspace=(clipped & (mode == control.HOLD)) | (prev.workspace & held),
+                  workspace=hold & (clipped | prev.workspace),
                   misaligned=misaligned, goal=goal)
 
 

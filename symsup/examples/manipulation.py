@@ -6,7 +6,8 @@ Plant components (Σc: commands, Σu: detections from the physics)
             Contact -retract_i-> Leaving -contact_break_i-> Free; Contact -contact_break_i-> Approaching (contact
             lost); Contact -relocate_i-> Relocating -relocated_i-> Contact; Relocating -misaligned_i-> Misaligned;
             Contact -workspace_i-> Limit (constraint work-space); Limit -relocate_i-> Relocating;
-            Limit -retract_i-> Leaving.
+            Limit -retract_i-> Leaving; Limit -contact_break_i-> Approaching (the object turns away from a
+            finger held back at its limit).
   CONTACTS  number of agents in contact, 0..N (contact_made/relocated add one, contact_break/relocate remove
             one); force_closure is possible only with ≥ 3 contacts (a planar grasp needs rank 3).
   GRASP     Loose* -force_closure-> Held -no_force_closure-> Loose; Held -unstable_contact-> Slip
@@ -49,7 +50,7 @@ def agent(i: int) -> Automaton:
          ("Contact", e["relocate"], "Relocating"), ("Relocating", e["relocated"], "Contact"),
          ("Relocating", e["misaligned"], "Misaligned"),
          ("Contact", e["workspace"], "Limit"), ("Limit", e["relocate"], "Relocating"),
-         ("Limit", e["retract"], "Leaving")]
+         ("Limit", e["retract"], "Leaving"), ("Limit", e["contact_break"], "Approaching")]
     return Automaton.build(f"AGENT_{i}", agent_events(i), t, "Free", ["Free"])
 
 
