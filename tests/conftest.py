@@ -5,6 +5,7 @@ environment, so a missing one fails the run; elsewhere the test is skipped with 
 """
 from __future__ import annotations
 
+import csv
 import os
 from pathlib import Path
 
@@ -33,3 +34,33 @@ def require_fixture():
 def shared_dir() -> Path:
     require(SHARED.is_dir(), "../shared is not present")
     return SHARED
+
+
+# ESCET's datasynth test models (``expected.tsv``: model file, controlled-system state count). A model that is
+# rejected on purpose is named here with the construct and the reason: file -> (construct, reason). Empty: all
+# 108 rows load today, and the tests require every one to match.
+DATASYNTH_REJECTED: dict[str, tuple[str, str]] = {}
+
+
+@pytest.fixture(scope="session")
+def datasynth() -> tuple[Path, list[tuple[str, int]]]:
+    """(directory, [(model file, ESCET's controlled-system state count)]) for every row of expected.tsv that is
+    not in DATASYNTH_REJECTED."""
+    tests = SHARED / "models" / "cif" / "datasynth-tests"
+    require((tests / "expected.tsv").exists(), f"{tests / 'expected.tsv'} (the ESCET test models) is missing")
+    with (tests / "expected.tsv").open() as f:
+        rows = list(csv.reader(f, delimiter="\t"))[1:]
+    return tests, [(r[0], int(r[1])) for r in rows if r[0] not in DATASYNTH_REJECTED]
+
+
+@pytest.fixture(scope="session")
+def datasynth_rejected() -> dict[str, tuple[str, str]]:
+    return DATASYNTH_REJECTED
+
+
+@pytest.fixture(scope="session")
+def benchmarks() -> Path:
+    """ESCET's benchmark models in ../shared."""
+    path = SHARED / "models" / "cif" / "benchmarks"
+    require(path.is_dir(), f"{path} (the ESCET benchmark models) is missing")
+    return path

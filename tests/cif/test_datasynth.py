@@ -7,7 +7,6 @@ import pytest
 
 from symsup import synthesize
 from symsup.cif import load
-from symsup.errors import InputError
 from symsup.symbolic.fixpoints import DEFAULT_STRATEGY, STRATEGIES
 from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS
 
@@ -19,14 +18,11 @@ def test_datasynth_models_under_order(order: str, strategy: str, datasynth) -> N
     tests, rows = datasynth
     mismatches, matched = [], 0
     for name, count in rows:
-        try:
-            model = load(tests / name)
-        except InputError:
-            continue  # rejections are checked (with their message) by tests/engines/test_escet.py
+        model = load(tests / name)  # every row loads (tests/engines/test_escet.py: REJECTED is empty)
         got = synthesize(model, order=order, strategy=strategy).controlled_states
         if got == count:
             matched += 1
         else:
             mismatches.append(f"{name}: {got} != {count}")
     assert not mismatches, mismatches
-    assert matched >= 100
+    assert matched == len(rows)

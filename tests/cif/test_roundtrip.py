@@ -8,17 +8,13 @@ import pytest
 
 from symsup import synthesize
 from symsup.cif import load, write_controlled
-from symsup.errors import InputError
 
 
 @pytest.mark.parametrize("method", ["symbolic", "explicit"])
 def test_round_trip_datasynth(method: str, tmp_path: Path, datasynth) -> None:
     tests, rows = datasynth
     for name, _ in rows:
-        try:
-            model = load(tests / name)
-        except InputError:
-            continue
+        model = load(tests / name)
         sup = synthesize(model, method=method)
         out = tmp_path / f"{method}_{name}"
         write_controlled(model, sup, out)

@@ -19,7 +19,6 @@ import pytest
 from symsup import synthesize
 from symsup.cif import load, write_controlled
 from symsup.cif.model import CifModel
-from symsup.errors import InputError
 from symsup.explicit.fixpoint import reach
 from symsup.explicit.language import distinguishing_string
 from symsup.explicit.statespace import StateSpace
@@ -95,14 +94,11 @@ def test_written_guards_produce_the_controlled_system(method: str, tmp_path: Pat
     tests, rows = datasynth
     checked = 0
     for name, expected in rows:
-        try:
-            model = load(tests / name)
-        except InputError:
-            continue
+        model = load(tests / name)
         problem = check_written_guards(model, method, tmp_path / f"{method}_{name}")
         assert problem is None, f"{name}: {problem}"
         checked += 1
-    assert checked >= 100
+    assert checked == len(rows)
 
 
 OBSERVED = """
