@@ -1,6 +1,17 @@
-"""Fuzzing the front end and synthesis with mutated test models: only clean errors, never another exception."""
+"""Fuzzing the CIF front end, both engines and the writer with structure-aware mutants of ESCET's test models.
+
+Comments are stripped and the text is cut into CIF tokens; a mutant deletes, duplicates, swaps or inserts
+tokens, renames an identifier to another of the same file, changes a number, or exchanges a keyword or
+operator for a sibling (plant/requirement, controllable/uncontrollable, and/or, = / != / < …). Every mutant
+must either be rejected with a clean :class:`InputError` or load; a loaded one must give the same supervisor
+counts on both engines (unless a budget ends one), and its written controlled system must load again and
+produce exactly the controlled states (``cif_oracles.check_written_guards``). Seeded: derandomised under CI.
+"""
 from __future__ import annotations
 
+import os
+import re
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -11,58 +22,130 @@ from symsup import synthesize
 from symsup.cif import load
 from symsup.errors import BudgetExceeded, InputError
 
-TOKENS = [" ", ";", ":", ",", "(", ")", "[", "]", "{", "}", "..", ".", "=", ":=", "+", "-", "*", "div", "mod",
-          "and", "or", "not", "true", "false", "0", "1", "7", "x", "p", "e", "plant", "requirement", "location",
-          "edge", "when", "do", "goto", "initial", "marked", "disc", "int", "bool", "end", "needs", "disables",
-          "controllable", "uncontrollable", "in any", "if", "else", "switch", "case", "$", "@", "\"", "\n"]
+from cif_oracles import check_written_guards
+
+COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
+TOKEN = re.compile(r'"(?:[^"\\\n]|\\.)*"|\d+\.\d+(?:[eE][-+]?\d+)?|\d+|\$?[A-Za-z_][A-Za-z0-9_]*'
+                   r"|:=|\.\.|<=>|=>|<=|>=|!=|->|[^\s]")
+IDENT = re.compile(r"\$?[A-Za-z_][A-Za-z0-9_]*")
+SIBLINGS = [("plant", "requirement", "supervisor"), ("controllable", "uncontrollable", "event"), ("initial", "marked"),
+            ("and", "or", "=>"), ("=", "!=", "<", "<=", ">", ">="), ("+", "-", "*"), ("true", "false"),
+            ("div", "mod"), ("when", "do"), ("int", "bool")]
+SIBLING = {w: group for group in SIBLINGS for w in group}
+INSERTS = ["not", "(", ")", ";", ",", "0", "1", "true", "edge", "location", ":", "..", "[", "]", "goto",
+           "marked", "initial", "disc", "end", "needs", "if", "else", "elif", "switch"]
+NUMBERS = ["0", "1", "2", "3", "-1", "100", "1000000"]
+LIMITS = {"explicit": dict(max_states=20_000, time_limit=5), "symbolic": dict(max_nodes=200_000, time_limit=5)}
+WRITTEN_CHECK_LIMIT = 5_000  # controlled systems up to this size are re-explored under the written guards
 
 
-def _mutate(text: str, ops: list[tuple[int, int, int, int]]) -> str:
-    for kind, a, b, tok in ops:
-        n = max(len(text), 1)
-        i, j = sorted((a % n, b % n))
-        j = min(j, i + 12)
+def tokens(text: str) -> list[str]:
+    """The CIF tokens of ``text``, comments removed."""
+    return TOKEN.findall(COMMENT.sub(" ", text))
+
+
+def mutate(toks: list[str], ops: list[tuple[int, int, int]]) -> str:
+    """Apply the ``(kind, i, j)`` edits to a copy of ``toks`` (indices taken modulo its length)."""
+    toks = list(toks)
+    idents = [t for t in toks if IDENT.fullmatch(t)]
+    for kind, i, j in ops:
+        if not toks:
+            break
+        i %= len(toks)
+        t = toks[i]
         if kind == 0:
-            text = text[:i] + text[j:]
+            del toks[i]
         elif kind == 1:
-            text = text[:i] + TOKENS[tok % len(TOKENS)] + text[i:]
+            toks.insert(i, t)
         elif kind == 2:
-            text = text[:i] + TOKENS[tok % len(TOKENS)] + text[j:]
-        else:
-            text = text[:i] + text[i:j] + text[i:j] + text[j:]
-    return text
+            k = (i + 1 + j % 3) % len(toks)
+            toks[i], toks[k] = toks[k], t
+        elif kind == 3:
+            toks.insert(i, INSERTS[j % len(INSERTS)])
+        elif kind == 4 and IDENT.fullmatch(t) and t not in SIBLING and idents:
+            toks[i] = idents[j % len(idents)]
+        elif kind == 5 and t.isdigit():
+            toks[i] = NUMBERS[j % len(NUMBERS)]
+        elif t in SIBLING:
+            group = SIBLING[t]
+            toks[i] = group[(group.index(t) + 1 + j) % len(group)]
+    return " ".join(toks)
 
 
-def _check(source: Path, ops, tmp_path: Path) -> None:
-    f = tmp_path / "fuzz.cif"
-    f.write_text(_mutate(source.read_text(), ops))
+def check(text: str, path: Path, tally: Counter) -> None:
+    """One mutant: a clean rejection, or both engines agree and the written supervisor is right."""
+    path.write_text(text)
     try:
-        model = load(f)
-        synthesize(model, method="symbolic", max_nodes=200_000, time_limit=5)
-    except (InputError, BudgetExceeded):
-        pass
+        model = load(path)
+    except InputError:
+        tally["rejected"] += 1
+        return
+    tally["loaded"] += 1
+    sups = {}
+    for method in ("explicit", "symbolic"):
+        try:
+            sups[method] = synthesize(model, method=method, **LIMITS[method])
+        except BudgetExceeded:
+            tally["over budget"] += 1
+            return
+        except InputError:  # e.g. an update out of range that only synthesis detects
+            tally["rejected by synthesis"] += 1
+            return
+    ex, sy = sups["explicit"], sups["symbolic"]
+    assert (ex.controlled_states, ex.controlled_transitions) == (sy.controlled_states, sy.controlled_transitions)
+    tally["engines agree"] += 1
+    if ex.controlled_states <= WRITTEN_CHECK_LIMIT:
+        problem = check_written_guards(model, sy, path.with_suffix(".ctrlsys.cif"))
+        assert problem is None, problem
+        tally["written guards checked"] += 1
 
 
-OPS = st.lists(st.tuples(st.integers(0, 3), st.integers(0, 10**6), st.integers(0, 10**6), st.integers(0, 99)),
-               min_size=1, max_size=4)
+KINDS = [0, 1, 2, 3, 4, 4, 4, 5, 5, 5, 6, 6, 6, 6]  # the semantic edits (rename, number, sibling) weigh more
+OPS = st.lists(st.tuples(st.sampled_from(KINDS), st.integers(0, 10**6), st.integers(0, 10**6)), min_size=1,
+               max_size=3)
 
 
-def _run(datasynth, tmp_path_factory, examples: int) -> None:
+def run(datasynth, tmp_path_factory, examples: int) -> Counter:
     tests, rows = datasynth
-    sources = [tests / name for name, _ in rows if (tests / name).stat().st_size]
+    sources = [tokens((tests / name).read_text()) for name, _ in rows]
+    sources = [s for s in sources if s]
+    tally: Counter = Counter()
+    where = tmp_path_factory.mktemp("fuzz") / "mutant.cif"
 
-    @settings(max_examples=examples, deadline=None, suppress_health_check=list(HealthCheck))
-    @given(st.sampled_from(sources), OPS)
-    def inner(source: Path, ops) -> None:
-        _check(source, ops, tmp_path_factory.mktemp("fuzz"))
+    @settings(max_examples=examples, deadline=None, derandomize=bool(os.environ.get("SYMSUP_CI")),
+              database=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(st.sampled_from(range(len(sources))), OPS)
+    def inner(source: int, ops) -> None:
+        check(mutate(sources[source], ops), where, tally)
 
     inner()
+    return tally
+
+
+def test_tokens_drop_comments_and_keep_the_model():
+    text = "// a comment\nplant p: /* block\n comment */ disc int[0..3] x := 1; location: initial; end\n"
+    toks = tokens(text)
+    assert "comment" not in toks and "block" not in toks and toks[:4] == ["plant", "p", ":", "disc"]
+    assert ".." in toks and ":=" in toks
+
+
+def test_mutations_are_structural():
+    toks = tokens("plant p: controllable c; location: initial; edge c when 1 = 1; end")
+    assert mutate(toks, [(6, toks.index("plant"), 0)]).startswith("requirement p")
+    assert "uncontrollable c" in mutate(toks, [(6, toks.index("controllable"), 0)])
+    assert mutate(toks, [(5, toks.index("1"), 2)]).count(" 2 ") == 1
+    assert mutate(toks, [(0, 0, 0)]) == " ".join(toks[1:])
+    renamed = mutate(toks, [(4, toks.index("c"), toks.index("c"))])
+    assert renamed.split() != toks or "c" in renamed
 
 
 def test_fuzz_short(datasynth, tmp_path_factory) -> None:
-    _run(datasynth, tmp_path_factory, 150)
+    tally = run(datasynth, tmp_path_factory, 500)
+    assert tally["loaded"] >= 60, tally  # structure-aware: a good share of the mutants are models (≈ 22%)
+    assert tally["engines agree"] >= 50 and tally["written guards checked"] >= 40, tally
 
 
 @pytest.mark.slow
 def test_fuzz_long(datasynth, tmp_path_factory) -> None:
-    _run(datasynth, tmp_path_factory, 5000)
+    tally = run(datasynth, tmp_path_factory, 100_000)
+    assert tally["loaded"] >= 12_000, tally

@@ -1,0 +1,126 @@
+"""Fuzzing the .gen reader and writer with structure-aware mutants of random automata (both of libFAUDES'
+formats, token and XML).
+
+A mutant deletes, duplicates or swaps tokens, renames a state or event to another name of the file, changes an
+index, or exchanges a section tag or an attribute for a sibling (InitStates/MarkedStates, +C+/+O+ …). Each must
+be rejected with a clean :class:`InputError` or read; a read one must write and read back to the same automaton
+(states, events, controllability, marking, transitions), and as a plant on its own give the same supervisor
+counts on both engines. Seeded: derandomised under CI.
+"""
+from __future__ import annotations
+
+import os
+import re
+from collections import Counter
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import symsup
+from symsup.errors import InputError
+from symsup.examples.random_models import random_automaton
+from symsup.io.faudes_bridge import to_faudes
+from symsup.io.gen import format_gen, parse_gen
+from symsup.model.automaton import Event
+from symsup.model.problem import Problem
+
+TOKEN = re.compile(r'"(?:[^"\\\n]|\\.)*"|</?[A-Za-z]+[^>]*>|\+[A-Za-z]+\+|-?\d+|[^\s"<]+')
+SIBLINGS = [("<InitStates>", "<MarkedStates>", "<States>"), ("</InitStates>", "</MarkedStates>", "</States>"),
+            ("+C+", "+O+", "+F+", "+A+"), ("<TransRel>", "<Alphabet>"), ("</TransRel>", "</Alphabet>")]
+SIBLING = {w: group for group in SIBLINGS for w in group}
+
+
+def sources(tmp_path) -> list[list[str]]:
+    """Random automata written in our token format and libFAUDES' XML format, as token lists."""
+    out = []
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        events = [Event(f"e{k}", bool(rng.random() < 0.5)) for k in range(int(rng.integers(1, 6)))]
+        a = random_automaton(rng, f"A{seed}", events, int(rng.integers(1, 7)), 0.5, 0.4)
+        out.append(TOKEN.findall(format_gen(a)))
+        if seed % 4 == 0:
+            to_faudes(a).XWrite(str(tmp_path / "x.gen"))
+            out.append(TOKEN.findall((tmp_path / "x.gen").read_text()))
+    return out
+
+
+def mutate(toks: list[str], ops: list[tuple[int, int, int]]) -> str:
+    toks = list(toks)
+    names = [t for t in toks if t.startswith('"')]
+    for kind, i, j in ops:
+        if not toks:
+            break
+        i %= len(toks)
+        t = toks[i]
+        if kind == 0:
+            del toks[i]
+        elif kind == 1:
+            toks.insert(i, t)
+        elif kind == 2:
+            k = (i + 1 + j % 3) % len(toks)
+            toks[i], toks[k] = toks[k], t
+        elif kind == 3 and t.startswith('"') and names:
+            toks[i] = names[j % len(names)]
+        elif kind == 4 and t.lstrip("-").isdigit():
+            toks[i] = str((int(t) + 1 + j % 3) % 7)
+        elif t in SIBLING:
+            group = SIBLING[t]
+            toks[i] = group[(group.index(t) + 1 + j) % len(group)]
+    return "\n".join(toks)
+
+
+def check(text: str, tally: Counter) -> None:
+    try:
+        a = parse_gen(text, "mutant.gen")
+    except InputError:
+        tally["rejected"] += 1
+        return
+    tally["read"] += 1
+    b = parse_gen(format_gen(a), "again.gen")
+    assert (b.states, b.events, b.initial, b.marked) == (a.states, a.events, a.initial, a.marked)
+    assert set(b.transitions) == set(a.transitions)
+    if a.num_states:
+        counts = {(s.controlled_states, s.controlled_transitions)
+                  for s in (symsup.synthesize(Problem([a]), method=m) for m in ("explicit", "symbolic"))}
+        assert len(counts) == 1, counts
+        tally["engines agree"] += 1
+
+
+KINDS = [0, 1, 2, 3, 3, 3, 4, 4, 5, 5, 5]
+OPS = st.lists(st.tuples(st.sampled_from(KINDS), st.integers(0, 10**6), st.integers(0, 10**6)), min_size=1,
+               max_size=3)
+
+
+def run(examples: int, tmp_path) -> Counter:
+    base = sources(tmp_path)
+    tally: Counter = Counter()
+
+    @settings(max_examples=examples, deadline=None, derandomize=bool(os.environ.get("SYMSUP_CI")),
+              database=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(st.sampled_from(range(len(base))), OPS)
+    def inner(source: int, ops) -> None:
+        check(mutate(base[source], ops), tally)
+
+    inner()
+    return tally
+
+
+def test_mutations_are_structural():
+    toks = TOKEN.findall('<Alphabet>\n"a" +C+\n"b"\n</Alphabet>\n<InitStates>\n"s0"\n</InitStates>')
+    assert toks == ["<Alphabet>", '"a"', "+C+", '"b"', "</Alphabet>", "<InitStates>", '"s0"', "</InitStates>"]
+    assert mutate(toks, [(5, 2, 0)]).split("\n")[2] == "+O+"
+    assert mutate(toks, [(5, 5, 0)]).split("\n")[5] == "<MarkedStates>"
+    assert mutate(toks, [(3, 1, 1)]).split("\n")[1] == '"b"'
+
+
+def test_fuzz_gen_short(tmp_path):
+    tally = run(600, tmp_path)
+    assert tally["read"] >= 100 and tally["engines agree"] >= 80, tally  # ≈ 28% of the mutants read
+
+
+@pytest.mark.slow
+def test_fuzz_gen_long(tmp_path):
+    tally = run(100_000, tmp_path)
+    assert tally["read"] >= 25_000, tally
