@@ -1,11 +1,15 @@
 """Closed-loop rollout throughput: env-steps/s of the manipulation demo, supervised vs unsupervised.
 
 One *env-step* is one environment advancing one physics step (MJX, ``timestep`` 5 ms) with its controllers,
-detections, supervisor mask (supervised only) and DES update. Both rollouts use the same seeds, batch and
-policy; the overhead is 1 − (supervised rate / unsupervised rate). Each figure is the best of ``--repeats``
-runs after one warm-up (compilation) run.
+detections, supervisor mask (supervised only) and DES update. Both rollouts run the same compiled program
+(supervision is a traced flag) with the same seeds, batch and policy; it is compiled ahead of time (timed as
+``compile_seconds``), then each figure is the best of ``--repeats`` runs. The overhead is
+1 − (supervised rate / unsupervised rate). Each run also records its outcome (orientation reached, violations,
+model mismatches per detection), so solver settings can be compared on quality and speed:
 
     python benchmarks/rollout.py --json --out benchmarks/results/rollout.json
+    python benchmarks/rollout.py --ls-iterations 4 10 --envs 1024 --steps 400 --repeats 1 --json \\
+        --out benchmarks/results/rollout_ls_sweep.json
 
 ``--devices N`` splits the host into N XLA devices (``--xla_force_host_platform_device_count``) and shards the
 batch over them; ``--chunk`` bounds the environments per vmapped chunk (see
@@ -15,10 +19,10 @@ XLA ever hang. The last line of ``--json`` output is one JSON object.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import faulthandler
 import json
 import os
-import platform
 import sys
 import time
 
@@ -30,6 +34,8 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--chunk", type=int, default=1024)
     ap.add_argument("--devices", type=int, default=1)
+    ap.add_argument("--ls-iterations", type=int, nargs="+", default=None,
+                    help="MJX CG line-search iterations to compare (default: the scene's)")
     ap.add_argument("--timeout", type=float, default=1200.0,
                     help="watchdog: dump every thread's stack and exit (status 1) if still running after this many s")
     ap.add_argument("--json", action="store_true")
@@ -39,46 +45,58 @@ def main() -> None:
     if args.devices > 1:
         os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "")
                                    + f" --xla_force_host_platform_device_count={args.devices}")
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir))
+    here = os.path.dirname(os.path.abspath(__file__))
+    sys.path[:0] = [here, os.path.join(here, os.pardir)]
     import jax
+    import jax.numpy as jnp
+    import numpy as np
 
     from jaxsim.des import compile_supervisor, des_components
     from jaxsim.manipulation import rollout
     from jaxsim.manipulation.env import ManipulationEnv
+    from jaxsim.manipulation.model import Params
+    from runner import machine_info
     from symsup import synthesize
-    from symsup.examples.manipulation import manipulation_problem
+    from symsup.examples.bundled import load_manipulation4
 
-    sup = synthesize(manipulation_problem(4))
+    machine = machine_info(("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax", "numpy"))
+    sup = synthesize(load_manipulation4())
     comps = des_components(sup.model, sup)
     tables = compile_supervisor(sup, components=comps)
     bridge = rollout.make_bridge(comps, tables)
-    env = ManipulationEnv()
     keys = jax.random.split(jax.random.PRNGKey(0), args.envs)
-    res = {}
-    for supervised in (True, False):
-        label = "supervised" if supervised else "unsupervised"
+    settings = []
+    for ls in args.ls_iterations or [Params().ls_iterations]:
+        env = ManipulationEnv(dataclasses.replace(Params(), ls_iterations=ls))
+        f = rollout.compiled(env, args.envs, args.steps, epsilon=0.3, chunk=args.chunk)
         t0 = time.perf_counter()
-        jax.block_until_ready(rollout.run(env, tables, bridge, keys, args.steps, supervised=supervised,
-                                          epsilon=0.3, chunk=args.chunk))
+        exe = f.lower(tables, bridge, jnp.asarray(True), keys).compile()
         compile_s = time.perf_counter() - t0
-        best = float("inf")
-        for _ in range(args.repeats):
-            t0 = time.perf_counter()
-            m, _ = rollout.run(env, tables, bridge, keys, args.steps, supervised=supervised, epsilon=0.3,
-                               chunk=args.chunk)
-            jax.block_until_ready(m)
-            best = min(best, time.perf_counter() - t0)
-        res[label] = {"env_steps_per_second": args.envs * args.steps / best, "seconds": best,
-                      "first_run_seconds": compile_s, "violations": int(m.violations.sum()),
-                      "mismatches": int(m.mismatches.sum())}
-        if not args.json:
-            print(label, res[label], flush=True)
-    sup, uns = res["supervised"]["env_steps_per_second"], res["unsupervised"]["env_steps_per_second"]
+        res = {}
+        for supervised in (False, True):
+            label = "supervised" if supervised else "unsupervised"
+            best = float("inf")
+            for _ in range(args.repeats):
+                t0 = time.perf_counter()
+                m, _ = exe(tables, bridge, jnp.asarray(supervised), keys)
+                jax.block_until_ready(m)
+                best = min(best, time.perf_counter() - t0)
+            m = jax.tree_util.tree_map(np.asarray, m)
+            res[label] = {"env_steps_per_second": args.envs * args.steps / best, "seconds": best,
+                          "reached": float(m.reached.mean()), "violations": int(m.violations.sum()),
+                          "mismatches": int(m.mismatches.sum()), "detections": int(m.detections.sum()),
+                          "mismatch_rate": float(m.mismatches.sum() / max(m.detections.sum(), 1))}
+            if not args.json:
+                print(f"ls_iterations={ls}", label, res[label], flush=True)
+        s, u = res["supervised"]["env_steps_per_second"], res["unsupervised"]["env_steps_per_second"]
+        settings.append({"ls_iterations": ls, "compile_seconds": compile_s,
+                         "supervised_env_steps_per_second": s, "unsupervised_env_steps_per_second": u,
+                         "supervision_overhead": 1 - s / u, "runs": res})
     out = {"envs": args.envs, "steps": args.steps, "chunk": args.chunk, "devices": len(jax.devices()),
-           "device": jax.devices()[0].device_kind, "platform": platform.machine(), "cpus": os.cpu_count(),
-           "supervised_env_steps_per_second": sup, "unsupervised_env_steps_per_second": uns,
-           "supervision_overhead": 1 - sup / uns, "goal_env_steps_per_second": 30000, "goal_overhead": 0.10,
-           "runs": res}
+           "device": jax.devices()[0].device_kind, "machine": machine,
+           "goal_env_steps_per_second": 30000, "goal_overhead": 0.10, "settings": settings,
+           **{k: settings[0][k] for k in ("supervised_env_steps_per_second", "unsupervised_env_steps_per_second",
+                                          "supervision_overhead")}}
     if args.out:
         os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
         with open(args.out, "w") as f:

@@ -1,98 +1,183 @@
-"""The demo behind ``symsup demo``: synthesize the seed's supervisor, roll out supervised and unsupervised, plot.
+"""The demo behind ``symsup demo``: synthesize the seed's supervisor, roll out unsupervised and supervised, plot.
 
 :func:`run_demo` takes a supervisor of the four-agent manipulation model — any
 :class:`~symsup.supervisor.Supervisor`: either engine, from the ``.gen`` problem or the CIF model; its DES
-components (:func:`jaxsim.des.des_components`) are the model's automata — or synthesizes one for
-:func:`symsup.examples.manipulation.manipulation_problem` with the symbolic engine. It compiles it to lookup
-tables, rolls out ``n_envs`` environments with the same seeds twice (supervised, and with the policy choosing
-among plant-enabled commands only) and returns a summary; plots go to
-``plot_dir``, the summary to ``json_path``.
+components (:func:`jaxsim.des.des_components`) are the model's automata — or synthesizes one for the bundled
+problem with the symbolic engine. Stages: synthesis, the supervisor's lookup tables and closed-loop paths (the
+policy's guide), compilation of one rollout program (supervision is a traced flag; XLA's persistent compilation
+cache in :func:`cache_dir` makes later starts fast), then the rollouts of ``n_envs`` environments with the same
+seeds, unsupervised and supervised, in segments behind a progress bar. Returns a summary (also written to
+``json_path``); plots go to ``plot_dir``.
 """
 from __future__ import annotations
 
 import json
 import os
+import platform
+import subprocess
 import time
 from typing import Any
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 from symsup.supervisor import Supervisor
 
+CACHE_ENV = "SYMSUP_CACHE_DIR"
+"""Environment variable naming the compilation cache folder (empty: no persistent cache)."""
 
-def run_demo(n_envs: int = 256, steps: int = 400, seed: int = 0, json_path: str | None = None,
+
+def cache_dir() -> str | None:
+    """The persistent XLA compilation cache folder: ``$SYMSUP_CACHE_DIR`` if set (empty disables it), else
+    ``$XDG_CACHE_HOME/symsup/jax`` (default ``~/.cache/symsup/jax``)."""
+    if CACHE_ENV in os.environ:
+        return os.environ[CACHE_ENV] or None
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "symsup", "jax")
+
+
+def enable_compilation_cache(path: str | None) -> None:
+    """Use XLA's persistent compilation cache in ``path`` (nothing when None)."""
+    if path:
+        os.makedirs(path, exist_ok=True)
+        jax.config.update("jax_compilation_cache_dir", path)
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+
+
+def machine() -> dict[str, Any]:
+    """Commit, package versions, CPU model, cores and load average of this run."""
+    from importlib import metadata
+
+    info: dict[str, Any] = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
+                            "load_average": [round(x, 2) for x in os.getloadavg()], "python": platform.python_version()}
+    try:
+        with open("/proc/cpuinfo") as fh:
+            info["cpu"] = next(ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    git = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    info["commit"] = git.stdout.strip() or None
+    versions = {}
+    for m in ("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax"):
+        try:
+            versions[m] = metadata.version(m)
+        except metadata.PackageNotFoundError:
+            versions[m] = None
+    info["versions"] = versions
+    return info
+
+
+def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str | None = None,
              plot_dir: str | None = "docs/figures", epsilon: float = 0.3, quiet: bool = False,
-             supervisor: Supervisor | None = None) -> dict[str, Any]:
+             supervisor: Supervisor | None = None, segments: int = 8, gif: bool = True,
+             compilation_cache: str | None = None) -> dict[str, Any]:
     """Synthesize (unless ``supervisor`` is given: one for the four-agent model, any engine and input form),
-    compile, roll out supervised and unsupervised; returns the summary dict.
+    compile, roll out unsupervised and supervised; returns the summary dict.
 
     ``epsilon``: probability per step that the policy acts at random (among the commands it may issue) instead
-    of following the scripted task; the random part is what an unsupervised loop lets violate the specification.
+    of following the task; the random part is what an unsupervised loop lets violate the specification.
+    ``segments``: rollout pieces between progress updates (a divisor of ``steps``). ``compilation_cache``:
+    folder of the persistent compilation cache (default :func:`cache_dir`).
     """
     from rich.console import Console
-    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
     from rich.table import Table
 
     from jaxsim.des import compile_supervisor, des_components, table_bytes
     from jaxsim.manipulation import rollout
     from jaxsim.manipulation.env import ManipulationEnv
     from symsup import synthesize
-    from symsup.examples.manipulation import manipulation_problem
+    from symsup.examples.bundled import load_manipulation4
 
+    wall = time.perf_counter()
+    if steps % segments:
+        raise ValueError(f"segments ({segments}) must divide steps ({steps})")
+    enable_compilation_cache(cache_dir() if compilation_cache is None else compilation_cache)
     console = Console(quiet=quiet, stderr=True)
-    summary: dict[str, Any] = {"n_envs": n_envs, "steps": steps, "seed": seed, "epsilon": epsilon}
+    summary: dict[str, Any] = {"n_envs": n_envs, "steps": steps, "seed": seed, "epsilon": epsilon,
+                               "machine": machine()}
     results = {}
-    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console,
-                  transient=True) as prog:
-        task = prog.add_task("synthesizing supC (symbolic)" if supervisor is None else "compiling the supervisor")
+    columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+               TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
+    with Progress(*columns, console=console, transient=True) as prog:
+        stage = prog.add_task("1/4 synthesizing supC (symbolic)" if supervisor is None else
+                              "1/4 compiling the supervisor to tables", total=None)
         t0 = time.perf_counter()
-        sup = synthesize(manipulation_problem(4)) if supervisor is None else supervisor
+        sup = synthesize(load_manipulation4()) if supervisor is None else supervisor
         comps = des_components(sup.model, sup)
         tables = compile_supervisor(sup, components=comps)
+        prog.update(stage, description="2/4 closed-loop paths of the supervisor (the policy's guide)")
         bridge = rollout.make_bridge(comps, tables)
         summary.update(controlled_states=int(sup.controlled_states), synthesis_seconds=time.perf_counter() - t0,
-                       table_bytes=table_bytes(tables), table_form=type(tables.psi).__name__)
+                       table_bytes=table_bytes(tables), guide_bytes=table_bytes(bridge.guide),
+                       table_form=type(tables.psi).__name__)
         env = ManipulationEnv()
         keys = jax.random.split(jax.random.PRNGKey(seed), n_envs)
-        for supervised in (True, False):
-            label = "supervised" if supervised else "unsupervised"
-            prog.update(task, description=f"compiling + rolling out {n_envs} envs × {steps} steps ({label})")
-            t0 = time.perf_counter()
-            m, tr = rollout.run(env, tables, bridge, keys, steps, supervised=supervised, epsilon=epsilon,
-                                trace=True)
-            jax.block_until_ready(m)
-            first = time.perf_counter() - t0
-            results[label] = (jax.tree_util.tree_map(np.asarray, m), tuple(np.asarray(x) for x in tr), first)
-        prog.update(task, description="timing a second supervised rollout (compiled)")
+        prog.update(stage, description=f"3/4 compiling the rollout ({n_envs} envs, both runs)")
         t0 = time.perf_counter()
-        jax.block_until_ready(rollout.run(env, tables, bridge, keys, steps, supervised=True, epsilon=epsilon,
-                                          trace=True))
-        summary["env_steps_per_second"] = n_envs * steps / (time.perf_counter() - t0)
-
+        seg = steps // segments
+        f = rollout.compiled(env, n_envs, seg, epsilon=epsilon, trace=True)
+        carry = rollout.start(env, tables, keys)
+        exe = f.lower(tables, bridge, jnp.asarray(True), carry, jnp.int32(0)).compile()
+        summary["compile_seconds"] = time.perf_counter() - t0
+        prog.remove_task(stage)
+        for supervised in (False, True):
+            label = "supervised" if supervised else "unsupervised"
+            bar = prog.add_task(f"4/4 rolling out, {label}", total=segments)
+            t0 = time.perf_counter()
+            carry = rollout.start(env, tables, keys)
+            traces = []
+            for k in range(segments):
+                carry, tr = exe(tables, bridge, jnp.asarray(supervised), carry, jnp.int32(k * seg))
+                traces.append(tr)
+                jax.block_until_ready(carry)
+                prog.advance(bar)
+            seconds = time.perf_counter() - t0
+            m = carry.metrics
+            tr = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(a) for a in x], axis=1), *traces)
+            results[label] = (jax.tree_util.tree_map(np.asarray, m), tr, seconds)
+            prog.remove_task(bar)
+    summary["env_steps_per_second"] = n_envs * steps / results["supervised"][2]
+    summary["unsupervised_env_steps_per_second"] = n_envs * steps / results["unsupervised"][2]
     ms, mu = results["supervised"][0], results["unsupervised"][0]
+    rate = lambda m: float(m.mismatches.sum() / max(int(m.detections.sum()), 1))  # noqa: E731
     summary.update(
         supervised_violations=int(ms.violations.sum()), unsupervised_violations=int(mu.violations.sum()),
         supervised_envs_violating=int((ms.violations > 0).sum()),
         unsupervised_envs_violating=int((mu.violations > 0).sum()),
         success_rate=float(ms.reached.mean()), unsupervised_success_rate=float(mu.reached.mean()),
         model_mismatches=int(ms.mismatches.sum()), unsupervised_model_mismatches=int(mu.mismatches.sum()),
+        detections=int(ms.detections.sum()), unsupervised_detections=int(mu.detections.sum()),
+        mismatch_rate=rate(ms), unsupervised_mismatch_rate=rate(mu),
+        resynchronised=int(ms.resynced.sum()), unsupervised_resynchronised=int(mu.resynced.sum()),
+        guided_commands=int(ms.guided.sum()), supervised_env_steps=n_envs * steps,
         blocked=int(ms.blocked.sum()), unsupervised_blocked=int(mu.blocked.sum()),
-        completed_rate=float((ms.steps > 0).mean()), first_run_seconds=results["supervised"][2],
+        completed_rate=float((ms.steps > 0).mean()), unsupervised_completed_rate=float((mu.steps > 0).mean()),
         device=str(jax.devices()[0].platform), devices=len(jax.devices()))
-    table = Table(title="manipulation demo: supervised vs unsupervised (same seeds)")
+    table = Table(title="manipulation demo: supervised vs unsupervised (same seeds, same policy)")
     for col in ("", "supervised", "unsupervised"):
         table.add_column(col)
     for name, key in (("violations", "violations"), ("envs with a violation", "envs_violating"),
-                      ("model mismatches", "model_mismatches"), ("blocked envs", "blocked")):
+                      ("model mismatches", "model_mismatches"), ("resynchronised", "resynchronised"),
+                      ("blocked envs", "blocked")):
         table.add_row(name, str(summary[f"supervised_{key}" if key in ("violations", "envs_violating") else key]),
                       str(summary[f"unsupervised_{key}"]))
+    table.add_row("mismatch rate (of detections)", f"{summary['mismatch_rate']:.3%}",
+                  f"{summary['unsupervised_mismatch_rate']:.3%}")
     table.add_row("orientation reached", f"{summary['success_rate']:.1%}",
                   f"{summary['unsupervised_success_rate']:.1%}")
+    table.add_row("done (reached, released)", f"{summary['completed_rate']:.1%}",
+                  f"{summary['unsupervised_completed_rate']:.1%}")
     console.print(table)
-    console.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs")
+    console.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs; compile "
+                  f"{summary['compile_seconds']:.1f} s")
     if plot_dir:
         summary["plots"] = _plots(plot_dir, comps.events, results, env.params.goal_angle, env.dt)
+        if gif:
+            summary["plots"].append(_gif(plot_dir, comps.events, results, env.params))
+    summary["wall_seconds"] = time.perf_counter() - wall
     if json_path:
         with open(json_path, "w") as f:
             json.dump(summary, f, indent=2)
@@ -113,7 +198,8 @@ def _plots(plot_dir: str, names: tuple[str, ...], results, goal: float, dt: floa
              "unstable_contact": ("x", "tab:red"), "no_force_closure": ("v", "tab:purple"),
              "reoriented": ("*", "gold")}
     for ax, label in zip(axes, ("supervised", "unsupervised")):
-        _, (theta, ev, det), _ = results[label]
+        _, tr, _ = results[label]
+        theta, ev, det = tr.theta, tr.event, tr.detected
         t = np.arange(theta.shape[1]) * float(dt)
         for k in range(min(6, theta.shape[0])):
             ax.plot(t, theta[k], lw=1)
@@ -151,3 +237,58 @@ def _plots(plot_dir: str, names: tuple[str, ...], results, goal: float, dt: floa
     fig.savefig(p2, dpi=120)
     plt.close(fig)
     return [p1, p2]
+
+
+def _gif(plot_dir: str, names: tuple[str, ...], results, p, envs: int = 3, every: int = 8) -> str:
+    """An animated top view (GIF) of the first ``envs`` environments, supervised (top) and unsupervised: box,
+    fingers, their normal contact forces (arrows towards the box) and the latest DES events."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.patches import Circle, Polygon
+
+    from jaxsim.manipulation.detect import CHANNELS
+
+    labels = ("supervised", "unsupervised")
+    fig, axes = plt.subplots(2, envs, figsize=(2.4 * envs, 5.0))
+    corners = p.half_size * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
+    artists = []
+    for r, label in enumerate(labels):
+        for k in range(envs):
+            ax = axes[r, k]
+            ax.set_xlim(-0.28, 0.28), ax.set_ylim(-0.28, 0.28), ax.set_aspect("equal"), ax.axis("off")
+            box = ax.add_patch(Polygon(corners, color="tab:gray", alpha=0.6))
+            fingers = [ax.add_patch(Circle((0, 0), p.finger_radius, color=f"C{i}")) for i in range(4)]
+            arrows = [ax.plot([], [], color="k", lw=1.5)[0] for _ in range(4)]
+            text = ax.text(0, -0.27, "", ha="center", fontsize=6)
+            title = ax.set_title(f"{label} #{k}", fontsize=7)
+            artists.append((results[label][1], k, box, fingers, arrows, text, title))
+    steps = results["supervised"][1].theta.shape[1]
+
+    def frame(t: int):
+        for tr, k, box, fingers, arrows, text, title in artists:
+            x, y, th = tr.q[k, t, :3]
+            rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+            box.set_xy(corners @ rot.T + [x, y])
+            for i in range(4):
+                fx, fy = tr.q[k, t, 3 + 2 * i: 5 + 2 * i]
+                fingers[i].center = (fx, fy)
+                d = np.array([x - fx, y - fy])
+                d = d / max(np.linalg.norm(d), 1e-9) * 0.01 * float(tr.f_n[k, t, i])
+                arrows[i].set_data([fx, fx + d[0]], [fy, fy + d[1]])
+            window = range(max(0, t - every + 1), t + 1)
+            bits = np.unpackbits(tr.detected[k, t - every + 1: t + 1] if t >= every else tr.detected[k, :t + 1],
+                                 axis=-1, bitorder="little")[:, :len(CHANNELS)]
+            evs = [names[tr.event[k, s]] for s in window if tr.event[k, s] >= 0]
+            evs += [CHANNELS[c] for c in np.flatnonzero(bits.any(axis=0))]
+            text.set_text(" ".join(dict.fromkeys(evs))[:60])
+            title.set_text(title.get_text().split(" θ")[0] + f" θ={th:.2f}")
+        return []
+
+    anim = FuncAnimation(fig, frame, frames=range(0, steps, every))
+    path = os.path.join(plot_dir, "manipulation.gif")
+    anim.save(path, writer=PillowWriter(fps=12), dpi=70)
+    plt.close(fig)
+    return path

@@ -167,25 +167,39 @@ def _detect(tables: des.DESTables, bridge: Bridge, d: des.DESState, detected, pe
     return jax.lax.fori_loop(0, detected.shape[0], one, (d, pending, jnp.int32(0)))
 
 
-def _rollout_one(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, supervised, key, steps: int,
-                 epsilon: float, rate: float, trace: bool):
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Carry:
+    """One environment between rollout segments: physics, DES state, pending refusals, metrics, step key."""
+
+    state: State
+    des: des.DESState
+    pending: jax.Array
+    metrics: Metrics
+    key: jax.Array
+
+
+def _start_one(env: ManipulationEnv, tables: des.DESTables, key) -> Carry:
     k_reset, k_run = jax.random.split(key)
-    s0 = env.reset(k_reset)
-    d0 = des.init(tables)
     z = jnp.int32(0)
     m0 = Metrics(reached=jnp.array(False), violations=z, mismatches=z, detections=z, resynced=z,
                  blocked=jnp.array(False), steps=jnp.int32(-1), commands=z, guided=z, theta=jnp.float32(0))
+    return Carry(state=env.reset(k_reset), des=des.init(tables), pending=jnp.zeros(len(CHANNELS), bool),
+                 metrics=m0, key=k_run)
 
+
+def _segment_one(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, supervised, carry: Carry, t0,
+                 steps: int, epsilon: float, rate: float, trace: bool):
     def allowed(d):
         plant = des.plant_enabled(tables, d.q)
         return plant, plant & (des.psi(tables, d.q) | ~supervised)
 
-    def body(carry, xs):
-        s, d, pending, m = carry
-        t, k = xs
+    def body(c: Carry, t):
+        s, d, pending, m = c.state, c.des, c.pending, c.metrics
         plant, en = allowed(d)
         ctrl = tables.controllable & (bridge.command > 0)
-        e, guided = _policy(k, en & ctrl, plant & ctrl, bridge, tables, d.q, s.ctrl.rotating, epsilon, rate)
+        e, guided = _policy(jax.random.fold_in(c.key, t), en & ctrl, plant & ctrl, bridge, tables, d.q,
+                            s.ctrl.rotating, epsilon, rate)
         d = des.apply(tables, d, e)
         s: State = env.step(s, bridge.command[jnp.maximum(e, 0)] * (e >= 0))
         det = s.detected & (bridge.event >= 0)
@@ -202,12 +216,9 @@ def _rollout_one(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, su
             ps = s.pipeline_state
             out = Trace(theta=ps.q[2], event=e, detected=jnp.packbits(s.detected, bitorder="little"),
                         q=ps.q[:11], f_n=s.contact.f_n)
-        return (s, d, pending, m), out
+        return Carry(state=s, des=d, pending=pending, metrics=m, key=c.key), out
 
-    keys = jax.random.split(k_run, steps)
-    (_, _, _, m), out = jax.lax.scan(body, (s0, d0, jnp.zeros(len(CHANNELS), bool), m0),
-                                     (jnp.arange(steps), keys))
-    return m, out
+    return jax.lax.scan(body, carry, t0 + jnp.arange(steps))
 
 
 @jax.tree_util.register_dataclass
@@ -223,6 +234,16 @@ class Trace:
     f_n: jax.Array
 
 
+def start(env: ManipulationEnv, tables: des.DESTables, keys: jax.Array) -> Carry:
+    """The batch of environments (one per PRNG key) reset, with the DES at q0 and zero metrics."""
+    return _starter(env)(tables, keys)
+
+
+@lru_cache(maxsize=4)
+def _starter(env):
+    return jax.jit(jax.vmap(partial(_start_one, env), in_axes=(None, 0)))
+
+
 def run(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, keys: jax.Array, steps: int, *,
         supervised: bool = True, epsilon: float = 0.0, rate: float = 0.1, trace: bool = False,
         chunk: int = CHUNK, devices=None):
@@ -236,13 +257,15 @@ def run(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, keys: jax.A
     """
     f = compiled(env, int(keys.shape[0]), steps, epsilon=epsilon, rate=rate, trace=trace, chunk=chunk,
                  devices=devices)
-    return f(tables, bridge, jnp.asarray(supervised), keys)
+    carry, out = f(tables, bridge, jnp.asarray(supervised), start(env, tables, keys), jnp.int32(0))
+    return carry.metrics, out
 
 
 def compiled(env: ManipulationEnv, n: int, steps: int, *, epsilon: float = 0.0, rate: float = 0.1,
              trace: bool = False, chunk: int = CHUNK, devices=None):
-    """The jitted rollout ``f(tables, bridge, supervised, keys)`` for ``n`` environments (cached per shape and
-    setting; ``f.lower(...).compile()`` compiles ahead of time)."""
+    """The jitted segment ``f(tables, bridge, supervised, carry, t0) → (carry, trace)``: ``steps`` steps of ``n``
+    environments from step ``t0`` (:func:`start` gives the first carry; cached per shape and setting;
+    ``f.lower(...).compile()`` compiles ahead of time)."""
     devices = tuple(jax.devices() if devices is None else devices)
     return _build(env, n, steps, float(epsilon), float(rate), trace, chunk, devices)
 
@@ -256,13 +279,14 @@ def _build(env, n, steps, epsilon, rate, trace, chunk, devices):
     c = min(chunk, per_dev)
     if per_dev % c:
         raise ValueError(f"per-device batch {per_dev} is not divisible by chunk {c}")
-    one = partial(_rollout_one, env, steps=steps, epsilon=epsilon, rate=rate, trace=trace)
+    one = partial(_segment_one, env, steps=steps, epsilon=epsilon, rate=rate, trace=trace)
 
-    def local(tab, br, sup, k):
-        k = k.reshape((per_dev // c, c) + k.shape[1:])
-        res = jax.lax.map(lambda kk: jax.vmap(lambda x: one(tab, br, sup, x))(kk), k)
+    def local(tab, br, sup, carry, t0):
+        split = lambda x: x.reshape((per_dev // c, c) + x.shape[1:])  # noqa: E731
+        res = jax.lax.map(lambda cc: jax.vmap(lambda x: one(tab, br, sup, x, t0))(cc),
+                          jax.tree_util.tree_map(split, carry))
         return jax.tree_util.tree_map(lambda x: x.reshape((per_dev,) + x.shape[2:]), res)
 
     mesh = Mesh(np.asarray(devices), ("env",))
-    return jax.jit(jax.shard_map(local, mesh=mesh, in_specs=(P(), P(), P(), P("env")), out_specs=P("env"),
+    return jax.jit(jax.shard_map(local, mesh=mesh, in_specs=(P(), P(), P(), P("env"), P()), out_specs=P("env"),
                                  check_vma=False))
