@@ -27,10 +27,15 @@ def plant_graph(model: Efa) -> tuple[np.ndarray, np.ndarray]:
 
 
 def closed_loop(reduced: Automaton, model: Efa, name: str = "R/G") -> Automaton:
-    """The reachable product R × G on the common alphabet Σ (R's events are the model's, in order):
-    (r, q) →σ (κ(r, σ), δ(q, σ)) where both are defined; marked where r ∈ Rm and q ∈ Qm."""
+    """The reachable synchronous product R ‖ G over the model's Σ (R's events matched by name; an event of Σ
+    outside R's alphabet is not restricted by R): (r, q) →σ (κ(r, σ), δ(q, σ)) where both are defined; marked
+    where r ∈ Rm and q ∈ Qm. Its events are the model's, in order."""
     pnext, pmarked = plant_graph(model)
-    rnext = reduced.table().astype(np.int64)
+    own = reduced.table().astype(np.int64)
+    rnext = np.repeat(np.arange(reduced.num_states, dtype=np.int64)[:, None], len(model.events), axis=1)
+    for e, (n, _) in enumerate(model.events):
+        if n in reduced.event_index:
+            rnext[:, e] = own[:, reduced.event_index[n]]
     rmarked = reduced.marked_mask()
     np_ = pnext.shape[0]
     visited = np.array([reduced.initial * np_], dtype=np.int64)  # codes r·|Q| + q, in order of discovery
@@ -39,7 +44,7 @@ def closed_loop(reduced: Automaton, model: Efa, name: str = "R/G") -> Automaton:
     while frontier.size:
         r, q = frontier // np_, frontier % np_
         found = []
-        for e in range(len(reduced.events)):
+        for e in range(len(model.events)):
             rt, qt = rnext[r, e], pnext[q, e]
             ok = (rt >= 0) & (qt >= 0)
             if ok.any():
@@ -58,7 +63,7 @@ def closed_loop(reduced: Automaton, model: Efa, name: str = "R/G") -> Automaton:
     dst = number(np.concatenate(dsts)) if dsts else np.zeros(0, dtype=np.int64)
     ev = np.concatenate(evs) if evs else np.zeros(0, dtype=np.int64)
     marked = np.flatnonzero(rmarked[visited // np_] & pmarked[visited % np_])
-    events = tuple(Event(e.name, e.controllable) for e in reduced.events)
+    events = tuple(Event(n, c) for n, c in model.events)
     return Automaton(name, events, tuple(f"c{i}" for i in range(len(visited))), 0, frozenset(marked.tolist()),
                      tuple(zip(src.tolist(), ev.tolist(), dst.tolist())), True)
 

@@ -380,7 +380,7 @@ def greedy(enabled: list[int], disabled: list[int], flags: list[int], succ: list
 def merge_from(data: ControlData, start: np.ndarray, orders: int, rng: np.random.Generator, deadline: float
                ) -> list[np.ndarray]:
     """Stage 2 from the congruence ``start`` (labels 0..k−1), in up to ``orders`` orders of its cells (natural,
-    reversed, random; one only when k² > GREEDY_PAIR_LIMIT): the resulting cells of X per order."""
+    x0 then the rest reversed, random; at most GREEDY_PAIR_LIMIT / k²): the cells of X per order."""
     k = int(start.max(initial=-1)) + 1
     enabled = _masks(data.enabled, start, k)
     disabled = _masks(data.disabled, start, k)
