@@ -85,7 +85,9 @@ def main() -> None:
             res[label] = {"env_steps_per_second": args.envs * args.steps / best, "seconds": best,
                           "reached": float(m.reached.mean()), "violations": int(m.violations.sum()),
                           "mismatches": int(m.mismatches.sum()), "detections": int(m.detections.sum()),
-                          "mismatch_rate": float(m.mismatches.sum() / max(m.detections.sum(), 1))}
+                          "mismatch_rate": float(m.mismatches.sum() / max(m.detections.sum(), 1)),
+                          "max_penetration_m": float(m.penetration.max()),
+                          "mean_max_penetration_m": float(m.penetration.mean())}
             if not args.json:
                 print(f"ls_iterations={ls}", label, res[label], flush=True)
         s, u = res["supervised"]["env_steps_per_second"], res["unsupervised"]["env_steps_per_second"]

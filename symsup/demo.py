@@ -5,12 +5,15 @@
 2. print the supervisor's summary (states, transitions, what Ψ disables);
 3. unless ``--no-sim``, hand the supervisor to the JAX simulator through its documented entry point
    :func:`jaxsim.manipulation.demo.run_demo` (present with the ``sim`` extra; symsup itself never imports
-   jaxsim otherwise): supervised and unsupervised rollouts, plots and a JSON summary.
+   jaxsim otherwise): unsupervised and supervised rollouts, sharded over one XLA device per CPU core
+   (:func:`host_devices`), plots, an animated GIF and a JSON summary (``wall_seconds``: this whole command).
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import sys
 import time
 from collections import Counter
 from typing import TYPE_CHECKING, Any
@@ -49,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
         from rich.table import Table
     except ImportError:
         raise SymsupError("symsup demo needs the 'sim' extra: pip install 'symsup[sim]'") from None
+    start = time.perf_counter()
     console = Console(stderr=True)
     out = Console()
     problem = load_problem(args.agents)
@@ -76,13 +80,23 @@ def run(args: argparse.Namespace) -> int:
         out.print(t2)
     if not args.no_sim:
         summary.update(_simulate(sup, args, console))
+    summary["wall_seconds"] = time.perf_counter() - start
     if args.json:
         write_text_atomic(args.json, json.dumps(summary, indent=2, default=str) + "\n")
         console.print(f"summary written to {args.json}")
     return 0
 
 
+def host_devices() -> None:
+    """Split the CPU into one XLA device per core (the rollouts shard their batch over them), unless JAX is
+    already imported or ``XLA_FLAGS`` already sets a device count."""
+    flags = os.environ.get("XLA_FLAGS", "")
+    if "jax" not in sys.modules and "xla_force_host_platform_device_count" not in flags:
+        os.environ["XLA_FLAGS"] = f"{flags} --xla_force_host_platform_device_count={os.cpu_count() or 1}".strip()
+
+
 def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
+    host_devices()
     try:
         from jaxsim.manipulation.demo import run_demo
     except ImportError as exc:

@@ -1,7 +1,8 @@
 """Uncontrollable events detected from the physics each step, as rising edges of boolean levels.
 
 Levels (:class:`Levels`): touching(i) (hysteresis: on when dist ≤ 0 and f_n > ``touch_force``, off when
-dist > ``break_dist``), force closure of the touching contacts (:func:`jaxsim.manipulation.grasp.force_closure`
+dist > ``break_dist``; a retracting finger only loses contact: a touch while it turns back, e.g. when retract
+races the contact in one step, is part of the commanded retraction), force closure of the touching contacts (:func:`jaxsim.manipulation.grasp.force_closure`
 with the model's μ) over the contacts the plant model counts (:func:`grasping`: not those of a relocating,
 blocked or free finger), unstable contact (some touching contact has f_t² > μ² f_n² for ``slip_steps`` steps in a
 row: impacts are transient), workspace(i) (agent i's desired set-point lies outside its ring while holding;
@@ -56,7 +57,8 @@ def init_levels() -> Levels:
 def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller,
            clipped: jax.Array, p: Params) -> Levels:
     """The detection levels after a physics step."""
-    touching = jnp.where(prev.touching, con.dist <= p.break_dist, (con.dist <= 0) & (con.f_n > p.touch_force))
+    rise = (con.dist <= 0) & (con.f_n > p.touch_force) & (ctrl.mode != control.RETRACT)
+    touching = jnp.where(prev.touching, con.dist <= p.break_dist, rise)
     outside = jnp.any(touching & (con.f_t ** 2 > p.mu_model ** 2 * con.f_n ** 2) & (con.f_n > p.touch_force))
     slip_steps = jnp.where(outside, prev.slip_steps + 1, 0).astype(jnp.int32)
     mode = ctrl.mode

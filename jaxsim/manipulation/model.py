@@ -37,7 +37,7 @@ class Params:
     solver_iterations: int = 10
     solver: str = "CG"              # with jacobian="sparse": no LAPACK call in the step (see docs: the hang)
     jacobian: str = "sparse"
-    ls_iterations: int = 10
+    ls_iterations: int = 4          # CG line search: 10 → 4 doubles the speed, same outcomes (docs)
     base_radius: float = 0.25
     r_min: float = 0.04
     r_max: float = 0.17

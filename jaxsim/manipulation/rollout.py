@@ -114,7 +114,7 @@ class Metrics:
     each disagreement once), detections (of plant events), resynchronised detections (dropped echoes of refused
     ones), blocked (ever: nothing the
     loop allows and not marked), steps to done (−1 if never marked after reaching), commands issued (and how
-    many followed the supervisor's paths), final θ."""
+    many followed the supervisor's paths), deepest finger-object penetration (m), final θ."""
 
     reached: jax.Array
     violations: jax.Array
@@ -125,6 +125,7 @@ class Metrics:
     steps: jax.Array
     commands: jax.Array
     guided: jax.Array
+    penetration: jax.Array
     theta: jax.Array
 
 
@@ -183,7 +184,8 @@ def _start_one(env: ManipulationEnv, tables: des.DESTables, key) -> Carry:
     k_reset, k_run = jax.random.split(key)
     z = jnp.int32(0)
     m0 = Metrics(reached=jnp.array(False), violations=z, mismatches=z, detections=z, resynced=z,
-                 blocked=jnp.array(False), steps=jnp.int32(-1), commands=z, guided=z, theta=jnp.float32(0))
+                 blocked=jnp.array(False), steps=jnp.int32(-1), commands=z, guided=z, penetration=jnp.float32(0),
+                 theta=jnp.float32(0))
     return Carry(state=env.reset(k_reset), des=des.init(tables), pending=jnp.zeros(len(CHANNELS), bool),
                  metrics=m0, key=k_run)
 
@@ -210,7 +212,8 @@ def _segment_one(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, su
                     detections=m.detections + jnp.sum(det), resynced=m.resynced + resynced,
                     blocked=m.blocked | (~jnp.any(allowed(d)[1]) & ~marked),
                     steps=jnp.where((m.steps < 0) & reached & marked, t + 1, m.steps),
-                    commands=m.commands + (e >= 0), guided=m.guided + guided, theta=s.pipeline_state.q[2])
+                    commands=m.commands + (e >= 0), guided=m.guided + guided,
+                    penetration=jnp.maximum(m.penetration, -jnp.min(s.contact.dist)), theta=s.pipeline_state.q[2])
         out = None
         if trace:
             ps = s.pipeline_state
