@@ -88,6 +88,13 @@ def measure(argv: list[str], cap: float, mem_cap_mb: float | None = None,
             pass
         out, err = p.communicate()
     wall = round(time.perf_counter() - t, 3)
+    return outcome(out, err, p.returncode, timed_out, cap, wall, hwm, memory_capped=limit is not None)
+
+
+def outcome(out: str, err: str, returncode: int, timed_out: bool, cap: float, wall: float,
+            hwm: float | None = None, memory_capped: bool = False) -> dict[str, Any]:
+    """The result of a finished child: its merged JSON lines, ``status`` (ok, timeout, memory, error) and
+    ``wall_seconds``; a measurement reported before a cap or a crash is kept."""
     result: dict[str, Any] = {}
     for line in out.splitlines():
         if line.startswith("{"):
@@ -102,13 +109,13 @@ def measure(argv: list[str], cap: float, mem_cap_mb: float | None = None,
             if hwm is not None:
                 result["peak_rss_mb"] = hwm
         return result
-    if p.returncode != 0 and result.get("status") != "ok":
+    if returncode != 0 and result.get("status") != "ok":
         text = err.strip()
-        memory = any(m in text for m in MEMORY_MARKERS) or (limit is not None and p.returncode in (-6, -9, -11))
-        tail = (text.splitlines() or [f"exit status {p.returncode}"])[-1]
-        result.update(status="memory" if memory else "error", error=tail[:200], returncode=p.returncode)
+        memory = any(m in text for m in MEMORY_MARKERS) or (memory_capped and returncode in (-6, -9, -11))
+        tail = (text.splitlines() or [f"exit status {returncode}"])[-1]
+        result.update(status="memory" if memory else "error", error=tail[:200], returncode=returncode)
         return result
-    if "status" not in result and p.returncode == 0 and len(result) > 1:
+    if "status" not in result and returncode == 0 and len(result) > 1:
         result["status"] = "ok"  # a child that reported a result without a status and exited cleanly
     if "status" not in result:
         result.update(status="error", error=((err.strip().splitlines() or ["no result reported"])[-1])[:200])

@@ -65,7 +65,6 @@ def test_tct_event_codes():
 
 def test_runner_statuses():
     import runner
-    child = str(BENCH / "runner.py")
     code = ("import sys; sys.path.insert(0, {d!r}); import runner, time\n"
             "def f():\n{body}\n"
             "runner.worker(f)\n")
@@ -78,13 +77,26 @@ def test_runner_statuses():
     assert ok["status"] == "ok" and ok["controlled_states"] == 3 and ok["peak_rss_mb"] > 0
     slow = run("    time.sleep(30)", cap=1)
     assert slow["status"] == "timeout" and slow["seconds"] == 1
-    late = run("    runner.emit({'status': 'ok', 'seconds': 0.1})\n    time.sleep(30)", cap=3)
-    assert late["status"] == "ok"  # a cap after the measurement keeps it
     big = run("    x = bytearray(2 * 1024 ** 3)", cap=60, mem_cap_mb=1024)
     assert big["status"] == "memory"
     crash = run("    raise ValueError('boom')", cap=60)
     assert crash["status"] == "error" and "boom" in crash["error"]
-    assert child  # the module is importable by path as the children use it
+
+
+def test_runner_keeps_a_measurement_reported_before_the_cap():
+    """How a finished child is read (no process, no timing): a cap or a kill after the measurement keeps it."""
+    from runner import outcome
+    reported = '{"status": "ok", "seconds": 0.1, "controlled_states": 7}\n'
+    late = outcome(reported, "", -9, timed_out=True, cap=3, wall=3.2)
+    assert (late["status"], late["seconds"], late["controlled_states"]) == ("ok", 0.1, 7)
+    silent = outcome("progress\n", "", -9, timed_out=True, cap=3, wall=3.2, hwm=12.5)
+    assert (silent["status"], silent["seconds"], silent["peak_rss_mb"]) == ("timeout", 3, 12.5)
+    killed = outcome("", "", -9, timed_out=False, cap=3, wall=1.0, memory_capped=True)
+    assert killed["status"] == "memory"
+    crashed = outcome("", "Traceback\nValueError: boom\n", 1, timed_out=False, cap=3, wall=1.0)
+    assert crashed["status"] == "error" and crashed["error"] == "ValueError: boom"
+    unlabelled = outcome('{"seconds": 0.5}\n', "", 0, timed_out=False, cap=3, wall=1.0)
+    assert unlabelled["status"] == "ok"
 
 
 @pytest.mark.timeout(600)
@@ -114,7 +126,10 @@ def test_quick_suite(tmp_path):
             assert r["peak_nodes"] > 0
     assert all(len(v) == 1 for v in seen.values()), {k: v for k, v in seen.items() if len(v) > 1}
     assert data["disagreements"] == []
-    # every family was finished by at least two tools at its smallest size
-    assert any(len([r for r in rows if r["family"] == f and r["status"] == "ok"]) >= 2 for f in families)
+    # every family was finished by at least two tools at its smallest size (the ladders run smallest first)
+    for f in families:
+        smallest = json.dumps(next(r["params"] for r in rows if r["family"] == f))
+        assert len({r["tool"] for r in rows if r["family"] == f and json.dumps(r["params"]) == smallest
+                    and r["status"] == "ok"}) >= 2, f
     assert out.with_suffix(".md").read_text().count("\n|") > 5
     assert out.with_suffix(".png").stat().st_size > 1000
