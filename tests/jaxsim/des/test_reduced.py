@@ -1,0 +1,98 @@
+"""A reduced supervisor R (``symsup.reduce``) compiled by ``jaxsim.des.compile_supervisor(sup, reduced=R)``: R's
+state y is one more component read alongside the plant's, Ψ a table over y alone.
+
+Vmapped closed-loop walks under R: every visited state is in X, can still reach a marked state, its y is
+the cell of that state, no specification is violated, and at every visited state the events R's tables allow are
+exactly those S's tables allow (control equivalence, on the walk); without Ψ the walk leaves X (the check can
+fail)."""
+from __future__ import annotations
+
+import functools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxsim import des as D
+from symsup import reduce, synthesize
+from symsup.examples.manipulation import manipulation_problem
+from symsup.examples.textbook import dining_philosophers, small_factory_chain, transfer_line_chain
+
+WALKERS = 512
+MODELS = {"factory_chain_4_2": lambda: small_factory_chain(4, 2), "transfer_line_2": lambda: transfer_line_chain(2),
+          "philosophers_5": lambda: dining_philosophers(5), "seed_manipulation_4": manipulation_problem}
+CASES = [("factory_chain_4_2", "dense"), ("transfer_line_2", "nodes"),
+         pytest.param("philosophers_5", "auto", marks=pytest.mark.slow),
+         pytest.param("factory_chain_4_2", "nodes", marks=pytest.mark.slow),
+         pytest.param("seed_manipulation_4", "dense", marks=pytest.mark.slow)]
+
+
+@functools.partial(jax.jit, static_argnames="steps")
+def walk(tables: D.DESTables, key: jax.Array, steps: int, supervised: jax.Array):
+    def one(key):
+        def body(s, k):
+            allowed = D.plant_enabled(tables, s.q) & (D.psi(tables, s.q) | ~supervised)
+            s = D.apply(tables, s, D.sample_event(k, allowed))
+            return s, s.q
+
+        return jax.lax.scan(body, D.init(tables), jax.random.split(key, steps))
+
+    return jax.vmap(one)(jax.random.split(key, WALKERS))
+
+
+def _walk(tables, seed, supervised):
+    final, qs = walk(tables, jax.random.key(seed), steps=100, supervised=jnp.bool_(supervised))
+    return np.asarray(qs).reshape(-1, qs.shape[-1]), final
+
+
+_enabled = jax.jit(jax.vmap(lambda t, q: D.plant_enabled(t, q) & D.psi(t, q), in_axes=(None, 0)))
+
+
+@pytest.mark.parametrize("model,form", CASES)
+def test_reduced_walk_is_the_closed_loop_of_s(model, form, des):
+    sup = synthesize(MODELS[model](), method="explicit")
+    red = reduce(sup)
+    assert red.num_states < sup.controlled_states
+    full = D.compile_supervisor(sup, form=form)
+    small = D.compile_supervisor(sup, form=form, reduced=red)
+    assert small.next.shape[0] == full.next.shape[0] + 1  # R is one more component
+    index = des.row_index(sup)
+    coreachable = des.closed_loop_coreachable(sup)
+    qs, final = _walk(small, 1, True)
+    x = index(qs[:, :-1])
+    assert (x >= 0).all(), "left the controlled behaviour"
+    assert coreachable[x].all(), "reached a blocking state"
+    assert np.array_equal(qs[:, -1], red.cells[x]), "R's state is not the cell of the state reached"
+    assert int(final.violations.sum()) == 0 and int(final.mismatches.sum()) == 0
+    assert len(np.unique(x)) > min(50, sup.controlled_states // 2)
+    visited = np.unique(qs, axis=0)
+    assert np.array_equal(np.asarray(_enabled(small, jnp.asarray(visited))),
+                          np.asarray(_enabled(full, jnp.asarray(visited[:, :-1]))))
+    qs_u, _ = _walk(small, 2, False)
+    assert (index(qs_u[:, :-1]) < 0).any(), "the unsupervised walk never left X: the check could not fail"
+
+
+def test_reduced_dense_table_is_over_r_alone():
+    sup = synthesize(small_factory_chain(4, 2), method="explicit")
+    red = reduce(sup)
+    full = D.compile_supervisor(sup, form="dense")
+    small = D.compile_supervisor(sup, form="dense", reduced=red)
+    strides = np.asarray(small.psi.strides)
+    assert (strides[:-1] == 0).all() and strides[-1] == 1  # Ψ reads y only
+    assert np.asarray(small.psi.words).shape[0] == red.num_states
+    assert D.table_bytes(small.psi) < D.table_bytes(full.psi)
+
+
+def test_reduced_state_map_and_mismatch():
+    sup = synthesize(transfer_line_chain(2), method="explicit")
+    red = reduce(sup)
+    comps = D.des_components(sup.model, sup)
+    from jaxsim.des.compile import with_reduced
+    c = with_reduced(comps, [n for n, _ in sup.model.events], red)
+    q = c.des_states(sup.state_tuples())
+    assert np.array_equal(q[:, -1], red.cells) and np.array_equal(c.model_states(q), sup.state_tuples())
+    assert (c.des_states(np.full((1, sup.state_tuples().shape[1]), 10 ** 6)) == -1).all()
+    other = reduce(synthesize(small_factory_chain(2, 2), method="explicit"))
+    with pytest.raises(ValueError, match="reduced supervisor"):
+        D.compile_supervisor(sup, reduced=other)
