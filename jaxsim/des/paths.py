@@ -9,6 +9,8 @@ successors of q under every event.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import os
 
 import jax
 import jax.numpy as jnp
@@ -100,21 +102,37 @@ class Guide:
     column: jax.Array
 
 
-def guide(tables: DESTables, sizes: np.ndarray, events: np.ndarray | None = None) -> Guide:
+def guide(tables: DESTables, sizes: np.ndarray, events: np.ndarray | None = None,
+          cache_dir: str | None = None) -> Guide:
     """Distances to where each of ``events`` (default: the controllable ones) is allowed, over the closed loop
-    of ``tables``. State codes are int32, so Π_c |Q_c| must be below 2³¹."""
+    of ``tables``. State codes are int32, so Π_c |Q_c| must be below 2³¹. With ``cache_dir``, the arrays are
+    kept there (``.npz``, named by a hash of the tables, sizes and events) and read back next time."""
     sizes = np.asarray(sizes, np.int64)
     if np.prod(sizes.astype(float)) >= 2.0 ** 31:
         raise ValueError("the product of the component sizes does not fit int32 state codes")
     ctrl = np.asarray(tables.controllable)
     events = np.flatnonzero(ctrl) if events is None else np.asarray(events)
+    path = None
+    if cache_dir:
+        h = hashlib.sha256()
+        for x in jax.tree_util.tree_leaves(tables) + [sizes, events]:
+            h.update(np.ascontiguousarray(np.asarray(x)).tobytes())
+        path = os.path.join(cache_dir, f"guide-{h.hexdigest()[:24]}.npz")
+        if os.path.exists(path):
+            with np.load(path) as z:
+                return Guide(**{k: jnp.asarray(z[k]) for k in ("codes", "strides", "dist", "column")})
     loop = closed_loop(tables, sizes)
     strides = mixed_radix_strides(sizes).astype(np.int64)
-    codes = loop.states.astype(np.int64) @ strides
     column = np.full(ctrl.shape[0], -1, np.int32)
     column[events] = np.arange(len(events))
-    return Guide(codes=jnp.asarray(codes, jnp.int32), strides=jnp.asarray(strides, jnp.int32),
-                 dist=jnp.asarray(distances_to_enabled(loop, events)), column=jnp.asarray(column))
+    arrays = {"codes": (loop.states.astype(np.int64) @ strides).astype(np.int32),
+              "strides": strides.astype(np.int32), "dist": distances_to_enabled(loop, events), "column": column}
+    if path:
+        os.makedirs(cache_dir, exist_ok=True)
+        tmp = f"{path}.{os.getpid()}.tmp.npz"
+        np.savez(tmp, **arrays)
+        os.replace(tmp, path)
+    return Guide(**{k: jnp.asarray(v) for k, v in arrays.items()})
 
 
 def guide_distances(g: Guide, tables: DESTables, q: jax.Array, target: jax.Array) -> tuple[jax.Array, jax.Array]:

@@ -2,10 +2,10 @@
 
 :func:`run_demo` takes a supervisor of the four-agent manipulation model — any
 :class:`~symsup.supervisor.Supervisor`: either engine, from the ``.gen`` problem or the CIF model; its DES
-components (:func:`jaxsim.des.des_components`) are the model's automata — or synthesizes one for the bundled
-problem with the symbolic engine. Stages: synthesis, the supervisor's lookup tables and closed-loop paths (the
-policy's guide), compilation of one rollout program (supervision is a traced flag; XLA's persistent compilation
-cache in :func:`cache_dir` makes later starts fast), then the rollouts of ``n_envs`` environments with the same
+components (:func:`jaxsim.des.des_components`) are the model's automata — or synthesizes one for the bundled problem
+with the symbolic engine. Stages: synthesis, the supervisor's lookup tables and closed-loop paths (the policy's
+guide), compilation of one rollout program (supervision is a traced flag; XLA's persistent compilation cache and the
+guides kept in :func:`cache_dir` make later starts fast), then the rollouts of ``n_envs`` environments with the same
 seeds, unsupervised and supervised, in segments behind a progress bar. Returns a summary (also written to
 ``json_path``); plots go to ``plot_dir``.
 """
@@ -25,16 +25,17 @@ import numpy as np
 from symsup.supervisor import Supervisor
 
 CACHE_ENV = "SYMSUP_CACHE_DIR"
-"""Environment variable naming the compilation cache folder (empty: no persistent cache)."""
+"""Environment variable naming the demo's cache folder (empty: no caching)."""
 
 
 def cache_dir() -> str | None:
-    """The persistent XLA compilation cache folder: ``$SYMSUP_CACHE_DIR`` if set (empty disables it), else
-    ``$XDG_CACHE_HOME/symsup/jax`` (default ``~/.cache/symsup/jax``)."""
+    """The demo's cache folder: ``$SYMSUP_CACHE_DIR`` if set (empty disables caching), else
+    ``$XDG_CACHE_HOME/symsup`` (default ``~/.cache/symsup``). XLA's persistent compilation cache lives in its
+    ``jax/``, the policy's closed-loop guides in its ``guides/``."""
     if CACHE_ENV in os.environ:
         return os.environ[CACHE_ENV] or None
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(base, "symsup", "jax")
+    return os.path.join(base, "symsup")
 
 
 def enable_compilation_cache(path: str | None) -> None:
@@ -72,14 +73,14 @@ def machine() -> dict[str, Any]:
 def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str | None = None,
              plot_dir: str | None = "docs/figures", epsilon: float = 0.3, quiet: bool = False,
              supervisor: Supervisor | None = None, segments: int = 8, gif: bool = True,
-             compilation_cache: str | None = None) -> dict[str, Any]:
+             cache: str | None = None) -> dict[str, Any]:
     """Synthesize (unless ``supervisor`` is given: one for the four-agent model, any engine and input form),
     compile, roll out unsupervised and supervised; returns the summary dict.
 
     ``epsilon``: probability per step that the policy acts at random (among the commands it may issue) instead
     of following the task; the random part is what an unsupervised loop lets violate the specification.
-    ``segments``: rollout pieces between progress updates (a divisor of ``steps``). ``compilation_cache``:
-    folder of the persistent compilation cache (default :func:`cache_dir`).
+    ``segments``: rollout pieces between progress updates (a divisor of ``steps``). ``cache``: the cache
+    folder (None: :func:`cache_dir`; "": no cache).
     """
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -94,7 +95,8 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     wall = time.perf_counter()
     if steps % segments:
         raise ValueError(f"segments ({segments}) must divide steps ({steps})")
-    enable_compilation_cache(cache_dir() if compilation_cache is None else compilation_cache)
+    cache = cache_dir() if cache is None else cache or None
+    enable_compilation_cache(cache and os.path.join(cache, "jax"))
     console = Console(quiet=quiet, stderr=True)
     summary: dict[str, Any] = {"n_envs": n_envs, "steps": steps, "seed": seed, "epsilon": epsilon,
                                "machine": machine()}
@@ -109,7 +111,7 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         comps = des_components(sup.model, sup)
         tables = compile_supervisor(sup, components=comps)
         prog.update(stage, description="2/4 closed-loop paths of the supervisor (the policy's guide)")
-        bridge = rollout.make_bridge(comps, tables)
+        bridge = rollout.make_bridge(comps, tables, cache_dir=cache and os.path.join(cache, "guides"))
         summary.update(controlled_states=int(sup.controlled_states), synthesis_seconds=time.perf_counter() - t0,
                        table_bytes=table_bytes(tables), guide_bytes=table_bytes(bridge.guide),
                        table_form=type(tables.psi).__name__)
@@ -262,7 +264,7 @@ def _gif(plot_dir: str, names: tuple[str, ...], results, p, envs: int = 3, every
             box = ax.add_patch(Polygon(corners, color="tab:gray", alpha=0.6))
             fingers = [ax.add_patch(Circle((0, 0), p.finger_radius, color=f"C{i}")) for i in range(4)]
             arrows = [ax.plot([], [], color="k", lw=1.5)[0] for _ in range(4)]
-            text = ax.text(0, -0.27, "", ha="center", fontsize=6)
+            text = ax.text(0, -0.27, "", ha="center", fontsize=5)
             title = ax.set_title(f"{label} #{k}", fontsize=7)
             artists.append((results[label][1], k, box, fingers, arrows, text, title))
     steps = results["supervised"][1].theta.shape[1]
@@ -283,7 +285,8 @@ def _gif(plot_dir: str, names: tuple[str, ...], results, p, envs: int = 3, every
                                  axis=-1, bitorder="little")[:, :len(CHANNELS)]
             evs = [names[tr.event[k, s]] for s in window if tr.event[k, s] >= 0]
             evs += [CHANNELS[c] for c in np.flatnonzero(bits.any(axis=0))]
-            text.set_text(" ".join(dict.fromkeys(evs))[:60])
+            words = list(dict.fromkeys(evs))[:4]
+            text.set_text(" ".join(words[:2]) + "\n" + " ".join(words[2:]))
             title.set_text(title.get_text().split(" θ")[0] + f" θ={th:.2f}")
         return []
 

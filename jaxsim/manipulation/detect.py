@@ -1,19 +1,20 @@
 """Uncontrollable events detected from the physics each step, as rising edges of boolean levels.
 
-Levels (:class:`Levels`): touching(i) (hysteresis: on when dist ≤ 0 and f_n > ``touch_force``, off when
-dist > ``break_dist``; a retracting finger only loses contact: a touch while it turns back, e.g. when retract
-races the contact in one step, is part of the commanded retraction), force closure of the touching contacts (:func:`jaxsim.manipulation.grasp.force_closure`
-with the model's μ) over the contacts the plant model counts (:func:`grasping`: not those of a relocating,
-blocked or free finger), unstable contact (some touching contact has f_t² > μ² f_n² for ``slip_steps`` steps in a
-row: impacts are transient), workspace(i) (agent i's desired set-point lies outside its ring while holding;
-latched while it holds, so the limit is reported once per grasp), misaligned(i) (before contact, the angle
-between agent i's push direction b_i → slot and the inward surface normal exceeds ``misalign_angle``), goal
-(orientation within ``goal_tol`` of the target, in force closure; latched: reported once). Detected events (:data:`CHANNELS`) are the
-rising edges of these levels (contact_break_i and no_force_closure: falling edges of touching(i) and closure),
-restricted to where the controllers' abstraction defines them: contact edges of an agent that is relocating are
-part of the commanded relocation (its end is relocated_i), misalignment is judged while approaching or returning,
-and the work-space limit while holding. Force closure is reported with at least ``min_closure_contacts`` contacts
-(two antipodal frictional contacts are already closed; the plant model counts closure from three).
+Levels (:class:`Levels`): touching(i) (hysteresis: on when dist ≤ 0 and f_n > ``touch_force``, off when dist >
+``break_dist``; a retracting finger only loses contact: a touch while it turns back, e.g. when retract races the
+contact in one step, is part of the commanded retraction), force closure of the touching contacts
+(:func:`jaxsim.manipulation.grasp.force_closure` with the model's μ) over the contacts the plant model counts
+(:func:`grasping`: not those of a relocating, blocked or free finger), unstable contact (some touching contact has
+f_t² > μ² f_n² for ``slip_steps`` steps in a row: impacts are transient), workspace(i) (agent i's desired set-point
+lies outside its ring while holding; latched while it holds, so the limit is reported once per grasp), misaligned(i)
+(before contact, the angle between agent i's push direction b_i → slot and the inward surface normal exceeds
+``misalign_angle``), goal (orientation within ``goal_tol`` of the target, in force closure; latched: reported once).
+Detected events (:data:`CHANNELS`) are the rising edges of these levels (contact_break_i and no_force_closure:
+falling edges of touching(i) and closure), restricted to where the controllers' abstraction defines them: contact
+edges of an agent that is relocating are part of the commanded relocation (its end is relocated_i), misalignment is
+judged while approaching or returning, and the work-space limit while holding. Force closure is reported with at
+least ``min_closure_contacts`` contacts (two antipodal frictional contacts are already closed; the plant model
+counts closure from three).
 """
 from __future__ import annotations
 

@@ -14,9 +14,10 @@ uniformly random allowed command. Unsupervised, every plant-enabled event is all
 needs the supervisor's paths.
 
 A detection the plant model forbids is a *model mismatch*: the DES refuses it (its state is unchanged). A later
-detection that undoes a refused one (contact made ↔ broken, closure ↔ its loss) is dropped as a
-resynchronisation, not counted again: each disagreement with the physics counts once. The batch is sharded over all JAX devices (``shard_map``: no communication) and each device
-runs its share in chunks of at most ``chunk`` environments (``lax.map`` over chunks, ``vmap`` inside).
+detection that undoes a refused one (contact made ↔ broken, closure ↔ its loss) is dropped as a resynchronisation,
+not counted again: each disagreement with the physics counts once. The batch is sharded over all JAX devices
+(``shard_map``: no communication) and each device runs its share in chunks of at most ``chunk`` environments
+(``lax.map`` over chunks, ``vmap`` inside).
 """
 from __future__ import annotations
 
@@ -64,10 +65,11 @@ def _partners() -> np.ndarray:
     return out
 
 
-def make_bridge(comps: des.Components, tables: des.DESTables) -> Bridge:
+def make_bridge(comps: des.Components, tables: des.DESTables, cache_dir: str | None = None) -> Bridge:
     """Match the model's events to the physics' commands and detections, and its automata (location
     components: ``GRASP``, ``TASK``, ``AGENT_i``) to the scripted policy's conditions, by name; the guide is
-    computed from ``tables`` (the closed loop of the supervisor the rollouts run under)."""
+    computed from ``tables`` (the closed loop of the supervisor the rollouts run under; kept in ``cache_dir``,
+    see :func:`jaxsim.des.paths.guide`)."""
     names = list(comps.events)
     command = np.array([control.CMD.get(n, 0) for n in names], np.int32)
     event = np.array([names.index(c) if c in names else -1 for c in CHANNELS], np.int32)
@@ -104,7 +106,7 @@ def make_bridge(comps: des.Components, tables: des.DESTables) -> Bridge:
             if kind == "relocate":  # one relocation at a time: the others keep holding
                 cond(e, 2, "CONTACTS", {str(control.N_AGENTS)})
     return Bridge(*(jnp.asarray(x) for x in (command, event, want, want_comp, priority, _partners())),
-                  guide=paths.guide(tables, comps.sizes))
+                  guide=paths.guide(tables, comps.sizes, cache_dir=cache_dir))
 
 
 @jax.tree_util.register_dataclass

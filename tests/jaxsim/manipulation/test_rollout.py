@@ -14,18 +14,6 @@ from jaxsim.manipulation import rollout
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), *[os.pardir] * 3))
 
 
-@pytest.fixture(scope="module")
-def loop():
-    from jaxsim.des import compile_supervisor, des_components
-    from symsup import synthesize
-    from symsup.examples.manipulation import manipulation_problem
-
-    problem = manipulation_problem(4)
-    sup = synthesize(problem)
-    comps = des_components(sup.model, sup)
-    return problem, compile_supervisor(sup, components=comps), rollout.make_bridge(comps, compile_supervisor(sup, components=comps))
-
-
 def test_bridge_matches_plant_events(loop):
     problem, _, bridge = loop
     names = [e.name for e in problem.events]
