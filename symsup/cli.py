@@ -82,9 +82,20 @@ def cmd_synth(args: argparse.Namespace) -> int:
         if args.output and not args.output.endswith(".gen"):
             raise InputError(f"{args.output}: with --reduce, -o writes the reduced supervisor as .gen")
         from symsup.reduction import reduce
-        reduced = reduce(sup, progress=progress, time_limit=budgets.get("time_limit"),
-                         name=Path(args.output).stem if args.output else "R")
-        result.update(reduced.summary())
+        from symsup.reduction.supreduce import DEFAULT_MAX_STATES
+        if sup.method == "symbolic":  # the symbolic route: reduced guards (symsup.reduction.guards)
+            from symsup.reduction.guards import reduced_guards, summary
+            result.update(summary(*reduced_guards(sup)[1:]))
+        if sup.method == "symbolic" and sup.controlled_states > DEFAULT_MAX_STATES:
+            if args.output:
+                raise InputError(f"{args.output}: the supervisor has {sup.controlled_states} states, too many to "
+                                 f"enumerate for reduction (at most {DEFAULT_MAX_STATES}); the reduced guards are "
+                                 "in guard_nodes")
+            result.update({"reduced_states": None, "reduced_transitions": None, "reduce_seconds": None})
+        else:
+            reduced = reduce(sup, progress=progress, time_limit=budgets.get("time_limit"),
+                             name=Path(args.output).stem if args.output else "R")
+            result.update(reduced.summary())
     if reduced is not None and args.output:
         write_gen(reduced.automaton, args.output)
     elif args.output:
