@@ -1,0 +1,90 @@
+"""The score of the last mutmut run (scripts/mutants.sh): per module, the share of mutants killed or explained
+as equivalent, then each surviving mutant with its diff (``mutmut show``). Equivalent mutants are listed, with
+the reason, in scripts/mutants_equivalent.txt (one ``name  reason`` per line). The table and the machine go to
+benchmarks/results/mutants.{json,md} (the README's ``mutants`` block)."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tomllib
+from collections import Counter, defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mutmut"]
+MUTANTS = (ROOT / CONFIG["mutants_dir"]).resolve()
+STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
+          24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", 37: "killed", None: "not checked"}
+
+
+def equivalent() -> dict[str, str]:
+    path = ROOT / "scripts" / "mutants_equivalent.txt"
+    out = {}
+    for line in path.read_text().splitlines() if path.exists() else []:
+        if line.strip() and not line.startswith("#"):
+            name, _, reason = line.partition(" ")
+            out[name] = reason.strip()
+    return out
+
+
+def main() -> int:
+    known = equivalent()
+    per_module: dict[str, Counter] = defaultdict(Counter)
+    survivors = []
+    for module in CONFIG["only_mutate"]:
+        meta = MUTANTS / (module + ".meta")
+        if not meta.exists():
+            per_module[module]["not generated"] += 1
+            continue
+        for name, code in json.loads(meta.read_text())["exit_code_by_key"].items():
+            status = STATUS.get(code, "suspicious")
+            if status == "survived" and name in known:
+                status = "equivalent"
+            per_module[module][status] += 1
+            if status in ("survived", "timeout", "suspicious", "no tests"):
+                survivors.append((name, status))
+    total = Counter()
+    print(f"{'module':34} {'mutants':>8} {'killed':>7} {'equiv.':>7} {'survived':>9} {'other':>6} {'score':>7}")
+    for module, c in per_module.items():
+        total.update(c)
+        print(row(module, c))
+    print(row("all", total))
+    save(per_module, total, survivors)
+    for name, status in survivors:
+        print(f"\n--- {status}: {name}")
+        shown = subprocess.run([str(ROOT / ".venv/bin/mutmut"), "show", name], cwd=ROOT, capture_output=True,
+                               text=True)
+        print(shown.stdout.strip() or shown.stderr.strip())
+    return 0
+
+
+def save(per_module: dict[str, Counter], total: Counter, survivors: list[tuple[str, str]]) -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from runner import machine_info, machine_line
+    from symsup.io.atomic import write_text_atomic
+    data = {"machine": machine_info(), "command": "bash scripts/mutants.sh", "modules": {m: dict(c) for m, c in
+            per_module.items()}, "total": dict(total), "survivors": [n for n, _ in survivors],
+            "equivalent": equivalent(), "tests": CONFIG["pytest_add_cli_args_test_selection"]}
+    out = ROOT / "benchmarks" / "results" / "mutants"
+    write_text_atomic(out.with_suffix(".json"), json.dumps(data, indent=1) + "\n")
+    lines = [f"From `{data['command']}` ({machine_line(data['machine'])}).", "",
+             "| module | mutants | killed | equivalent | survived | other | killed or equivalent |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
+    for label, c in [*per_module.items(), ("**all**", total)]:
+        n = sum(c.values())
+        other = n - c["killed"] - c["equivalent"] - c["survived"]
+        lines.append(f"| {label} | {n} | {c['killed']} | {c['equivalent']} | {c['survived']} | {other} | "
+                     f"{100 * (c['killed'] + c['equivalent']) / max(n, 1):.1f}% |")
+    write_text_atomic(out.with_suffix(".md"), "\n".join(lines) + "\n")
+
+
+def row(label: str, c: Counter) -> str:
+    n = sum(c.values())
+    other = n - c["killed"] - c["equivalent"] - c["survived"]
+    score = f"{100 * (c['killed'] + c['equivalent']) / n:.1f}%" if n else "–"
+    return f"{label:34} {n:8} {c['killed']:7} {c['equivalent']:7} {c['survived']:9} {other:6} {score:>7}"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
