@@ -87,6 +87,41 @@ def test_demo_synthesis_only(capsys, tmp_path):
     assert "rotate" in out  # Ψ disables rotate somewhere: it is only legal in force closure
 
 
+def test_demo_uses_one_xla_device_per_core_unless_told_otherwise():
+    code = ("import os, sys, symsup.demo as d; d.host_devices(); "
+            "print(os.environ.get('XLA_FLAGS', ''), os.cpu_count(), 'jax' in sys.modules)")
+    env = {k: v for k, v in __import__("os").environ.items() if k != "XLA_FLAGS"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env).stdout.split()
+    assert out[0] == f"--xla_force_host_platform_device_count={out[1]}" and out[2] == "False"
+    env["XLA_FLAGS"] = "--xla_force_host_platform_device_count=3"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env).stdout.split()
+    assert out[0] == "--xla_force_host_platform_device_count=3"
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_demo_simulates_and_reports(tmp_path):
+    """The whole command on a small batch: the JSON keeps its keys, supervision has no violation, the plots and
+    the GIF are written, and the cache is filled."""
+    import os
+    out_json = tmp_path / "demo.json"
+    env = dict(os.environ, SYMSUP_CACHE_DIR=str(tmp_path / "cache"))
+    r = subprocess.run([sys.executable, "-m", "symsup", "demo", "--envs", "8", "--steps", "80", "--json",
+                        str(out_json), "--out-dir", str(tmp_path / "out")], capture_output=True, text=True,
+                       env=env, timeout=880)
+    assert r.returncode == 0, r.stderr[-3000:]
+    s = json.loads(out_json.read_text())
+    for key in ("supervised_violations", "unsupervised_violations", "success_rate", "unsupervised_success_rate",
+                "model_mismatches", "mismatch_rate", "env_steps_per_second", "wall_seconds", "compile_seconds"):
+        assert key in s, key
+    assert s["supervised_violations"] == 0 and s["supervised_env_steps"] == 8 * 80
+    assert s["wall_seconds"] >= s["compile_seconds"] > 0
+    assert s["machine"]["commit"] and s["machine"]["versions"]["jax"]
+    assert {os.path.basename(x) for x in s["plots"]} == {"manipulation_orientation.png", "manipulation_rates.png",
+                                                         "manipulation.gif"}
+    assert os.listdir(tmp_path / "cache" / "jax") and os.listdir(tmp_path / "cache" / "guides")
+
+
 def test_version(capsys):
     import symsup
     with pytest.raises(SystemExit) as exc:

@@ -1,8 +1,6 @@
 """The seed's four-agent example: bundled data, structure of the supervisor."""
 from __future__ import annotations
 
-import pytest
-
 from symsup.examples.bundled import load_manipulation4
 from symsup.examples.manipulation import manipulation_problem, relocation_spec
 from symsup.explicit import equivalent, synthesize
@@ -55,7 +53,20 @@ def test_relocation_limit_needs_synthesis_not_just_the_spec():
     assert "relocate_3" in {e for row in sup.state_tuples() for e in sup.disabled_events(row)}
 
 
-@pytest.mark.parametrize("n", [3, 4])
-def test_n_agent_family_nonempty_and_counts_grow(n):
-    p = manipulation_problem(n)
-    assert isinstance(p, Problem) and len(p.events) == 9 * n + 6
+def test_n_agent_family_nonempty_and_counts_grow():
+    counts = []
+    for n in (3, 4):
+        p = manipulation_problem(n)
+        assert isinstance(p, Problem) and len(p.events) == 9 * n + 6
+        sup = synthesize(p)
+        assert not sup.empty
+        counts.append((sup.controlled_states, sup.controlled_transitions))
+    assert counts[0][0] < counts[1][0] and counts[0][1] < counts[1][1]
+
+
+def test_contact_lost_at_the_workspace_limit():
+    """The object can turn away from a finger its limit holds back: Limit -contact_break-> Approaching."""
+    from symsup.examples.manipulation import agent
+    a = agent(2)
+    assert a.delta("contact_break_2", "Limit") == "Approaching"
+    assert a.delta("contact_break_2", "Contact") == "Approaching"

@@ -81,3 +81,19 @@ def test_jitted_lookup_reads_successor_distances():
     outside = jnp.asarray(np.asarray(comps.sizes) - 1, jnp.int32)   # the last state of every component
     if tuple(np.asarray(outside).tolist()) not in index:
         assert int(look(outside, jnp.int32(events[0]))[0]) == paths.UNREACHABLE
+
+
+@pytest.mark.timeout(120)
+def test_guide_is_kept_in_the_cache_and_read_back(tmp_path, monkeypatch):
+    _, comps, tables = _loop(small_factory_chain(2, 2))
+    first = paths.guide(tables, comps.sizes, cache_dir=str(tmp_path))
+    files = list(tmp_path.iterdir())
+    assert len(files) == 1 and files[0].suffix == ".npz"
+    monkeypatch.setattr(paths, "closed_loop", lambda *a, **k: pytest.fail("recomputed despite the cache"))
+    again = paths.guide(tables, comps.sizes, cache_dir=str(tmp_path))
+    for a, b in zip(jax.tree_util.tree_leaves(first), jax.tree_util.tree_leaves(again)):
+        assert np.array_equal(np.asarray(a), np.asarray(b))
+    monkeypatch.undo()
+    one = np.flatnonzero(np.asarray(tables.controllable))[:1]
+    other = paths.guide(tables, comps.sizes, events=one, cache_dir=str(tmp_path))   # another key, another file
+    assert len(list(tmp_path.iterdir())) == 2 and other.dist.shape[1] == 1
