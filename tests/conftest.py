@@ -7,10 +7,12 @@ from __future__ import annotations
 
 import csv
 import os
+import sys
 from pathlib import Path
 
 import pytest
 
+sys.path.insert(0, str(Path(__file__).parent))  # the shared test helpers (``fuzzing``) under importlib mode
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"
 

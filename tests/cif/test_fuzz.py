@@ -22,6 +22,7 @@ from symsup import synthesize
 from symsup.cif import load
 from symsup.errors import BudgetExceeded, InputError
 
+import fuzzing
 from cif_oracles import check_written_guards
 
 COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
@@ -31,10 +32,11 @@ IDENT = re.compile(r"\$?[A-Za-z_][A-Za-z0-9_]*")
 SIBLINGS = [("plant", "requirement", "supervisor"), ("controllable", "uncontrollable", "event"), ("initial", "marked"),
             ("and", "or", "=>"), ("=", "!=", "<", "<=", ">", ">="), ("+", "-", "*"), ("true", "false"),
             ("div", "mod"), ("when", "do"), ("int", "bool")]
-SIBLING = {w: group for group in SIBLINGS for w in group}
 INSERTS = ["not", "(", ")", ";", ",", "0", "1", "true", "edge", "location", ":", "..", "[", "]", "goto",
            "marked", "initial", "disc", "end", "needs", "if", "else", "elif", "switch"]
 NUMBERS = ["0", "1", "2", "3", "-1", "100", "1000000"]
+CIF = fuzzing.Grammar(is_name=IDENT.fullmatch, is_number=str.isdigit, renumber=lambda t, j: NUMBERS[j % len(NUMBERS)],
+                      siblings=SIBLINGS, inserts=INSERTS)
 LIMITS = {"explicit": dict(max_states=20_000, time_limit=5), "symbolic": dict(max_nodes=200_000, time_limit=5)}
 WRITTEN_CHECK_LIMIT = 5_000  # controlled systems up to this size are re-explored under the written guards
 
@@ -45,31 +47,7 @@ def tokens(text: str) -> list[str]:
 
 
 def mutate(toks: list[str], ops: list[tuple[int, int, int]]) -> str:
-    """Apply the ``(kind, i, j)`` edits to a copy of ``toks`` (indices taken modulo its length)."""
-    toks = list(toks)
-    idents = [t for t in toks if IDENT.fullmatch(t)]
-    for kind, i, j in ops:
-        if not toks:
-            break
-        i %= len(toks)
-        t = toks[i]
-        if kind == 0:
-            del toks[i]
-        elif kind == 1:
-            toks.insert(i, t)
-        elif kind == 2:
-            k = (i + 1 + j % 3) % len(toks)
-            toks[i], toks[k] = toks[k], t
-        elif kind == 3:
-            toks.insert(i, INSERTS[j % len(INSERTS)])
-        elif kind == 4 and IDENT.fullmatch(t) and t not in SIBLING and idents:
-            toks[i] = idents[j % len(idents)]
-        elif kind == 5 and t.isdigit():
-            toks[i] = NUMBERS[j % len(NUMBERS)]
-        elif t in SIBLING:
-            group = SIBLING[t]
-            toks[i] = group[(group.index(t) + 1 + j) % len(group)]
-    return " ".join(toks)
+    return fuzzing.mutate(toks, ops, CIF)
 
 
 def check(text: str, path: Path, tally: Counter) -> None:
@@ -100,7 +78,7 @@ def check(text: str, path: Path, tally: Counter) -> None:
         tally["written guards checked"] += 1
 
 
-KINDS = [0, 1, 2, 3, 4, 4, 4, 5, 5, 5, 6, 6, 6, 6]  # the semantic edits (rename, number, sibling) weigh more
+KINDS = [0, 1, 2, 3, 4, 4, 4, 5, 5, 5, 6, 6, 6, 6]  # fuzzing.mutate's edit kinds  # the semantic edits (rename, number, sibling) weigh more
 OPS = st.lists(st.tuples(st.sampled_from(KINDS), st.integers(0, 10**6), st.integers(0, 10**6)), min_size=1,
                max_size=3)
 
@@ -135,8 +113,8 @@ def test_mutations_are_structural():
     assert "uncontrollable c" in mutate(toks, [(6, toks.index("controllable"), 0)])
     assert mutate(toks, [(5, toks.index("1"), 2)]).count(" 2 ") == 1
     assert mutate(toks, [(0, 0, 0)]) == " ".join(toks[1:])
-    renamed = mutate(toks, [(4, toks.index("c"), toks.index("c"))])
-    assert renamed.split() != toks or "c" in renamed
+    names = [t for t in toks if IDENT.fullmatch(t) and t not in CIF.sibling]
+    assert mutate(toks, [(4, toks.index("p"), names.index("c"))]).startswith("plant c :")
 
 
 def test_fuzz_short(datasynth, tmp_path_factory) -> None:

@@ -26,10 +26,14 @@ from symsup.io.gen import format_gen, parse_gen
 from symsup.model.automaton import Event
 from symsup.model.problem import Problem
 
+import fuzzing
+
 TOKEN = re.compile(r'"(?:[^"\\\n]|\\.)*"|</?[A-Za-z]+[^>]*>|\+[A-Za-z]+\+|-?\d+|[^\s"<]+')
 SIBLINGS = [("<InitStates>", "<MarkedStates>", "<States>"), ("</InitStates>", "</MarkedStates>", "</States>"),
             ("+C+", "+O+", "+F+", "+A+"), ("<TransRel>", "<Alphabet>"), ("</TransRel>", "</Alphabet>")]
-SIBLING = {w: group for group in SIBLINGS for w in group}
+GEN = fuzzing.Grammar(is_name=lambda t: t.startswith('"'), is_number=lambda t: t.lstrip("-").isdigit(),
+                      renumber=lambda t, j: str((int(t) + 1 + j % 3) % 7), siblings=SIBLINGS,
+                      inserts=['"x"', "+C+", "<States>", "</TransRel>", "0"], joiner="\n")
 
 
 def sources(tmp_path) -> list[list[str]]:
@@ -47,28 +51,7 @@ def sources(tmp_path) -> list[list[str]]:
 
 
 def mutate(toks: list[str], ops: list[tuple[int, int, int]]) -> str:
-    toks = list(toks)
-    names = [t for t in toks if t.startswith('"')]
-    for kind, i, j in ops:
-        if not toks:
-            break
-        i %= len(toks)
-        t = toks[i]
-        if kind == 0:
-            del toks[i]
-        elif kind == 1:
-            toks.insert(i, t)
-        elif kind == 2:
-            k = (i + 1 + j % 3) % len(toks)
-            toks[i], toks[k] = toks[k], t
-        elif kind == 3 and t.startswith('"') and names:
-            toks[i] = names[j % len(names)]
-        elif kind == 4 and t.lstrip("-").isdigit():
-            toks[i] = str((int(t) + 1 + j % 3) % 7)
-        elif t in SIBLING:
-            group = SIBLING[t]
-            toks[i] = group[(group.index(t) + 1 + j) % len(group)]
-    return "\n".join(toks)
+    return fuzzing.mutate(toks, ops, GEN)
 
 
 def check(text: str, tally: Counter) -> None:
@@ -88,7 +71,7 @@ def check(text: str, tally: Counter) -> None:
         tally["engines agree"] += 1
 
 
-KINDS = [0, 1, 2, 3, 3, 3, 4, 4, 5, 5, 5]
+KINDS = [0, 1, 2, 3, 4, 4, 4, 5, 5, 6, 6, 6]  # fuzzing.mutate's edit kinds
 OPS = st.lists(st.tuples(st.sampled_from(KINDS), st.integers(0, 10**6), st.integers(0, 10**6)), min_size=1,
                max_size=3)
 
@@ -110,9 +93,9 @@ def run(examples: int, tmp_path) -> Counter:
 def test_mutations_are_structural():
     toks = TOKEN.findall('<Alphabet>\n"a" +C+\n"b"\n</Alphabet>\n<InitStates>\n"s0"\n</InitStates>')
     assert toks == ["<Alphabet>", '"a"', "+C+", '"b"', "</Alphabet>", "<InitStates>", '"s0"', "</InitStates>"]
-    assert mutate(toks, [(5, 2, 0)]).split("\n")[2] == "+O+"
-    assert mutate(toks, [(5, 5, 0)]).split("\n")[5] == "<MarkedStates>"
-    assert mutate(toks, [(3, 1, 1)]).split("\n")[1] == '"b"'
+    assert mutate(toks, [(6, 2, 0)]).split("\n")[2] == "+O+"
+    assert mutate(toks, [(6, 5, 0)]).split("\n")[5] == "<MarkedStates>"
+    assert mutate(toks, [(4, 1, 1)]).split("\n")[1] == '"b"'
 
 
 def test_fuzz_gen_short(tmp_path):
