@@ -47,9 +47,9 @@ from symsup.supervisor import Supervisor
 
 DEFAULT_MAX_STATES = 5_000_000
 """The largest supervisor :func:`reduce` enumerates."""
-DEFAULT_TRIES = 16
+DEFAULT_TRIES = 32
 """Orders of the greedy merging tried by default per start (the supervisor's order, its reverse, then random)."""
-GREEDY_PAIR_LIMIT = 4_000_000
+GREEDY_PAIR_LIMIT = 1_000_000
 """Orders per start are also bounded by this many cell pairs: ⌊limit / k²⌋ orders (at least one) for k cells;
 the discrete start is used only where |X|² is within it."""
 
@@ -377,6 +377,21 @@ def greedy(enabled: list[int], disabled: list[int], flags: list[int], succ: list
 
 
 # -- the whole reduction ----------------------------------------------------------------------------------------------
+def _depth_first(succ: list[dict[int, int]]) -> list[int]:
+    """The cells in depth-first preorder from cell 0 (events in index order), unreached cells after."""
+    seen = [False] * len(succ)
+    order: list[int] = []
+    stack = [0]
+    while stack:
+        c = stack.pop()
+        if seen[c]:
+            continue
+        seen[c] = True
+        order.append(c)
+        stack.extend(t for _, t in sorted(succ[c].items(), reverse=True) if not seen[t])
+    return order + [c for c in range(len(succ)) if not seen[c]]
+
+
 def merge_from(data: ControlData, start: np.ndarray, orders: int, rng: np.random.Generator, deadline: float
                ) -> list[np.ndarray]:
     """Stage 2 from the congruence ``start`` (labels 0..k−1), in up to ``orders`` orders of its cells (natural,
@@ -397,10 +412,11 @@ def merge_from(data: ControlData, start: np.ndarray, orders: int, rng: np.random
     sequences = [list(range(k))]
     if orders > 1 and k > 2:
         sequences.append([0] + list(range(k - 1, 0, -1)))
+        sequences.append(_depth_first(csucc))
         while len(sequences) < orders:
             sequences.append([0] + (1 + rng.permutation(k - 1)).tolist())
     return [_relabel(np.asarray(greedy(enabled, disabled, flags, csucc, order, deadline), dtype=np.int64)[start])
-            for order in sequences]
+            for order in sequences[:orders]]
 
 
 def reduce_data(data: ControlData, *, tries: int = DEFAULT_TRIES, seed: int = 0, time_limit: float | None = None,
