@@ -13,7 +13,9 @@ script replaces the inside of each block from ``benchmarks/results/``:
 * ``scale``: ``scale.md`` (the largest models, ``benchmarks/scale.py``);
 * ``compare-trees``: ``compare_trees.md`` (this tree against a baseline, same run);
 * ``cif-models``: ``cif_models.json`` (default settings) beside ``cif_models_escet.json`` (ESCET's order chain,
-  no forward reachability), one row per model that ran.
+  no forward reachability), one row per model that ran;
+* ``reduction``: ``reduction.json`` (symsup.reduce against TCT's supreduce and libFAUDES' SupReduce) and, where
+  present, ``reduction_guards.json`` (guard BDD sizes before/after), by ``benchmarks/reduction.py``'s renderers.
 
 ``--check`` exits 1 if the README is not up to date (nothing is written).
 """
@@ -153,7 +155,17 @@ def blocks() -> dict[str, str]:
         escet = RESULTS / "cif_models_escet.json"
         out["cif-models"] = cif_models(json.loads((RESULTS / "cif_models.json").read_text()),
                                        json.loads(escet.read_text()) if escet.exists() else None)
+    if (RESULTS / "reduction.json").exists():
+        out["reduction"] = reduction_block(json.loads((RESULTS / "reduction.json").read_text()),
+                                           json.loads((RESULTS / "reduction_guards.json").read_text())
+                                           if (RESULTS / "reduction_guards.json").exists() else None)
     return out
+
+
+def reduction_block(data: dict, guards: dict | None) -> str:
+    """The reduction table and, if measured, the guard table (benchmarks/reduction.py renders both)."""
+    import reduction
+    return reduction.table(data) + ("" if guards is None else "\n\n" + reduction.guards_table(guards))
 
 
 def render(text: str, generated: dict[str, str]) -> str:
