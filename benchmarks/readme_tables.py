@@ -156,16 +156,20 @@ def blocks() -> dict[str, str]:
         out["cif-models"] = cif_models(json.loads((RESULTS / "cif_models.json").read_text()),
                                        json.loads(escet.read_text()) if escet.exists() else None)
     if (RESULTS / "reduction.json").exists():
+        extra = {k: json.loads((RESULTS / f"reduction_{k}.json").read_text())
+                 for k in ("tables", "guards") if (RESULTS / f"reduction_{k}.json").exists()}
         out["reduction"] = reduction_block(json.loads((RESULTS / "reduction.json").read_text()),
-                                           json.loads((RESULTS / "reduction_guards.json").read_text())
-                                           if (RESULTS / "reduction_guards.json").exists() else None)
+                                           extra.get("guards"), extra.get("tables"))
     return out
 
 
-def reduction_block(data: dict, guards: dict | None) -> str:
-    """The reduction table and, if measured, the guard table (benchmarks/reduction.py renders both)."""
+def reduction_block(data: dict, guards: dict | None, tables: dict | None = None) -> str:
+    """The reduction table and, where measured, the lookup-table bytes and the guard table (benchmarks/reduction.py
+    renders each)."""
     import reduction
-    return reduction.table(data) + ("" if guards is None else "\n\n" + reduction.guards_table(guards))
+    parts = [reduction.table(data)] + ([reduction.tables_table(tables)] if tables is not None else []) + \
+        ([reduction.guards_table(guards)] if guards is not None else [])
+    return "\n\n".join(parts)
 
 
 def render(text: str, generated: dict[str, str]) -> str:

@@ -3,6 +3,7 @@
 
     python benchmarks/reduction.py [--cap S] [--mem-cap MB] [--families a,b] [--json OUT] [--md OUT]
     python benchmarks/reduction.py --guards [--cap S]  # reduced guards (symbolic route): BDD sizes before/after
+    python benchmarks/reduction.py --tables            # lookup-table bytes before/after (jaxsim.des), 4 agents
     python benchmarks/reduction.py --render            # the markdown again from the JSON files
 
 Every (tool, family, size) is one child process (:mod:`benchmarks.runner`) under a wall-clock cap and an
@@ -19,6 +20,10 @@ files of benchmarks/synthesis.py), the symbolic engine's supervisor (default set
 ``symsup.reduction.guards.reduced_guards`` (timed): BDD nodes summed over Σc of X ∧ Pre_σ(X) (*full*), of the
 engine's restricted guards and of the reduced guards, and the model variables they read; into
 ``benchmarks/results/reduction_guards.json``.
+
+``--tables``: the seed's four-agent example (``manipulation_problem(4)``) compiled by
+``jaxsim.des.compile_supervisor`` with S's Ψ and with R (``reduced=``), dense and node tables: bytes of Ψ's
+table and of all the tables, into ``benchmarks/results/reduction_tables.json``.
 
 Writes ``benchmarks/results/reduction.{json,md}``; ``benchmarks/readme_tables.py`` renders the README block.
 """
@@ -133,6 +138,43 @@ def guards_table(data: dict[str, Any]) -> str:
         lines.append(f"| {name} | {_count(int(r['controlled_states']))} | {r['events']} | {g['full']:,} | "
                      f"{g['restricted']:,} | {g['reduced']:,} | {ratio} | {v['full']:,} → {v['reduced']:,} | "
                      f"{r['seconds']:.3f} |")
+    return "\n".join(lines)
+
+
+def lookup_tables(agents: int = 4) -> dict[str, Any]:
+    """Bytes of the compiled tables of S and of R for the manipulation example (``--tables``)."""
+    from jaxsim import des
+    from symsup import reduce, synthesize
+    from symsup.examples.manipulation import manipulation_problem
+    sup = synthesize(manipulation_problem(agents), method="explicit")
+    red = reduce(sup)
+    comps = des.des_components(sup.model, sup)
+    out: dict[str, Any] = {"machine": runner.machine_info(), "agents": agents,
+                           "controlled_states": int(sup.controlled_states), "reduced_states": red.num_states,
+                           "reduced_transitions": red.num_transitions, "reduce_seconds": round(red.seconds, 3),
+                           "forms": {}}
+    for form in ("dense", "nodes"):
+        s = des.compile_supervisor(sup, form=form, components=comps)
+        r = des.compile_supervisor(sup, form=form, components=comps, reduced=red)
+        out["forms"][form] = {"psi_bytes": des.table_bytes(s.psi), "psi_bytes_reduced": des.table_bytes(r.psi),
+                              "all_bytes": des.table_bytes(s), "all_bytes_reduced": des.table_bytes(r),
+                              "next_shape": list(s.next.shape), "next_shape_reduced": list(r.next.shape)}
+    return out
+
+
+def tables_table(t: dict[str, Any]) -> str:
+    """Lookup-table bytes before/after (README and reduction.md)."""
+    lines = [f"The seed's {t['agents']}-agent example: S has {t['controlled_states']:,} states, R "
+             f"{t['reduced_states']:,} states and {t['reduced_transitions']:,} transitions (reduced in "
+             f"{t['reduce_seconds']} s); `jaxsim.des.compile_supervisor(sup, form=...)` against "
+             f"`compile_supervisor(sup, form=..., reduced=R)` (`python benchmarks/reduction.py --tables`, "
+             f"symsup {t['machine'].get('git')}). *all*: every array the runtime reads (component automata "
+             "`next[c, q, e]` padded to the largest component, which R's states now set).", "",
+             "| table | Ψ bytes (S) | Ψ bytes (R) | all bytes (S) | all bytes (R) | next[] shape S → R |",
+             "|---|---:|---:|---:|---:|---|"]
+    for form, f in t["forms"].items():
+        lines.append(f"| {form} | {f['psi_bytes']:,} | {f['psi_bytes_reduced']:,} | {f['all_bytes']:,} | "
+                     f"{f['all_bytes_reduced']:,} | {f['next_shape']} → {f['next_shape_reduced']} |")
     return "\n".join(lines)
 
 
@@ -262,7 +304,8 @@ def table(data: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def markdown(data: dict[str, Any], guards: dict[str, Any] | None = None) -> str:
+def markdown(data: dict[str, Any], guards: dict[str, Any] | None = None,
+             tables: dict[str, Any] | None = None) -> str:
     bad = disagreements(data)
     unverified = [f"{r['family']} {r['params']} {r['tool']}" for r in data["rows"]
                   if r["status"] == "ok" and r.get("verified") is False]
@@ -270,6 +313,8 @@ def markdown(data: dict[str, Any], guards: dict[str, Any] | None = None) -> str:
              "Tools disagreeing on |S|: " + ("; ".join(bad) if bad else "none") + ".",
              "Reduced supervisors that are not control-equivalent: " +
              ("; ".join(unverified) if unverified else "none") + "."]
+    if tables is not None:
+        parts += ["", "## Lookup tables (jaxsim.des)", "", tables_table(tables)]
     if guards is not None:
         parts += ["", "## Reduced guards (symbolic route)", "", guards_table(guards)]
     return "\n".join(parts) + "\n"
@@ -287,6 +332,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--guards", action="store_true", help="measure the reduced guards instead")
     ap.add_argument("--guards-json", default=str(RESULTS / "reduction_guards.json"))
     ap.add_argument("--guards-child", help=argparse.SUPPRESS)
+    ap.add_argument("--tables", action="store_true", help="measure the lookup-table bytes instead")
+    ap.add_argument("--tables-json", default=str(RESULTS / "reduction_tables.json"))
     args = ap.parse_args(argv)
     if args.child:
         tool, family, params = json.loads(args.child)
@@ -300,13 +347,17 @@ def main(argv: list[str] | None = None) -> int:
     guards_path = pathlib.Path(args.guards_json)
     if args.guards:
         write_text_atomic(guards_path, json.dumps(run_guards(args), indent=1) + "\n")
-    if args.render or args.guards:
+    tables_path = pathlib.Path(args.tables_json)
+    if args.tables:
+        write_text_atomic(tables_path, json.dumps(lookup_tables(), indent=1) + "\n")
+    if args.render or args.guards or args.tables:
         data = json.loads(pathlib.Path(args.json).read_text())
     else:
         data = run(args)
         write_text_atomic(args.json, json.dumps(data, indent=1) + "\n")
     guards = json.loads(guards_path.read_text()) if guards_path.exists() else None
-    write_text_atomic(args.md, markdown(data, guards))
+    tables = json.loads(tables_path.read_text()) if tables_path.exists() else None
+    write_text_atomic(args.md, markdown(data, guards, tables))
     bad = disagreements(data)
     if bad:
         print("DISAGREEMENT on |S|: " + "; ".join(bad), file=sys.stderr)
