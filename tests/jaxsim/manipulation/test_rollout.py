@@ -33,6 +33,7 @@ def test_bridge_matches_plant_events(loop):
 def test_supervised_has_no_violations_unsupervised_does(loop, env):
     problem, tables, bridge = loop
     keys = jax.random.split(jax.random.PRNGKey(3), 16)
+    builds = rollout._build.cache_info().currsize
     out = {}
     for supervised in (True, False):
         m, _ = rollout.run(env, tables, bridge, keys, 300, supervised=supervised, epsilon=0.5, rate=0.2,
@@ -41,6 +42,11 @@ def test_supervised_has_no_violations_unsupervised_does(loop, env):
     assert out[True].violations.sum() == 0
     assert out[False].violations.sum() > 0
     assert out[True].commands.min() > 0 and out[False].commands.min() > 0
+    # heavy exploration makes Ψ hold wanted events back: the policy then follows the supervisor (never without Ψ)
+    assert out[True].guided.sum() > 0 and out[False].guided.sum() == 0
+    assert rollout._build.cache_info().currsize == builds + 1       # one compiled program for both runs
+    for m in out.values():
+        assert m.resynced.sum() <= m.mismatches.sum() <= m.detections.sum() and m.detections.min() > 0
 
 
 _SHARDED = textwrap.dedent("""
@@ -71,3 +77,17 @@ def test_batch_sharded_over_two_host_devices():
     assert out["devices"] == 2 and out["shards"] == 2
     assert out["violations"] == 0
     assert len(out["reached"]) == 4
+
+
+@pytest.mark.timeout(300)
+def test_rollout_program_has_no_lapack_call(loop, env):
+    """The whole rollout (policy, guide lookups, DES, physics, sharding) lowers without a LAPACK custom call,
+    so it can run sharded over host devices without the deadlock of the MJX Cholesky kernels."""
+    import re
+
+    _, tables, bridge = loop
+    keys = jax.random.split(jax.random.PRNGKey(0), 2)
+    f = rollout.compiled(env, 2, 2, epsilon=0.3)
+    hlo = f.lower(tables, bridge, jax.numpy.asarray(True), rollout.start(env, tables, keys), jax.numpy.int32(0))
+    calls = set(re.findall(r"custom_call @(\w+)", hlo.as_text()))
+    assert not {c for c in calls if "lapack" in c.lower() or "potrf" in c.lower() or "getrf" in c.lower()}, calls
