@@ -115,6 +115,7 @@ def test_demo_simulates_and_reports(tmp_path):
                 "model_mismatches", "mismatch_rate", "env_steps_per_second", "wall_seconds", "compile_seconds"):
         assert key in s, key
     assert s["supervised_violations"] == 0 and s["supervised_env_steps"] == 8 * 80
+    assert s["devices"] == os.cpu_count()                    # sharded over one XLA device per core
     assert s["wall_seconds"] >= s["compile_seconds"] > 0
     assert s["machine"]["commit"] and s["machine"]["versions"]["jax"]
     assert {os.path.basename(x) for x in s["plots"]} == {"manipulation_orientation.png", "manipulation_rates.png",

@@ -58,6 +58,13 @@ def test_policy_waits_for_the_physics_when_no_command_shortens_the_path(loop):
     d = _state(tables, names, [f"approach_{i}" for i in range(1, 5)])   # every finger on its way
     e, guided = _choose(tables, bridge, d.q, supervised=True)
     assert int(e) == -1 and not bool(guided)
+    # approach_4 held back and agents 1-3 leaving: the path goes on with their contact breaks (detections)
+    d = _state(tables, names, GRASPED + ["retract_4", "contact_break_4", "no_force_closure"]
+               + [f"retract_{i}" for i in range(1, 4)])
+    a4 = names.index("approach_4")
+    assert bool(des.plant_enabled(tables, d.q)[a4]) and not bool(des.psi(tables, d.q)[a4])
+    e, guided = _choose(tables, bridge, d.q, supervised=True)
+    assert int(e) == -1 and not bool(guided)
 
 
 @pytest.mark.timeout(240)
