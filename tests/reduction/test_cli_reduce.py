@@ -75,3 +75,19 @@ def test_reduce_cif_model(shared_dir, tmp_path, capsys):
     # the .gen file lists R's events in the model's order, so R reads back over the model's Σ
     assert [e.name for e in red.events] == [n for n, _ in sup.model.events]
     assert control_equivalent(sup, red)
+
+
+def test_reduce_empty_supervisor(tmp_path, capsys):
+    from symsup import Automaton
+    plant = Automaton.build("P", {"u": False}, [("0", "u", "1")], "0", ["0", "1"])
+    spec = Automaton.build("E", {"u": False}, [], "0", ["0"])  # forbids the uncontrollable u at the start
+    paths = [str(tmp_path / "P.gen"), str(tmp_path / "E.gen")]
+    write_gen(plant, paths[0])
+    write_gen(spec, paths[1])
+    out_path = tmp_path / "R.gen"
+    code, out, _ = _run(capsys, "synth", "--plant", paths[0], "--spec", paths[1], "--reduce", "--json", "-q",
+                        "-o", str(out_path))
+    result = json.loads(out)
+    assert code == 0 and result["empty"] and result["reduced_states"] == 0 and result["reduced_transitions"] == 0
+    red = read_gen(str(out_path))
+    assert not red.transitions and not red.marked
