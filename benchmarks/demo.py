@@ -29,6 +29,8 @@ from runner import machine_info  # noqa: E402
 
 MODULES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax", "numpy")
 KEYS = ("success_rate", "unsupervised_success_rate", "supervised_violations", "unsupervised_violations",
+        "supervised_envs_violating", "unsupervised_envs_violating", "unsupervised_detections",
+        "unsupervised_mismatch_rate", "unsupervised_completed_rate", "supervised_env_steps",
         "model_mismatches", "unsupervised_model_mismatches", "detections", "mismatch_rate", "resynchronised",
         "env_steps_per_second", "unsupervised_env_steps_per_second", "compile_seconds", "first_run_seconds",
         "synthesis_seconds", "wall_seconds", "completed_rate", "blocked", "devices", "n_envs", "steps")

@@ -138,6 +138,49 @@ def orders(data: dict) -> str:
             f"{min(fires):,}–{max(fires):,} cluster firings, {min(secs):.1f}–{max(secs):.1f} s")
 
 
+def demo(data: dict, bench: dict | None) -> str:
+    """The demo's table (the warm run of ``benchmarks/demo.py``), its wall times cold and warm, the baseline's
+    figures of the same run and, if measured, the rollout benchmark (``benchmarks/rollout.py``)."""
+    runs = data["runs"]
+    w = runs["warm"]["summary"]
+    pct = lambda x: f"{100 * x:.1f}%"  # noqa: E731
+    lines = [f"From `benchmarks/results/demo.json` (`python benchmarks/demo.py --baseline "
+             f"{runs.get('baseline', {}).get('commit', '–')}`; {machine_line(data['machine'])}); the table is the "
+             f"warm run of `{runs['warm']['command'].split(' --json')[0]}` ({w['n_envs']:,} environments × "
+             f"{w['steps']} steps, the same seeds and policy both ways):", "",
+             "| | supervised | unsupervised |", "|---|---:|---:|",
+             f"| specification violations | **{w['supervised_violations']:,}** | {w['unsupervised_violations']:,} "
+             f"(in {w['unsupervised_envs_violating']:,} envs) |",
+             f"| orientation reached | **{pct(w['success_rate'])}** | {pct(w['unsupervised_success_rate'])} |",
+             f"| done (reached, released, marked) | {pct(w['completed_rate'])} | "
+             f"{pct(w['unsupervised_completed_rate'])} |",
+             f"| model mismatches (of detections) | {w['model_mismatches']:,} of {w['detections']:,} "
+             f"({w['mismatch_rate']:.3%}) | {w['unsupervised_model_mismatches']:,} of "
+             f"{w['unsupervised_detections']:,} ({w['unsupervised_mismatch_rate']:.3%}) |",
+             f"| env-steps/s ({w['devices']} XLA devices) | {w['env_steps_per_second']:,.0f} | "
+             f"{w['unsupervised_env_steps_per_second']:,.0f} |", ""]
+    times = [f"{name} cache {runs[name]['wall_seconds']:.0f} s "
+             f"(compile {runs[name]['summary']['compile_seconds']:.0f} s)"
+             for name in ("cold", "warm") if runs.get(name, {}).get("summary")]
+    text = "Wall time of the whole command: " + ", ".join(times) + "."
+    b = runs.get("baseline", {}).get("summary")
+    if b:
+        text += (f" Before this work (`{runs['baseline']['commit']}`, `symsup demo` in the same run): "
+                 f"{runs['baseline']['wall_seconds']:.0f} s, orientation reached {pct(b['success_rate'])} "
+                 f"supervised against {pct(b['unsupervised_success_rate'])} unsupervised, "
+                 f"{b['model_mismatches']:,} model mismatches, {b['env_steps_per_second']:,.0f} env-steps/s.")
+    lines.append(text)
+    if bench:
+        lines += ["", f"`benchmarks/results/rollout.json` ({bench['envs']:,} environments × {bench['steps']} steps, "
+                  f"{bench['devices']} XLA devices; {machine_line(bench['machine'])}): "
+                  f"{bench['supervised_env_steps_per_second']:,.0f} supervised and "
+                  f"{bench['unsupervised_env_steps_per_second']:,.0f} unsupervised env-steps/s (overhead "
+                  f"{bench['supervision_overhead']:.1%}), "
+                  f"{bench['settings'][0]['runs']['supervised']['violations']} violations in "
+                  f"{bench['settings'][0]['runs']['supervised']['env_steps']:,} supervised env-steps."]
+    return "\n".join(lines)
+
+
 def blocks() -> dict[str, str]:
     out = {}
     if (RESULTS / "orders.json").exists():
@@ -160,6 +203,10 @@ def blocks() -> dict[str, str]:
                  for k in ("tables", "guards") if (RESULTS / f"reduction_{k}.json").exists()}
         out["reduction"] = reduction_block(json.loads((RESULTS / "reduction.json").read_text()),
                                            extra.get("guards"), extra.get("tables"))
+    if (RESULTS / "demo.json").exists():
+        bench = RESULTS / "rollout.json"
+        out["demo"] = demo(json.loads((RESULTS / "demo.json").read_text()),
+                           json.loads(bench.read_text()) if bench.exists() else None)
     return out
 
 

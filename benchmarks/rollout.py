@@ -5,11 +5,11 @@ detections, supervisor mask (supervised only) and DES update. Both rollouts run 
 (supervision is a traced flag) with the same seeds, batch and policy; it is compiled ahead of time (timed as
 ``compile_seconds``), then each figure is the best of ``--repeats`` runs. The overhead is
 1 − (supervised rate / unsupervised rate). Each run also records its outcome (orientation reached, violations,
-model mismatches per detection), so solver settings can be compared on quality and speed:
+model mismatches per detection, penetration), so solver settings can be compared on quality and speed:
 
     python benchmarks/rollout.py --json --out benchmarks/results/rollout.json
-    python benchmarks/rollout.py --ls-iterations 4 10 --envs 1024 --steps 400 --repeats 1 --json \\
-        --out benchmarks/results/rollout_ls_sweep.json
+    python benchmarks/rollout.py --solver 10:10 10:4 10:2 6:4 --envs 1024 --steps 400 --repeats 1 \\
+        --devices 2 --json --out benchmarks/results/rollout_solver_sweep.json
 
 ``--devices N`` splits the host into N XLA devices (``--xla_force_host_platform_device_count``) and shards the
 batch over them; ``--chunk`` bounds the environments per vmapped chunk (see
@@ -30,12 +30,13 @@ import time
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envs", type=int, default=4096)
-    ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--steps", type=int, default=250)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--chunk", type=int, default=1024)
     ap.add_argument("--devices", type=int, default=1)
-    ap.add_argument("--ls-iterations", type=int, nargs="+", default=None,
-                    help="MJX CG line-search iterations to compare (default: the scene's)")
+    ap.add_argument("--solver", nargs="+", default=None, metavar="ITER:LS",
+                    help="MJX CG iterations and line-search iterations to compare, e.g. 10:10 10:4 "
+                         "(default: the scene's)")
     ap.add_argument("--timeout", type=float, default=1200.0,
                     help="watchdog: dump every thread's stack and exit (status 1) if still running after this many s")
     ap.add_argument("--json", action="store_true")
@@ -66,8 +67,10 @@ def main() -> None:
     bridge = rollout.make_bridge(comps, tables)
     keys = jax.random.split(jax.random.PRNGKey(0), args.envs)
     settings = []
-    for ls in args.ls_iterations or [Params().ls_iterations]:
-        env = ManipulationEnv(dataclasses.replace(Params(), ls_iterations=ls))
+    default = f"{Params().solver_iterations}:{Params().ls_iterations}"
+    for setting in args.solver or [default]:
+        it, ls = (int(x) for x in setting.split(":"))
+        env = ManipulationEnv(dataclasses.replace(Params(), solver_iterations=it, ls_iterations=ls))
         f = rollout.compiled(env, args.envs, args.steps, epsilon=0.3, chunk=args.chunk)
         t0 = time.perf_counter()
         exe = f.lower(tables, bridge, jnp.asarray(True), keys).compile()
@@ -83,15 +86,16 @@ def main() -> None:
                 best = min(best, time.perf_counter() - t0)
             m = jax.tree_util.tree_map(np.asarray, m)
             res[label] = {"env_steps_per_second": args.envs * args.steps / best, "seconds": best,
+                          "env_steps": args.envs * args.steps,
                           "reached": float(m.reached.mean()), "violations": int(m.violations.sum()),
                           "mismatches": int(m.mismatches.sum()), "detections": int(m.detections.sum()),
                           "mismatch_rate": float(m.mismatches.sum() / max(m.detections.sum(), 1)),
                           "max_penetration_m": float(m.penetration.max()),
                           "mean_max_penetration_m": float(m.penetration.mean())}
             if not args.json:
-                print(f"ls_iterations={ls}", label, res[label], flush=True)
+                print(f"solver {it}:{ls}", label, res[label], flush=True)
         s, u = res["supervised"]["env_steps_per_second"], res["unsupervised"]["env_steps_per_second"]
-        settings.append({"ls_iterations": ls, "compile_seconds": compile_s,
+        settings.append({"solver_iterations": it, "ls_iterations": ls, "compile_seconds": compile_s,
                          "supervised_env_steps_per_second": s, "unsupervised_env_steps_per_second": u,
                          "supervision_overhead": 1 - s / u, "runs": res})
     out = {"envs": args.envs, "steps": args.steps, "chunk": args.chunk, "devices": len(jax.devices()),
