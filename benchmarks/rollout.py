@@ -73,7 +73,8 @@ def main() -> None:
         env = ManipulationEnv(dataclasses.replace(Params(), solver_iterations=it, ls_iterations=ls))
         f = rollout.compiled(env, args.envs, args.steps, epsilon=0.3, chunk=args.chunk)
         t0 = time.perf_counter()
-        exe = f.lower(tables, bridge, jnp.asarray(True), keys).compile()
+        carry = rollout.start(env, tables, keys)
+        exe = f.lower(tables, bridge, jnp.asarray(True), carry, jnp.int32(0)).compile()
         compile_s = time.perf_counter() - t0
         res = {}
         for supervised in (False, True):
@@ -81,8 +82,8 @@ def main() -> None:
             best = float("inf")
             for _ in range(args.repeats):
                 t0 = time.perf_counter()
-                m, _ = exe(tables, bridge, jnp.asarray(supervised), keys)
-                jax.block_until_ready(m)
+                end, _ = exe(tables, bridge, jnp.asarray(supervised), carry, jnp.int32(0))
+                m = jax.block_until_ready(end.metrics)
                 best = min(best, time.perf_counter() - t0)
             m = jax.tree_util.tree_map(np.asarray, m)
             res[label] = {"env_steps_per_second": args.envs * args.steps / best, "seconds": best,
