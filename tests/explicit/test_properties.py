@@ -34,6 +34,9 @@ def test_synchronous_product_counts():
     p = small_factory()
     g = synchronous_product(p.plants)
     assert g.num_states == 9 and g.num_transitions == 24
+    assert g.name == "product" and synchronous_product(p.plants, "M").name == "M"
+    assert g.states[g.initial] == "I.I" and set(g.states) == {f"{a}.{b}" for a in "IWD" for b in "IWD"}
+    assert [g.states[q] for q in sorted(g.marked)] == ["I.I"]
 
 
 SEEDS = range(150)

@@ -88,8 +88,22 @@ def test_errors_name_file_and_line(text, where, message):
 
 
 def test_missing_file_is_input_error(tmp_path):
-    with pytest.raises(InputError, match="cannot read"):
+    with pytest.raises(InputError, match="cannot read") as info:
         read_gen(tmp_path / "nope.gen")
+    assert info.value.file == str(tmp_path / "nope.gen")
+
+
+def test_read_errors_name_the_file_and_latin1_is_read(tmp_path):
+    bad = tmp_path / "bad.gen"
+    bad.write_text("<Generator>\n<Alphabet> a </Alphabet>\n<States> x </States>\n</Generator>")
+    with pytest.raises(InputError, match="no initial state") as info:
+        read_gen(bad)
+    assert info.value.file == str(bad) and str(info.value).startswith(str(bad))
+    latin = tmp_path / "latin.gen"
+    latin.write_bytes('<Generator> "G\xe9" <Alphabet> a </Alphabet> <States> x </States> <TransRel> x a x '
+                      '</TransRel> <InitStates> x </InitStates> <MarkedStates> </MarkedStates> </Generator>'
+                      .encode("latin-1"))
+    assert read_gen(latin).name == "G\xe9"
 
 
 def _random(seed: int):
@@ -137,3 +151,53 @@ def test_writer_output_is_stable_text():
     text = format_gen(a)
     assert text.startswith('<Generator name="M1" ftype="System">') and '"a" +C+' in text
     assert parse_gen(text).states == a.states
+
+
+XML_PLAIN = """<?xml version="1.0" encoding="ISO-8859-1"?>
+<Generator{name}{ftype}>
+<Alphabet>
+<Event name="a"/>
+<Event name="b"/>
+</Alphabet>
+<StateSet>
+<State id="1" name="s\u00e9"><Initial/><Marked/></State>
+<State id="2"/>
+</StateSet>
+<TransitionRelation>
+<Transition x1="1" event="a" x2="2"/>
+<Transition x1="2" event="b" x2="1"/>
+</TransitionRelation>
+</Generator>
+"""
+
+
+def test_xml_name_and_controllability():
+    """A plain XML Generator takes its name (default "Generator") and, having no flags, controllability from
+    the caller; a System declares its own (no <Controllable/>: uncontrollable, whatever the caller says). The
+    text is read as already decoded, whatever encoding its declaration names."""
+    plain = parse_gen(XML_PLAIN.format(name="", ftype=""), "p.gen", {"a": True})
+    assert plain.name == "Generator" and plain.controllable == {"a"}
+    assert plain.states[plain.initial] == "s\u00e9" and len(plain.states) == 2 and plain.num_transitions == 2
+    named = parse_gen(XML_PLAIN.format(name=' name="G1"', ftype=' ftype="System"'), "s.gen", {"a": True})
+    assert named.name == "G1" and named.controllable == set()
+    assert parse_gen(XML_PLAIN.format(name="", ftype=""), "p.gen").controllable == set()
+
+
+@pytest.mark.parametrize("edit, message, line", [
+    (('<State id="2"/>', '<State name="y"/>'), "<State> without id=", 9),
+    (('<State id="2"/>', '<State id="two"/>'), "bad state id 'two'", 9),
+    (('x2="1"/>', 'x2="7"/>'), "transition on undeclared state id 7", 13),
+    (('<Event name="b"/>', "<Event/>"), "<Event> without name=", 5),
+])
+def test_xml_errors_name_file_and_line(edit, message, line):
+    text = XML_PLAIN.format(name="", ftype="").replace(*edit)
+    with pytest.raises(InputError) as info:
+        parse_gen(text, "bad.gen")
+    assert (info.value.message, info.value.file, info.value.line) == (message, "bad.gen", line)
+    assert str(info.value).startswith(f"bad.gen:{line}")
+
+
+def test_read_gen_passes_controllability(tmp_path):
+    path = tmp_path / "plain.gen"
+    path.write_text(XML_PLAIN.format(name="", ftype=""), encoding="latin-1")
+    assert read_gen(path, {"b": True}).controllable == {"b"}
