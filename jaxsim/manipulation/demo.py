@@ -241,57 +241,47 @@ def _plots(plot_dir: str, names: tuple[str, ...], results, goal: float, dt: floa
     return [p1, p2]
 
 
-def _gif(plot_dir: str, names: tuple[str, ...], results, p, envs: int = 3, every: int = 8) -> str:
-    """An animated top view (GIF) of the first ``envs`` environments, supervised (top) and unsupervised: box,
-    fingers, their normal contact forces (arrows towards the box) and the latest DES events."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation, PillowWriter
-    from matplotlib.patches import Circle, Polygon
+def _gif(plot_dir: str, names: tuple[str, ...], results, p, envs: int = 3, every: int = 8, px: int = 170) -> str:
+    """An animated top view (GIF) of the first ``envs`` environments, supervised (top row) and unsupervised: box,
+    fingers, their normal contact forces (lines towards the box, 1 cm per N) and the latest DES events. Drawn
+    with Pillow directly (matplotlib's animation writer took ~20 s for the same frames)."""
+    from PIL import Image, ImageDraw
 
     from jaxsim.manipulation.detect import CHANNELS
 
     labels = ("supervised", "unsupervised")
-    fig, axes = plt.subplots(2, envs, figsize=(2.4 * envs, 5.0))
+    scale = px / 0.56                                     # the panel shows ±0.28 m
     corners = p.half_size * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
-    artists = []
-    for r, label in enumerate(labels):
-        for k in range(envs):
-            ax = axes[r, k]
-            ax.set_xlim(-0.28, 0.28), ax.set_ylim(-0.28, 0.28), ax.set_aspect("equal"), ax.axis("off")
-            box = ax.add_patch(Polygon(corners, color="tab:gray", alpha=0.6))
-            fingers = [ax.add_patch(Circle((0, 0), p.finger_radius, color=f"C{i}")) for i in range(4)]
-            arrows = [ax.plot([], [], color="k", lw=1.5)[0] for _ in range(4)]
-            text = ax.text(0, -0.27, "", ha="center", fontsize=5)
-            title = ax.set_title(f"{label} #{k}", fontsize=7)
-            artists.append((results[label][1], k, box, fingers, arrows, text, title))
+    colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
     steps = results["supervised"][1].theta.shape[1]
-
-    def frame(t: int):
-        for tr, k, box, fingers, arrows, text, title in artists:
-            x, y, th = tr.q[k, t, :3]
-            rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
-            box.set_xy(corners @ rot.T + [x, y])
-            for i in range(4):
-                fx, fy = tr.q[k, t, 3 + 2 * i: 5 + 2 * i]
-                fingers[i].center = (fx, fy)
-                d = np.array([x - fx, y - fy])
-                d = d / max(np.linalg.norm(d), 1e-9) * 0.01 * float(tr.f_n[k, t, i])
-                arrows[i].set_data([fx, fx + d[0]], [fy, fy + d[1]])
-            window = range(max(0, t - every + 1), t + 1)
-            bits = np.unpackbits(tr.detected[k, t - every + 1: t + 1] if t >= every else tr.detected[k, :t + 1],
-                                 axis=-1, bitorder="little")[:, :len(CHANNELS)]
-            evs = [names[tr.event[k, s]] for s in window if tr.event[k, s] >= 0]
-            evs += [CHANNELS[c] for c in np.flatnonzero(bits.any(axis=0))]
-            words = list(dict.fromkeys(evs))[:4]
-            text.set_text(" ".join(words[:2]) + "\n" + " ".join(words[2:]))
-            title.set_text(title.get_text().split(" θ")[0] + f" θ={th:.2f}")
-        return []
-
-    anim = FuncAnimation(fig, frame, frames=range(0, steps, every))
+    frames = []
+    for t in range(0, steps, every):
+        img = Image.new("RGB", (envs * px, 2 * px), "white")
+        draw = ImageDraw.Draw(img)
+        for r, label in enumerate(labels):
+            tr = results[label][1]
+            for k in range(envs):
+                ox, oy = k * px + px / 2, r * px + px / 2
+                pt = lambda xy: (ox + xy[0] * scale, oy - xy[1] * scale)  # noqa: E731
+                x, y, th = (float(v) for v in tr.q[k, t, :3])
+                rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+                draw.polygon([pt(c) for c in corners @ rot.T + [x, y]], fill="#b0b0b0")
+                for i in range(4):
+                    f = tr.q[k, t, 3 + 2 * i: 5 + 2 * i].astype(float)
+                    d = np.array([x, y]) - f
+                    d = d / max(np.linalg.norm(d), 1e-9) * 0.01 * float(tr.f_n[k, t, i])
+                    (cx, cy), rad = pt(f), p.finger_radius * scale
+                    draw.ellipse([cx - rad, cy - rad, cx + rad, cy + rad], fill=colours[i])
+                    draw.line([pt(f), pt(f + d)], fill="black", width=2)
+                lo = max(0, t - every + 1)
+                bits = np.unpackbits(tr.detected[k, lo:t + 1], axis=-1, bitorder="little")[:, :len(CHANNELS)]
+                evs = [names[e] for e in tr.event[k, lo:t + 1] if e >= 0]
+                evs = list(dict.fromkeys(evs + [CHANNELS[c] for c in np.flatnonzero(bits.any(axis=0))]))[:4]
+                draw.text((k * px + 4, r * px + 2), f"{label} #{k}  t={t * p.timestep:.2f}s  theta={th:.2f}", fill="black")
+                draw.text((k * px + 4, r * px + px - 24), " ".join(evs[:2]) + "\n" + " ".join(evs[2:]),
+                          fill="black")
+        frames.append(img)
+    os.makedirs(plot_dir, exist_ok=True)
     path = os.path.join(plot_dir, "manipulation.gif")
-    anim.save(path, writer=PillowWriter(fps=12), dpi=70)
-    plt.close(fig)
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=80, loop=0)
     return path
