@@ -277,7 +277,8 @@ def _gif(plot_dir: str, names: tuple[str, ...], results, p, envs: int = 3, every
                 bits = np.unpackbits(tr.detected[k, lo:t + 1], axis=-1, bitorder="little")[:, :len(CHANNELS)]
                 evs = [names[e] for e in tr.event[k, lo:t + 1] if e >= 0]
                 evs = list(dict.fromkeys(evs + [CHANNELS[c] for c in np.flatnonzero(bits.any(axis=0))]))[:4]
-                draw.text((k * px + 4, r * px + 2), f"{label} #{k}  t={t * p.timestep:.2f}s  theta={th:.2f}", fill="black")
+                head = f"{label} #{k}  t={t * p.timestep:.2f}s  theta={th:.2f}"
+                draw.text((k * px + 4, r * px + 2), head, fill="black")
                 draw.text((k * px + 4, r * px + px - 24), " ".join(evs[:2]) + "\n" + " ".join(evs[2:]),
                           fill="black")
         frames.append(img)
