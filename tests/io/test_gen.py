@@ -188,13 +188,31 @@ def test_xml_name_and_controllability():
     (('<State id="2"/>', '<State id="two"/>'), "bad state id 'two'", 9),
     (('x2="1"/>', 'x2="7"/>'), "transition on undeclared state id 7", 13),
     (('<Event name="b"/>', "<Event/>"), "<Event> without name=", 5),
+    (('<Transition x1="1" event="a"', '<Transition event="a"'), "<Transition> without x1=", 12),
+    (('x1="2" event="b" x2="1"/>', 'x1="2" event="b"/>'), "<Transition> without x2=", 13),
+    (('x1="2" event="b" x2="1"/>', 'x1="2" x2="1"/>'), "<Transition> without event=", 13),
+    (("<Initial/>", ""), "no initial state", None),
 ])
 def test_xml_errors_name_file_and_line(edit, message, line):
     text = XML_PLAIN.format(name="", ftype="").replace(*edit)
     with pytest.raises(InputError) as info:
         parse_gen(text, "bad.gen")
     assert (info.value.message, info.value.file, info.value.line) == (message, "bad.gen", line)
-    assert str(info.value).startswith(f"bad.gen:{line}")
+    assert str(info.value).startswith(f"bad.gen:{line}" if line else "bad.gen")
+
+
+def test_xml_states_section_and_truncation():
+    """libFAUDES also writes the state section as <States>; a document cut short is malformed at its end
+    (line and column)."""
+    text = XML_PLAIN.format(name="", ftype="").replace("StateSet>", "States>")
+    assert len(parse_gen(text, "s.gen").states) == 2
+    cut = XML_PLAIN.format(name="", ftype="").rsplit("</Generator>", 1)[0]
+    with pytest.raises(InputError) as info:
+        parse_gen(cut, "cut.gen")
+    assert info.value.message.startswith("malformed XML") and (info.value.line, info.value.column) == (15, 1)
+    with pytest.raises(InputError) as info:
+        parse_gen(text.replace('<Event name="a"/>', '<Event name="a"/ >'), "m.gen")
+    assert (info.value.line, info.value.column) == (4, 16)
 
 
 def test_read_gen_passes_controllability(tmp_path):
