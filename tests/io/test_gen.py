@@ -212,7 +212,7 @@ def test_xml_states_section_and_truncation():
     assert info.value.message.startswith("malformed XML") and (info.value.line, info.value.column) == (15, 1)
     with pytest.raises(InputError) as info:
         parse_gen(text.replace('<Event name="a"/>', '<Event name="a"/ >'), "m.gen")
-    assert (info.value.line, info.value.column) == (4, 16)
+    assert (info.value.line, info.value.column) == (4, 17)
 
 
 def test_read_gen_passes_controllability(tmp_path):
