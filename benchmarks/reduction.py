@@ -288,7 +288,10 @@ def table(data: dict[str, Any]) -> str:
     lines = [f"From `benchmarks/results/reduction.json` (`{data['settings']['command']}`, {data['finished_at']}; "
              f"{runner.machine_line(data['machine'])}). Cap {data['settings']['cap']:g} s per tool and size; "
              "seconds are the reduction alone. ✗: the reduced supervisor is not control-equivalent "
-             "(libFAUDES: R ‖ G has the closed but not the marked language of S/G).", "",
+             "(libFAUDES: R ‖ G has the closed but not the marked language of S/G). *crash*: the child died of "
+             "SIGSEGV/SIGABRT (libFAUDES' SupReduce on small models; for TCT on large ones possibly a failed "
+             "allocation under the address-space cap). *memory*: the address-space cap "
+             f"({data['settings']['mem_cap_mb'] / 1024:g} GB) or the tool's own memory limit.", "",
              "| family | size | supervisor states | symsup | TCT supreduce | libFAUDES SupReduce | symsup s | TCT s "
              "| libFAUDES s | symsup ≤ TCT |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---|"]
