@@ -8,7 +8,7 @@ from symsup import InputError
 from symsup.examples.random_models import random_automaton
 from symsup.explicit import equivalent
 from symsup.io.gen import format_gen, parse_gen, read_gen, write_gen
-from symsup.model.automaton import Event
+from symsup.model.automaton import Automaton, Event
 
 TOKEN = """% a comment
 <Generator> "M1"
@@ -151,6 +151,18 @@ def test_writer_output_is_stable_text():
     text = format_gen(a)
     assert text.startswith('<Generator name="M1" ftype="System">') and '"a" +C+' in text
     assert parse_gen(text).states == a.states
+
+
+def test_writer_text_exactly():
+    """libFAUDES' token layout, line by line; a state name that is not a symbol is written as its index."""
+    a = Automaton.build("A", {"go": True, "u": False}, [("x y", "go", "z"), ("z", "u", "x y")], "x y", ["z"],
+                        states=["x y", "z"])
+    assert format_gen(a).split("\n") == [
+        '<Generator name="A" ftype="System">', "", "<Alphabet>", '"go" +C+', '"u"', "</Alphabet>", "",
+        "<States>", "1", '"z"', "</States>", "", "<TransRel>", '1 "go" "z"', '"z" "u" 1', "</TransRel>", "",
+        "<InitStates>", "1", "</InitStates>", "", "<MarkedStates>", '"z"', "</MarkedStates>", "", "</Generator>", ""]
+    with pytest.raises(InputError, match="event name 'a b' cannot be written to a .gen file"):
+        format_gen(Automaton.build("B", {"a b": True}, [], "0", ["0"]))
 
 
 XML_PLAIN = """<?xml version="1.0" encoding="ISO-8859-1"?>
