@@ -30,6 +30,18 @@ def test_controllability_check():
     assert is_controllable([plant], [allows_u_once])
 
 
+def test_global_table_self_loops_outside_the_alphabet():
+    p = small_factory()
+    m1 = p.plants[0]
+    t = global_table(m1, p.events)
+    assert t.dtype == np.int32 and t.shape == (m1.num_states, len(p.events))
+    for e, ev in enumerate(p.events):
+        if ev.name in m1.event_index:
+            assert t[:, e].tolist() == m1.table()[:, m1.event_index[ev.name]].tolist()
+        else:
+            assert t[:, e].tolist() == list(range(m1.num_states))
+
+
 def test_synchronous_product_counts():
     p = small_factory()
     g = synchronous_product(p.plants)
