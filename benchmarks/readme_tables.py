@@ -12,6 +12,7 @@ script replaces the inside of each block from ``benchmarks/results/``:
 * ``orders``: one line from ``orders.json`` (one hard model under every static order);
 * ``scale``: ``scale.md`` (the largest models, ``benchmarks/scale.py``);
 * ``compare-trees``: ``compare_trees.md`` (this tree against a baseline, same run);
+* ``mutants``: ``mutants.md`` (the mutation score of the core, ``scripts/mutants.sh``);
 * ``cif-models``: ``cif_models.json`` (default settings) beside ``cif_models_escet.json`` (ESCET's order chain,
   no forward reachability), one row per model that ran;
 * ``reduction``: ``reduction.json`` (symsup.reduce against TCT's supreduce and libFAUDES' SupReduce) and, where
@@ -192,6 +193,8 @@ def blocks() -> dict[str, str]:
         out["symbolic-vs-explicit"] = symbolic_vs_explicit(data)
     if (RESULTS / "scale.md").exists():
         out["scale"] = (RESULTS / "scale.md").read_text().strip()
+    if (RESULTS / "mutants.md").exists():
+        out["mutants"] = (RESULTS / "mutants.md").read_text().strip()
     if (RESULTS / "compare_trees.md").exists():
         out["compare-trees"] = (RESULTS / "compare_trees.md").read_text().strip()
     if (RESULTS / "cif_models.json").exists():
