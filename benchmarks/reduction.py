@@ -283,6 +283,10 @@ def _secs(r: dict[str, Any] | None) -> str:
     return f"{r['seconds']:.3f}"
 
 
+def _gigabytes(mb: float | None) -> str:
+    return "" if mb is None else f" ({mb / 1024:g} GB)"
+
+
 def table(data: dict[str, Any]) -> str:
     """The comparison table (README and reduction.md)."""
     lines = [f"From `benchmarks/results/reduction.json` (`{data['settings']['command']}`, {data['finished_at']}; "
@@ -290,8 +294,8 @@ def table(data: dict[str, Any]) -> str:
              "seconds are the reduction alone. ✗: the reduced supervisor is not control-equivalent "
              "(libFAUDES: R ‖ G has the closed but not the marked language of S/G). *crash*: the child died of "
              "SIGSEGV/SIGABRT (libFAUDES' SupReduce on small models; for TCT on large ones possibly a failed "
-             "allocation under the address-space cap). *memory*: the address-space cap "
-             f"({data['settings']['mem_cap_mb'] / 1024:g} GB) or the tool's own memory limit.", "",
+             "allocation under the address-space cap). *memory*: the address-space cap"
+             f"{_gigabytes(data['settings'].get('mem_cap_mb'))} or the tool's own memory limit.", "",
              "| family | size | supervisor states | symsup | TCT supreduce | libFAUDES SupReduce | symsup s | TCT s "
              "| libFAUDES s | symsup ≤ TCT |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---|"]
