@@ -3,8 +3,8 @@
 :func:`closed_loop` enumerates, from the tables alone, the states the closed loop (plant ∧ Ψ) reaches from q0 and
 its transitions (numpy, breadth first); :func:`distances_to_enabled` gives, for every reached state and every
 controllable event σ, the fewest transitions (controllable or not) to a state where the closed loop enables σ;
-:func:`guide` packs both for JAX, and :func:`guide_distances` reads, inside a jitted step, the distances of the
-successors of q under every event.
+:func:`guide` packs both for JAX, and :func:`guide_distances` reads, inside a jitted step, the distances of q and
+of its successors under given events.
 """
 from __future__ import annotations
 
@@ -135,13 +135,13 @@ def guide(tables: DESTables, sizes: np.ndarray, events: np.ndarray | None = None
     return Guide(**{k: jnp.asarray(v) for k, v in arrays.items()})
 
 
-def guide_distances(g: Guide, tables: DESTables, q: jax.Array, target: jax.Array) -> tuple[jax.Array, jax.Array]:
-    """Distance from q, and from δ(q, σ_e) for every event e, to a state where event ``target`` is allowed:
-    (int32, int32[|Σ|]); :data:`UNREACHABLE` outside the closed loop."""
-    succ = tables.next[jnp.arange(q.shape[0]), q]                          # [C, E]
+def guide_distances(g: Guide, tables: DESTables, q: jax.Array, target: jax.Array,
+                    events: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """Distance from q, and from δ(q, σ_e) for each e of ``events`` (int32[K]), to a state where event
+    ``target`` is allowed: (int32, int32[K]); :data:`UNREACHABLE` outside the closed loop."""
+    succ = tables.next[jnp.arange(q.shape[0])[:, None], q[:, None], events[None, :]]   # [C, K]
     nq = jnp.where(succ >= 0, succ, q[:, None])
     codes = jnp.concatenate([jnp.dot(q, g.strides)[None], g.strides @ nq])
-
     col = jnp.maximum(g.column[target], 0)
     i = jnp.clip(jnp.searchsorted(g.codes, codes), 0, g.codes.shape[0] - 1)
     d = jnp.where(g.codes[i] == codes, g.dist[i, col].astype(jnp.int32), UNREACHABLE)

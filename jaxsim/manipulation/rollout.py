@@ -45,7 +45,8 @@ class Bridge:
     """DES event ↔ physics: ``command[e]`` (0: none), ``event[k]`` for channel k (−1: not in the plant),
     ``want``/``want_comp``: the scripted policy's conditions (event e is wanted where
     ``want[e, j, q[want_comp[e, j]]]`` for j = 0, 1, 2), ``priority[e]`` (lower first), ``partner[k]``: the
-    channel that undoes channel k (−1: none), ``guide``: the supervisor's closed-loop distances."""
+    channel that undoes channel k (−1: none), ``commands``: the events with a physics command, ``guide``: the
+    supervisor's closed-loop distances."""
 
     command: jax.Array
     event: jax.Array
@@ -53,6 +54,7 @@ class Bridge:
     want_comp: jax.Array
     priority: jax.Array
     partner: jax.Array
+    commands: jax.Array
     guide: paths.Guide
 
 
@@ -105,7 +107,8 @@ def make_bridge(comps: des.Components, tables: des.DESTables, cache_dir: str | N
             cond(e, 0, f"AGENT_{i}", state), cond(e, 1, "TASK", {"Done"} if kind == "retract" else not_done)
             if kind == "relocate":  # one relocation at a time: the others keep holding
                 cond(e, 2, "CONTACTS", {str(control.N_AGENTS)})
-    return Bridge(*(jnp.asarray(x) for x in (command, event, want, want_comp, priority, _partners())),
+    commands = np.flatnonzero((command > 0) & np.asarray(comps.controllable)).astype(np.int32)
+    return Bridge(*(jnp.asarray(x) for x in (command, event, want, want_comp, priority, _partners(), commands)),
                   guide=paths.guide(tables, comps.sizes, cache_dir=cache_dir))
 
 
@@ -114,7 +117,7 @@ def make_bridge(comps: des.Components, tables: des.DESTables, cache_dir: str | N
 class Metrics:
     """Per environment: task reached (orientation), violations, model mismatches (detections the DES refused:
     each disagreement once), detections (of plant events), resynchronised detections (dropped echoes of refused
-    ones), blocked (ever: nothing the
+    ones), blocked (ever, at the start of a step: nothing the
     loop allows and not marked), steps to done (−1 if never marked after reaching), commands issued (and how
     many followed the supervisor's paths), deepest finger-object penetration (m), final θ."""
 
@@ -141,10 +144,11 @@ def _policy(key, allowed, plant_ok, bridge: Bridge, tables: des.DESTables, q, ro
     first = lambda m: jnp.argmin(jnp.where(m, bridge.priority, 1 << 20))  # noqa: E731
     scripted_ok = allowed & want
     held = want & plant_ok & ~allowed
-    d0, d = paths.guide_distances(bridge.guide, tables, q, first(held))
-    d = jnp.where(allowed, d * (n + 1) + bridge.priority, 1 << 20)
+    d0, d = paths.guide_distances(bridge.guide, tables, q, first(held), bridge.commands)
+    d = jnp.where(allowed[bridge.commands], d * (n + 1) + bridge.priority[bridge.commands], 1 << 20)
     follow = jnp.any(held) & (jnp.min(d) < d0 * (n + 1))
-    goal = jnp.where(jnp.any(scripted_ok), first(scripted_ok), jnp.where(follow, jnp.argmin(d), -1))
+    goal = jnp.where(jnp.any(scripted_ok), first(scripted_ok),
+                     jnp.where(follow, bridge.commands[jnp.argmin(d)], -1))
     logits = jnp.where(allowed, 0.0, -jnp.inf)
     rand = jnp.where(jnp.any(allowed) & (jax.random.uniform(k2) < rate), jax.random.categorical(k1, logits), -1)
     explore = jax.random.uniform(k3) < epsilon
@@ -201,6 +205,7 @@ def _segment_one(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, su
     def body(c: Carry, t):
         s, d, pending, m = c.state, c.des, c.pending, c.metrics
         plant, en = allowed(d)
+        blocked = m.blocked | (~jnp.any(en) & ~des.is_marked(tables, d))
         ctrl = tables.controllable & (bridge.command > 0)
         e, guided = _policy(jax.random.fold_in(c.key, t), en & ctrl, plant & ctrl, bridge, tables, d.q,
                             s.ctrl.rotating, epsilon, rate)
@@ -212,7 +217,7 @@ def _segment_one(env: ManipulationEnv, tables: des.DESTables, bridge: Bridge, su
         reached = m.reached | s.levels.goal
         m = Metrics(reached=reached, violations=d.violations, mismatches=d.mismatches,
                     detections=m.detections + jnp.sum(det), resynced=m.resynced + resynced,
-                    blocked=m.blocked | (~jnp.any(allowed(d)[1]) & ~marked),
+                    blocked=blocked,
                     steps=jnp.where((m.steps < 0) & reached & marked, t + 1, m.steps),
                     commands=m.commands + (e >= 0), guided=m.guided + guided,
                     penetration=jnp.maximum(m.penetration, -jnp.min(s.contact.dist)), theta=s.pipeline_state.q[2])

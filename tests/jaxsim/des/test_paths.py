@@ -67,7 +67,8 @@ def test_jitted_lookup_reads_successor_distances():
     dist = paths.distances_to_enabled(loop, events)
     index = {tuple(q): i for i, q in enumerate(loop.states.tolist())}
     nxt = np.asarray(tables.next)
-    look = jax.jit(lambda q, t: paths.guide_distances(g, tables, q, t))
+    every = jnp.arange(nxt.shape[2], dtype=jnp.int32)
+    look = jax.jit(lambda q, t: paths.guide_distances(g, tables, q, t, every))
     rng = np.random.default_rng(0)
     for i in rng.choice(loop.states.shape[0], 20, replace=False):
         q = loop.states[i]
