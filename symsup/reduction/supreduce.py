@@ -49,7 +49,7 @@ DEFAULT_MAX_STATES = 5_000_000
 """The largest supervisor :func:`reduce` enumerates."""
 DEFAULT_TRIES = 32
 """Orders of the greedy merging tried by default per start (the supervisor's order, its reverse, then random)."""
-GREEDY_PAIR_LIMIT = 1_000_000
+GREEDY_PAIR_LIMIT = 8_000_000
 """Orders per start are also bounded by this many cell pairs: ⌊limit / k²⌋ orders (at least one) for k cells;
 the discrete start is used only where |X|² is within it."""
 
