@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import dd.autoref
 import dd.cudd
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -168,9 +169,14 @@ def test_pad_nodes_keeps_the_function(des):
     padded = D.pad_nodes(t.psi, t.psi.num_nodes + 17, t.psi.num_vars + 3)
     q = des.all_states(des.state_sizes(sup.problem))
     assert (des.evaluate_nodes(padded, q) == des.evaluate_nodes(t.psi, q)).all()
-    assert padded.var.shape == (t.psi.num_nodes + 17,)
-    with pytest.raises(ValueError):
-        D.pad_nodes(t.psi, 2, 0)
+    assert padded.var.shape == (t.psi.num_nodes + 17,) and padded.var_comp.shape == (t.psi.num_vars + 3,)
+    assert all(a.dtype == jnp.int32 for a in (padded.var, padded.low, padded.high, padded.var_comp))
+    assert int(padded.depth) == int(t.psi.depth)
+    same = D.pad_nodes(t.psi, t.psi.num_nodes, t.psi.num_vars)  # padding to the same size is allowed
+    assert (np.asarray(same.var) == np.asarray(t.psi.var)).all()
+    for nodes, nvars in ((2, t.psi.num_vars), (t.psi.num_nodes, t.psi.num_vars - 1)):
+        with pytest.raises(ValueError, match="^pad_nodes: cannot shrink a node table$"):
+            D.pad_nodes(t.psi, nodes, nvars)
 
 
 def test_node_table_depth_bounds_every_path():
