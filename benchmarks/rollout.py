@@ -3,8 +3,8 @@
 One *env-step* is one environment advancing one physics step (MJX, ``timestep`` 5 ms) with its controllers,
 detections, supervisor mask (supervised only) and DES update. Both rollouts run the same compiled program
 (supervision is a traced flag) with the same seeds, batch and policy; it is compiled ahead of time (timed as
-``compile_seconds``), then each figure is the best of ``--repeats`` runs. The overhead is
-1 − (supervised rate / unsupervised rate). Each run also records its outcome (orientation reached, violations,
+``compile_seconds``), then each figure is the best of ``--repeats`` runs, the two interleaved. The overhead is
+1 − (supervised rate / unsupervised rate): the programs are the same, so it measures the machine's noise. Each run also records its outcome (orientation reached, violations,
 model mismatches per detection, penetration), so solver settings can be compared on quality and speed:
 
     python benchmarks/rollout.py --json --out benchmarks/results/rollout.json
@@ -76,17 +76,18 @@ def main() -> None:
         carry = rollout.start(env, tables, keys)
         exe = f.lower(tables, bridge, jnp.asarray(True), carry, jnp.int32(0)).compile()
         compile_s = time.perf_counter() - t0
-        res = {}
-        for supervised in (False, True):
-            label = "supervised" if supervised else "unsupervised"
-            best = float("inf")
-            for _ in range(args.repeats):
+        res, times, metrics = {}, {False: [], True: []}, {}
+        for _ in range(args.repeats):            # interleaved, so both see the same machine load
+            for supervised in (False, True):
                 t0 = time.perf_counter()
                 end, _ = exe(tables, bridge, jnp.asarray(supervised), carry, jnp.int32(0))
-                m = jax.block_until_ready(end.metrics)
-                best = min(best, time.perf_counter() - t0)
-            m = jax.tree_util.tree_map(np.asarray, m)
-            res[label] = {"env_steps_per_second": args.envs * args.steps / best, "seconds": best,
+                metrics[supervised] = jax.block_until_ready(end.metrics)
+                times[supervised].append(time.perf_counter() - t0)
+        for supervised in (False, True):
+            label = "supervised" if supervised else "unsupervised"
+            m = jax.tree_util.tree_map(np.asarray, metrics[supervised])
+            res[label] = {"env_steps_per_second": args.envs * args.steps / min(times[supervised]),
+                          "seconds": min(times[supervised]), "all_seconds": times[supervised],
                           "env_steps": args.envs * args.steps,
                           "reached": float(m.reached.mean()), "violations": int(m.violations.sum()),
                           "mismatches": int(m.mismatches.sum()), "detections": int(m.detections.sum()),
