@@ -127,7 +127,7 @@ def plant_enabled_rows(model: Efa, rows: np.ndarray) -> np.ndarray:
         np.asarray(rows, dtype=np.int64))
 
 
-def explicit_graph(sup: Supervisor, max_states: int) -> Supervisor:
+def explicit_graph(sup: Supervisor) -> Supervisor:
     """``sup`` itself when it is explicit; else the explicit engine's supervisor of the same model (supC is
     unique, so it is the same S, reachable part, enumerated by arrays instead of BDD picks)."""
     if sup.method == "explicit":
@@ -477,7 +477,7 @@ def reduce(sup: Supervisor, *, tries: int = DEFAULT_TRIES, seed: int = 0, max_st
     if sup.controlled_states > max_states:  # before any enumeration
         raise BudgetExceeded(f"reduce: the supervisor has {sup.controlled_states} states, more than max_states = "
                              f"{max_states} (the symbolic route: reduced guards)")
-    graph = explicit_graph(sup, max_states)
+    graph = explicit_graph(sup)
     data = control_data(graph, max_states)
     left = None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 0.0)
     cells, stats = reduce_data(data, tries=tries, seed=seed, time_limit=left, progress=progress)
