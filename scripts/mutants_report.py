@@ -51,7 +51,13 @@ def main() -> int:
         print(row(module, c))
     print(row("all", total))
     save(per_module, total, survivors)
+    others = [name for name, status in survivors if status != "survived"]
+    if others:
+        print(f"\nnot killed, not survived ({len(others)}): " + ", ".join(f"{n} ({s})" for n, s in survivors
+                                                                       if s != "survived"))
     for name, status in survivors:
+        if status != "survived":
+            continue
         print(f"\n--- {status}: {name}")
         shown = subprocess.run([str(ROOT / ".venv/bin/mutmut"), "show", name], cwd=ROOT, capture_output=True,
                                text=True)
