@@ -58,3 +58,59 @@ def test_observers_track_without_blocking(tmp_path: Path) -> None:
     assert observed.num_states == 4 and not observed.bad.any()
     assert original.bad.any()  # the requirement made some states bad before
     assert synthesize(model, method="explicit").controlled_states == 1
+
+
+SMALL = """// a model whose text the writer must keep: trailing blanks after the last newline-free line
+controllable c;
+plant automaton p:
+  location a: initial; marked; edge c goto b;
+  location b: edge c goto a;
+end
+requirement automaton sup:  // the name the supervisor would take
+  location: initial; marked; edge c;
+end
+requirement invariant not p.b;   """
+
+
+def test_written_file_is_the_input_plus_the_supervisor(tmp_path: Path, monkeypatch) -> None:
+    """The output is the input text (trailing newlines trimmed, nothing else) and one supervisor automaton
+    named apart from the model's declarations; it is written atomically: a temporary file beside the target,
+    then os.replace."""
+    from symsup.cif import write_controlled
+    from symsup.cif.writer import supervisor_automaton
+    src = tmp_path / "small.cif"
+    src.write_text(SMALL + "\n\n", encoding="utf-8")
+    model = load(src)
+    sup = synthesize(model)
+    replaced = []
+    real_replace = __import__("os").replace
+    monkeypatch.setattr("symsup.cif.writer.os.replace", lambda a, b: (replaced.append((a, b)), real_replace(a, b)))
+    out = tmp_path / "out" / "small.ctrlsys.cif"
+    out.parent.mkdir()
+    write_controlled(model, sup, out)
+    text = out.read_text(encoding="utf-8")
+    automaton = supervisor_automaton(model, sup)
+    assert text == SMALL + "\n\n" + automaton + "\n"
+    assert automaton.startswith("supervisor automaton sup2:") and "edge c when false;" in automaton
+    (tmp, target), = replaced
+    assert Path(target) == out and Path(tmp).parent == out.parent
+    assert Path(tmp).name.startswith(".small.ctrlsys.cif.") and tmp.endswith(".tmp")
+    assert synthesize(load(out)).controlled_states == sup.controlled_states == 1
+
+
+def test_a_failed_write_leaves_nothing_behind(tmp_path: Path, monkeypatch) -> None:
+    from symsup.cif import write_controlled
+    src = tmp_path / "small.cif"
+    src.write_text(SMALL, encoding="utf-8")
+    model = load(src)
+    sup = synthesize(model)
+    out = tmp_path / "small.ctrlsys.cif"
+    out.write_text("previous result")
+
+    def fail(a, b):
+        raise OSError("disk full")
+    monkeypatch.setattr("symsup.cif.writer.os.replace", fail)
+    with pytest.raises(OSError, match="disk full"):
+        write_controlled(model, sup, out)
+    assert out.read_text() == "previous result" and sorted(p.name for p in tmp_path.iterdir()) == [
+        "small.cif", "small.ctrlsys.cif"]
