@@ -96,3 +96,25 @@ def test_reduced_state_map_and_mismatch():
     other = reduce(synthesize(small_factory_chain(2, 2), method="explicit"))
     with pytest.raises(ValueError, match="reduced supervisor"):
         D.compile_supervisor(sup, reduced=other)
+
+
+def test_reduced_state_map_marks_states_off_x_row_by_row():
+    """In one batch, rows of X get (q, cell) and rows of the plant off X (valid component states, but not in
+    supC) get −1 throughout; the others are untouched."""
+    sup = synthesize(dining_philosophers(4), method="explicit")
+    red = reduce(sup)
+    comps = D.des_components(sup.model, sup)
+    from jaxsim.des.compile import with_reduced
+    c = with_reduced(comps, [n for n, _ in sup.model.events], red)
+    inside = np.asarray(sup.state_tuples())
+    sizes = [v.size for v in sup.model.variables]
+    grid = np.stack(np.meshgrid(*[np.arange(s) for s in sizes], indexing="ij"), -1).reshape(-1, len(sizes))
+    known = {tuple(r) for r in inside.tolist()}
+    outside = np.array([r for r in grid.tolist() if tuple(r) not in known][:5])
+    assert len(outside) == 5 and (comps.des_states(outside) >= 0).all()  # valid plant states, just not in X
+    batch = np.concatenate([outside[:2], inside, outside[2:]])
+    q = c.des_states(batch)
+    assert q.dtype == np.int32
+    assert (q[:2] == -1).all() and (q[-3:] == -1).all()
+    assert np.array_equal(q[2:-3, -1], red.cells) and len(set(red.cells.tolist())) > 1
+    assert np.array_equal(q[2:-3, :-1], comps.des_states(inside))
