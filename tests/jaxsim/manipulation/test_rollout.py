@@ -5,7 +5,10 @@ import subprocess
 import sys
 import textwrap
 
+import dataclasses
+
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -45,6 +48,14 @@ def test_supervised_has_no_violations_unsupervised_does(loop, env):
     # heavy exploration makes Ψ hold wanted events back: the policy then follows the supervisor (never without Ψ)
     assert out[True].guided.sum() > 0 and out[False].guided.sum() == 0
     assert rollout._build.cache_info().currsize == builds + 1       # one compiled program for both runs
+    # a new supervisor of the same shapes (here Ψ enabling everything) runs in that program without a retrace
+    f = rollout.compiled(env, 16, 300, epsilon=0.5, rate=0.2, chunk=8)
+    traced = f._cache_size()
+    everything = dataclasses.replace(tables, psi=dataclasses.replace(
+        tables.psi, words=jnp.full_like(tables.psi.words, 0xFFFFFFFF)))
+    m, _ = rollout.run(env, everything, bridge, keys, 300, supervised=True, epsilon=0.5, rate=0.2, chunk=8)
+    assert int(np.asarray(m.violations).sum()) > 0                  # the new Ψ was used (it allows violations)
+    assert f._cache_size() == traced == 1 and rollout._build.cache_info().currsize == builds + 1
     for m in out.values():
         assert m.resynced.sum() <= m.mismatches.sum() <= m.detections.sum() and m.detections.min() > 0
 
