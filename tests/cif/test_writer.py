@@ -114,3 +114,49 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path: Path, monkeypatch) -> No
         write_controlled(model, sup, out)
     assert out.read_text() == "previous result" and sorted(p.name for p in tmp_path.iterdir()) == [
         "small.cif", "small.ctrlsys.cif"]
+
+
+GOLDEN_MODEL = """controllable start, stop, $event;
+uncontrollable done;
+enum Mode = AUTO, MANUAL, SERVICE;
+plant automaton m:
+  disc Mode mode in any;
+  disc int[0..3] n = 0;
+  disc bool busy = false;
+  location idle: initial; marked;
+    edge start when n < 3 do n := n + 1, busy := true goto run;
+    edge $event do mode := MANUAL goto off;
+  location run: edge done do busy := false goto idle; edge stop goto idle;
+  location off: edge start goto idle;
+end
+requirement invariant not (m.n = 3 and m.mode = SERVICE);
+requirement invariant m.off => m.n < 2;
+requirement start needs m.mode != AUTO or m.n = 0;
+"""
+# Checked by hand: under AUTO only n = 0 → 1 is possible, so AUTO with n = 2 is outside the controlled states
+# and the guard may admit it; SERVICE may not reach n = 3 (n = 2 → 3 disabled); $event leads to off, where n < 2.
+GOLDEN_SUPERVISOR = """supervisor automaton sup:
+  location:
+    initial;
+    marked;
+    edge start when ((m.idle or m.run) and m.mode = AUTO and (m.n = 0 or m.n = 2)) or ((m.idle or m.run) and \
+m.mode = MANUAL) or ((m.idle or m.run) and m.mode = SERVICE and (m.n = 0 or m.n = 1)) or m.off;
+    edge stop when true;
+    edge $event when (m.n = 0 or m.n = 1);
+end"""
+
+
+def test_the_supervisor_text_is_stable(tmp_path: Path) -> None:
+    """The exact text of the symbolic engine's supervisor (its guards are simplified against the controlled
+    states; the explicit engine's cubes are larger, and both must mean the same): keyword names escaped
+    ($event), location and value alternatives parenthesised, cubes merged over a variable's values, a guard that
+    is always true written as true."""
+    from symsup.cif.writer import supervisor_automaton
+    path = tmp_path / "golden.cif"
+    path.write_text(GOLDEN_MODEL)
+    model = load(path)
+    for method in ("symbolic", "explicit"):
+        sup = synthesize(model, method=method)
+        if method == "symbolic":
+            assert supervisor_automaton(model, sup) == GOLDEN_SUPERVISOR
+        assert check_written_guards(model, sup, tmp_path / f"{method}.cif") is None
