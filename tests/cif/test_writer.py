@@ -160,3 +160,30 @@ def test_the_supervisor_text_is_stable(tmp_path: Path) -> None:
         if method == "symbolic":
             assert supervisor_automaton(model, sup) == GOLDEN_SUPERVISOR
         assert check_written_guards(model, sup, tmp_path / f"{method}.cif") is None
+
+
+@pytest.mark.parametrize("folder", ["src", 's"r\\c'])
+def test_imports_are_re_pointed_from_the_output(tmp_path: Path, folder: str) -> None:
+    """Imports (at the top and inside a group) are rewritten relative to where the output is written (quotes
+    and backslashes of the path escaped); the rest of the text is untouched, and the written file loads and
+    gives the same supervisor."""
+    from symsup.cif import write_controlled
+    (tmp_path / folder / "lib").mkdir(parents=True)
+    (tmp_path / folder / "lib" / "plant.cif").write_text(
+        "controllable c;\nplant automaton p:\n  location a: initial; marked; edge c goto b;\n"
+        "  location b: edge c goto a;\nend\n")
+    (tmp_path / folder / "lib" / "req.cif").write_text(
+        "requirement automaton r:\n  location x: initial; marked; edge c goto y;\n  location y: edge c goto x;\nend\n")
+    main = tmp_path / folder / "main.cif"
+    main.write_text('import "lib/plant.cif";\ngroup g:\n  import "lib/req.cif";\nend\n')
+    model = load(main)
+    sup = synthesize(model)
+    out = tmp_path / "out" / "deeper" / "main.ctrlsys.cif"
+    out.parent.mkdir(parents=True)
+    write_controlled(model, sup, out)
+    head = out.read_text().split("\n\n")[0]
+    quoted = folder.replace("\\", "\\\\").replace('"', '\\"')
+    assert head == f'import "../../{quoted}/lib/plant.cif";\ngroup g:\n  import "../../{quoted}/lib/req.cif";\nend'
+    again = load(out)
+    assert [a.name for a in again.efa.automata] == ["p", "g.r", "sup"]
+    assert synthesize(again).controlled_states == sup.controlled_states == 2
