@@ -11,7 +11,7 @@ from symsup.examples.random_models import random_problem as shared_random_proble
 from symsup.examples.textbook import small_factory, small_factory_chain
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
-from symsup.symbolic import FIXPOINT_ORDERS, ORDERS, STRATEGIES, synthesize
+from symsup.symbolic import FIXPOINT_ORDERS, ORDERS, STRATEGIES, fixpoints, synthesize
 
 from symbolic_helpers import closed_loop, random_problem, tuples
 
@@ -210,3 +210,30 @@ def test_single_guard_equals_the_full_derivation(seed):
     assert single == first.guards and "guards" in first.stats["phase_seconds"]
     with pytest.raises(SymsupError, match="not a controllable event"):
         first.guard("no such event")
+
+
+def test_chaining_counts_its_passes():
+    """G: 0 -a-> 1, 1 marked, one cluster. Forward reach: pass 1 adds {1}, pass 2 adds nothing (2). Backward
+    within C = {0, 1}: pass 1 adds {0}, pass 2 nothing, then (under a constraint) one more pass from all of Z
+    to confirm (3); reach(S) likewise (3); one supC round."""
+    p = Problem([Automaton.build("G", {"a": True}, [("0", "a", "1")], "0", ["1"])])
+    sup = synthesize(p, strategy="chaining")
+    assert sup.stats["iterations"] == {"supc": 1, "reach(G||E)": 2, "nonblocking": 3, "reach(S)": 3}
+
+
+def test_chaining_counts_accumulate_over_rounds_and_progress_names_the_phase(monkeypatch):
+    """Each nonblocking fixpoint takes at least two passes (one that adds, one that confirms), and the count
+    is over all supC rounds; the budget (time, nodes, progress) is told the phase and the pass number."""
+    ladder = Problem([Automaton.build("L", {"go": True, "to": True, "back": True, "u": False},
+                                      [("0", "go", "y2"), ("y2", "to", "x2"), ("x2", "u", "y1"), ("x2", "back", "0"),
+                                       ("y1", "to", "x1"), ("x1", "u", "d"), ("x1", "back", "0")], "0", ["0"])])
+    sup = synthesize(ladder, strategy="chaining")
+    rounds = sup.stats["iterations"]["supc"]
+    assert rounds >= 3 and sup.stats["iterations"]["nonblocking"] >= 2 * rounds
+    ticks: list[tuple[str, int]] = []
+    tick = fixpoints.Budget.tick
+    monkeypatch.setattr(fixpoints.Budget, "tick", lambda self, phase, it, *a, **k: (
+        ticks.append((phase, it)), tick(self, phase, it, *a, **k))[1])
+    synthesize(Problem([Automaton.build("G", {"a": True}, [("0", "a", "1")], "0", ["1"])]), strategy="chaining")
+    assert [t for t in ticks if t[0] == "reach(G||E)"] == [("reach(G||E)", 1), ("reach(G||E)", 2)]
+    assert [it for ph, it in ticks if ph == "nonblocking"] == [1, 2, 3]
