@@ -221,7 +221,7 @@ def test_chaining_counts_its_passes():
     assert sup.stats["iterations"] == {"supc": 1, "reach(G||E)": 2, "nonblocking": 3, "reach(S)": 3}
 
 
-def test_chaining_counts_accumulate_over_rounds_and_progress_names_the_phase(monkeypatch):
+def test_chaining_counts_accumulate_over_rounds_and_the_budget_is_told_the_pass(monkeypatch):
     """Each nonblocking fixpoint takes at least two passes (one that adds, one that confirms), and the count
     is over all supC rounds; the budget (time, nodes, progress) is told the phase and the pass number."""
     ladder = Problem([Automaton.build("L", {"go": True, "to": True, "back": True, "u": False},
