@@ -231,3 +231,50 @@ def test_read_gen_passes_controllability(tmp_path):
     path = tmp_path / "plain.gen"
     path.write_text(XML_PLAIN.format(name="", ftype=""), encoding="latin-1")
     assert read_gen(path, {"b": True}).controllable == {"b"}
+
+
+TOKEN_PLAIN = """<Generator name="G7" ftype="System">
+<Alphabet>
+"a" +C+
+</Alphabet>
+<States>
+"x#1" "a#b#2" 3
+</States>
+<TransRel>
+"x" "a" "a#b"
+2 "a" 3
+</TransRel>
+<InitStates> "x" </InitStates>
+<MarkedStates> 3 </MarkedStates>
+</Generator>
+"""
+
+
+def test_token_format_attributes_and_state_indices():
+    """The name and kind come from <Generator>'s attributes; states are "name#index" (split at the last #),
+    bare indices name unnamed states; a transition may refer to either."""
+    a = parse_gen(TOKEN_PLAIN, "t.gen")
+    assert a.name == "G7" and a.controllable == {"a"}
+    assert a.states == ("x", "a#b", "3") and set(a.transitions) == {(0, 0, 1), (1, 0, 2)}
+    assert a.states[a.initial] == "x" and [a.states[q] for q in a.marked] == ["3"]
+
+
+@pytest.mark.parametrize("edit, message, line", [
+    (('"x" "a" "a#b"', '"x" "a" "a#b <'), "unexpected character '\"'", 9),
+    (('2 "a" 3', '2 "a" 7'), "undeclared state index 7", 10),
+    (('"a#b#2"', '"#2"'), "bad state token '#2'", 6),
+    (('"a#b#2"', '"ab#"'), "bad state token 'ab#'", 6),
+    (('<Generator name="G7" ftype="System">', '<Alphabet>'), "expected <Generator>, found 'Alphabet'", 1),
+    (('<Generator name="G7" ftype="System">', '"G7"'), "expected <Generator>, found 'G7'", 1),
+    (('<Generator name="G7" ftype="System">', '<Foo>'), "expected <Generator>, found 'Foo'", 1),
+])
+def test_token_errors_name_file_and_line(edit, message, line):
+    with pytest.raises(InputError) as info:
+        parse_gen(TOKEN_PLAIN.replace(*edit), "bad.gen")
+    assert (info.value.message, info.value.file, info.value.line) == (message, "bad.gen", line)
+
+
+def test_unexpected_end_of_file_names_the_last_line():
+    with pytest.raises(InputError) as info:
+        parse_gen("<Generator>\n<Alphabet> a \n\n", "cut.gen")
+    assert (info.value.message, info.value.file, info.value.line) == ("unexpected end of file", "cut.gen", 4)
