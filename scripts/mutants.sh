@@ -10,6 +10,21 @@ bash scripts/setup.sh
 .venv/bin/python -c "import mutmut" 2>/dev/null || .venv/bin/pip install -q -e '.[sim,test,mutation]'
 export SYMSUP_CI=1  # the strict environment of CI: derandomised fuzzing, missing parts fail
 if [[ "${1:-}" != "--report" ]]; then
+    # mutmut copies the sources once and then tracks only the .py files: keep the rest of an existing copy (the
+    # CIF grammar, bundled models) current
+    .venv/bin/python - <<'PY'
+import filecmp, shutil, tomllib
+from pathlib import Path
+cfg = tomllib.loads(Path("pyproject.toml").read_text())["tool"]["mutmut"]
+dest = Path(cfg["mutants_dir"])
+for root in cfg["source_paths"] if dest.is_dir() else []:
+    for f in Path(root).rglob("*"):
+        if f.is_file() and f.suffix not in (".py", ".pyc") and "__pycache__" not in f.parts:
+            t = dest / f
+            if not t.exists() or not filecmp.cmp(f, t, shallow=False):
+                t.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(f, t)
+PY
     # mutmut redraws one progress line; the log keeps it, the terminal gets its last state
     .venv/bin/mutmut run --max-children "${MUTANTS_JOBS:-$(nproc)}" "$@" </dev/null | tee ../symsup-mutants.log \
         | tr '\r' '\n' | awk 'NR % 200 == 0 { print; fflush() }' || true
