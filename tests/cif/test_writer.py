@@ -69,7 +69,7 @@ end
 requirement automaton sup:  // the name the supervisor would take
   location: initial; marked; edge c;
 end
-requirement invariant not p.b;   """
+requirement invariant not p.b;   // X"""
 
 
 def test_written_file_is_the_input_plus_the_supervisor(tmp_path: Path, monkeypatch) -> None:

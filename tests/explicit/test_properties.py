@@ -48,7 +48,14 @@ def test_synchronous_product_counts():
     assert g.num_states == 9 and g.num_transitions == 24
     assert g.name == "product" and synchronous_product(p.plants, "M").name == "M"
     assert g.states[g.initial] == "I.I" and set(g.states) == {f"{a}.{b}" for a in "IWD" for b in "IWD"}
-    assert [g.states[q] for q in sorted(g.marked)] == ["I.I"]
+    assert [g.states[q] for q in sorted(g.marked)] == ["I.I"] and g.events == p.events
+
+
+def test_synchronous_product_names_states_apart_when_dotted_names_collide():
+    a = Automaton.build("A", {"e": True}, [("p.q", "e", "p")], "p.q", ["p"], states=["p.q", "p"])
+    b = Automaton.build("B", {"e": True}, [("r", "e", "q.r")], "r", ["q.r"], states=["r", "q.r"])
+    g = synchronous_product([a, b])  # "p.q" + "r" and "p" + "q.r" would both read "p.q.r"
+    assert g.states == ("x0", "x1") and g.num_transitions == 1 and g.marked == frozenset({1})
 
 
 SEEDS = range(150)

@@ -204,6 +204,7 @@ def test_xml_name_and_controllability():
     (('x1="2" event="b" x2="1"/>', 'x1="2" event="b"/>'), "<Transition> without x2=", 13),
     (('x1="2" event="b" x2="1"/>', 'x1="2" x2="1"/>'), "<Transition> without event=", 13),
     (("<Initial/>", ""), "no initial state", None),
+    (('<State id="2"/>', '<State id="1"/>'), "state index 1 declared twice", 9),
 ])
 def test_xml_errors_name_file_and_line(edit, message, line):
     text = XML_PLAIN.format(name="", ftype="").replace(*edit)
@@ -278,3 +279,17 @@ def test_unexpected_end_of_file_names_the_last_line():
     with pytest.raises(InputError) as info:
         parse_gen("<Generator>\n<Alphabet> a \n\n", "cut.gen")
     assert (info.value.message, info.value.file, info.value.line) == ("unexpected end of file", "cut.gen", 4)
+
+
+def test_xml_flags_and_foreign_elements():
+    """A plain Generator with <Controllable/> flags takes them (not the caller's controllability); elements in
+    places the format does not give them (an <Info> block holding events, states, flags and a nested
+    <Generator>) are ignored."""
+    flagged = XML_PLAIN.format(name="", ftype="").replace('<Event name="a"/>', '<Event name="a"><Controllable/></Event>')
+    assert parse_gen(flagged, "f.gen", {"b": True}).controllable == {"a"}
+    foreign = XML_PLAIN.format(name=' name="G"', ftype="").replace(
+        "<Alphabet>", '<Info><Generator name="inner"/><Event name="z"/><State id="9"/><Initial/><Marked/>'
+        '<Controllable/></Info>\n<Alphabet>', 1)
+    a, b = parse_gen(foreign, "x.gen"), parse_gen(XML_PLAIN.format(name=' name="G"', ftype=""), "x.gen")
+    assert (a.name, a.events, a.states, a.initial, a.marked, a.transitions) == (
+        b.name, b.events, b.states, b.initial, b.marked, b.transitions)
