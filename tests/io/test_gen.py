@@ -293,3 +293,28 @@ def test_xml_flags_and_foreign_elements():
     a, b = parse_gen(foreign, "x.gen"), parse_gen(XML_PLAIN.format(name=' name="G"', ftype=""), "x.gen")
     assert (a.name, a.events, a.states, a.initial, a.marked, a.transitions) == (
         b.name, b.events, b.states, b.initial, b.marked, b.transitions)
+
+
+def test_token_format_defaults_ranges_and_section_errors():
+    """A <Generator> without attributes is named "Generator" (or by the word after it) and, without flags, is
+    plain: the caller's controllability applies; with ftype="System" only the +C+ flags do. <Consecutive> a b </Consecutive>
+    declares unnamed states a..b."""
+    body = ("<Alphabet> a b +C+ </Alphabet>\n<States> <Consecutive> 1 3 </Consecutive> </States>\n"
+            "<TransRel> 1 a 2 2 b 3 </TransRel>\n<InitStates> 1 </InitStates>\n<MarkedStates> 3 </MarkedStates>\n"
+            "</Generator>\n")
+    unflagged = body.replace(" +C+", "")
+    plain = parse_gen("<Generator>\n" + unflagged, "p.gen", {"a": True})
+    assert plain.name == "Generator" and plain.controllable == {"a"} and plain.states == ("1", "2", "3")
+    assert parse_gen("<Generator> G9\n" + unflagged, "p.gen").name == "G9"
+    assert parse_gen('<Generator ftype="System">\n' + unflagged, "s.gen", {"a": True}).controllable == set()
+    assert parse_gen('<Generator ftype="System">\n' + body, "s.gen", {"a": True}).controllable == {"b"}
+    cases = [("<States> <Consecutive> 1 3 </Consecutive> </States>", "<States> 1 2 3 </Alphabet>",
+              "expected </States>, found </Alphabet>", 3),
+             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> 1 x </Consecutive>", None, 3),
+             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> x 3 </Consecutive>", None, 3),
+             ("<Alphabet> a b +C+ </Alphabet>", "<Alphabet> a b +C+ a </Alphabet>", "event 'a' declared twice", 2)]
+    for old, new, message, line in cases:
+        with pytest.raises(InputError) as info:
+            parse_gen(("<Generator>\n" + body).replace(old, new), "bad.gen")
+        assert info.value.file == "bad.gen" and info.value.line == line, (new, info.value)
+        assert message is None or info.value.message == message
