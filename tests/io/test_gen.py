@@ -310,11 +310,22 @@ def test_token_format_defaults_ranges_and_section_errors():
     assert parse_gen('<Generator ftype="System">\n' + body, "s.gen", {"a": True}).controllable == {"b"}
     cases = [("<States> <Consecutive> 1 3 </Consecutive> </States>", "<States> 1 2 3 </Alphabet>",
               "expected </States>, found </Alphabet>", 3),
-             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> 1 x </Consecutive>", None, 3),
-             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> x 3 </Consecutive>", None, 3),
+             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> 1 x </Consecutive>", "malformed <Consecutive> range", 3),
+             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> x 3 </Consecutive>", "malformed <Consecutive> range", 3),
+             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> 1 3 4", "malformed <Consecutive> range", 3),
+             ("<Consecutive> 1 3 </Consecutive>", "<Foo> 1 2 3", "unexpected <Foo> in <States>", 3),
+             ("<Consecutive> 1 3 </Consecutive>", "<Foo/> 1 2 3", "unexpected <Foo> in <States>", 3),
+             ("<Consecutive> 1 3 </Consecutive>", "1 2 3 </Consecutive>", "expected </States>, found </Consecutive>",
+              3),
              ("<Alphabet> a b +C+ </Alphabet>", "<Alphabet> a b +C+ a </Alphabet>", "event 'a' declared twice", 2)]
     for old, new, message, line in cases:
         with pytest.raises(InputError) as info:
             parse_gen(("<Generator>\n" + body).replace(old, new), "bad.gen")
         assert info.value.file == "bad.gen" and info.value.line == line, (new, info.value)
-        assert message is None or info.value.message == message
+        assert info.value.message == message
+    # a range keeps its indices: states 5..7, and a transition by index
+    ranged = parse_gen("<Generator>\n<Alphabet> a </Alphabet>\n<States> <Consecutive> 5 7 </Consecutive> </States>\n"
+                       "<TransRel> 5 a 7 </TransRel>\n<InitStates> 5 </InitStates>\n</Generator>", "r.gen")
+    assert ranged.states == ("5", "6", "7") and ranged.transitions == ((0, 0, 2),)
+    with pytest.raises(InputError, match="unexpected end of file"):
+        parse_gen("<Generator>", "e.gen")
