@@ -132,7 +132,6 @@ def _parse_tokens(text: str, file: str) -> tuple[str, list[tuple[str, bool | Non
     trans: list[tuple[_Tok, _Tok, _Tok]] = []
     init: list[_Tok] = []
     marked: list[_Tok] = []
-    seen_sections: set[str] = set()
 
     def items(section: str) -> Iterator[_Tok]:
         """Tokens of a section up to its end tag; ``<Consecutive> a b`` ranges expand to word tokens."""
@@ -160,12 +159,10 @@ def _parse_tokens(text: str, file: str) -> tuple[str, list[tuple[str, bool | Non
                 raise InputError(f"expected </Generator>, found </{t.value}>", file, t.line)
             break
         if t.kind == "empty":
-            seen_sections.add(t.value)
             continue
         if t.kind != "begin":
             raise InputError(f"unexpected token {t.value!r}", file, t.line)
         sec = t.value
-        seen_sections.add(sec)
         if sec == "Alphabet":
             for it in items(sec):
                 if it.kind == "option":

@@ -329,3 +329,20 @@ def test_token_format_defaults_ranges_and_section_errors():
     assert ranged.states == ("5", "6", "7") and ranged.transitions == ((0, 0, 2),)
     with pytest.raises(InputError, match="unexpected end of file"):
         parse_gen("<Generator>", "e.gen")
+
+
+def test_token_format_flags_and_remaining_errors():
+    """+c+ declares an event uncontrollable (so the file is typed and the caller's map is ignored); flags inside
+    a transition row are skipped; the remaining errors name their cause, file and line."""
+    base = ("<Generator>\n<Alphabet> a +c+ b </Alphabet>\n<States> x y </States>\n<TransRel> x a y +X+ </TransRel>\n"
+            "<InitStates> x </InitStates>\n</Generator>")
+    a = parse_gen(base, "f.gen", {"a": True, "b": True})
+    assert a.controllable == set() and a.transitions == ((0, 0, 1),)
+    for old, new, message, line in [
+            ("</Generator>", "</Alphabet>", "expected </Generator>, found </Alphabet>", 6),
+            ("<InitStates>", '"stray" <InitStates>', "unexpected token 'stray'", 5),
+            ("<Alphabet> a +c+ b", "<Alphabet> +C+ a b", "flag +C+ before any event", 2),
+            ("<States> x y </States>", "<States> x y\nx </States>", "state 'x' declared twice", 4)]:
+        with pytest.raises(InputError) as info:
+            parse_gen(base.replace(old, new), "bad.gen")
+        assert (info.value.message, info.value.file, info.value.line) == (message, "bad.gen", line), new
