@@ -1,5 +1,7 @@
-"""The score of the last mutmut run (scripts/mutants.sh): per module, the share of mutants killed or explained
-as equivalent, then each surviving mutant with its diff (``mutmut show``). Equivalent mutants are listed, with
+"""The score of the last mutmut run (scripts/mutants.sh): per module, of the mutants that were run, the share
+killed (a test failed), timed out (the tests ran 3x longer than clean: an endless loop) or explained as
+equivalent; "no tests" (no selected test reaches the function) counts against the score; "not run" mutants are
+listed apart. Then each surviving mutant with its diff (``mutmut show``). Equivalent mutants are listed, with
 the reason, in scripts/mutants_equivalent.txt (one ``name  reason`` per line). The table and the machine go to
 benchmarks/results/mutants.{json,md} (the README's ``mutants`` block)."""
 from __future__ import annotations
@@ -45,7 +47,8 @@ def main() -> int:
             if status in ("survived", "timeout", "suspicious", "no tests"):
                 survivors.append((name, status))
     total = Counter()
-    print(f"{'module':34} {'mutants':>8} {'killed':>7} {'equiv.':>7} {'survived':>9} {'other':>6} {'score':>7}")
+    print(f"{'module':34} {'mutants':>8} {'not run':>8} {'killed':>7} {'timeout':>8} {'equiv.':>7} {'survived':>9} "
+          f"{'no tests':>9} {'score':>7}")
     for module, c in per_module.items():
         total.update(c)
         print(row(module, c))
@@ -74,22 +77,30 @@ def save(per_module: dict[str, Counter], total: Counter, survivors: list[tuple[s
             "equivalent": equivalent(), "tests": CONFIG["pytest_add_cli_args_test_selection"]}
     out = ROOT / "benchmarks" / "results" / "mutants"
     write_text_atomic(out.with_suffix(".json"), json.dumps(data, indent=1) + "\n")
-    lines = [f"From `{data['command']}` ({machine_line(data['machine'])}).", "",
-             "| module | mutants | killed | equivalent | survived | other | killed or equivalent |",
-             "|---|---:|---:|---:|---:|---:|---:|"]
+    lines = [f"From `{data['command']}` ({machine_line(data['machine'])}). Score: of the mutants run, the share "
+             "killed, timed out or equivalent.", "",
+             "| module | mutants | not run | killed | timeout | equivalent | survived | no tests | score |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for label, c in [*per_module.items(), ("**all**", total)]:
-        n = sum(c.values())
-        other = n - c["killed"] - c["equivalent"] - c["survived"]
-        lines.append(f"| {label} | {n} | {c['killed']} | {c['equivalent']} | {c['survived']} | {other} | "
-                     f"{100 * (c['killed'] + c['equivalent']) / max(n, 1):.1f}% |")
+        n, run, detected = counts(c)
+        lines.append(f"| {label} | {n} | {n - run} | {c['killed']} | {c['timeout']} | {c['equivalent']} | "
+                     f"{c['survived']} | {c['no tests']} | {100 * detected / run:.1f}% |" if run else
+                     f"| {label} | {n} | {n} | | | | | | – |")
     write_text_atomic(out.with_suffix(".md"), "\n".join(lines) + "\n")
 
 
-def row(label: str, c: Counter) -> str:
+def counts(c: Counter) -> tuple[int, int, int]:
+    """(mutants, run, detected): detected = killed + timeout + equivalent."""
     n = sum(c.values())
-    other = n - c["killed"] - c["equivalent"] - c["survived"]
-    score = f"{100 * (c['killed'] + c['equivalent']) / n:.1f}%" if n else "–"
-    return f"{label:34} {n:8} {c['killed']:7} {c['equivalent']:7} {c['survived']:9} {other:6} {score:>7}"
+    run = n - c["not checked"] - c["not generated"]
+    return n, run, c["killed"] + c["timeout"] + c["equivalent"]
+
+
+def row(label: str, c: Counter) -> str:
+    n, run, detected = counts(c)
+    score = f"{100 * detected / run:.1f}%" if run else "–"
+    return (f"{label:34} {n:8} {n - run:8} {c['killed']:7} {c['timeout']:8} {c['equivalent']:7} {c['survived']:9} "
+            f"{c['no tests']:9} {score:>7}")
 
 
 if __name__ == "__main__":
