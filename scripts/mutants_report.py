@@ -16,8 +16,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mutmut"]
 MUTANTS = (ROOT / CONFIG["mutants_dir"]).resolve()
-STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
-          24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", 37: "killed", None: "not checked"}
 
 
 def equivalent() -> dict[str, str]:
@@ -31,6 +29,7 @@ def equivalent() -> dict[str, str]:
 
 
 def main() -> int:
+    from mutmut.stats import status_by_exit_code  # mutmut's own reading of a mutant's exit code
     known = equivalent()
     per_module: dict[str, Counter] = defaultdict(Counter)
     survivors = []
@@ -40,7 +39,7 @@ def main() -> int:
             per_module[module]["not generated"] += 1
             continue
         for name, code in json.loads(meta.read_text())["exit_code_by_key"].items():
-            status = STATUS.get(code, "suspicious")
+            status = status_by_exit_code[code]
             if status == "survived" and name in known:
                 status = "equivalent"
             per_module[module][status] += 1
@@ -54,14 +53,11 @@ def main() -> int:
         print(row(module, c))
     print(row("all", total))
     save(per_module, total, survivors)
-    others = [name for name, status in survivors if status != "survived"]
+    others = [f"{name} ({status})" for name, status in survivors if status != "survived"]
     if others:
-        print(f"\nnot killed, not survived ({len(others)}): " + ", ".join(f"{n} ({s})" for n, s in survivors
-                                                                       if s != "survived"))
-    for name, status in survivors:
-        if status != "survived":
-            continue
-        print(f"\n--- {status}: {name}")
+        print(f"\nnot killed, not survived ({len(others)}): " + ", ".join(others))
+    for name in (name for name, status in survivors if status == "survived"):
+        print(f"\n--- survived: {name}")
         shown = subprocess.run([str(ROOT / ".venv/bin/mutmut"), "show", name], cwd=ROOT, capture_output=True,
                                text=True)
         print(shown.stdout.strip() or shown.stderr.strip())
@@ -93,7 +89,7 @@ def counts(c: Counter) -> tuple[int, int, int]:
     """(mutants, run, detected): detected = killed + timeout + equivalent."""
     n = sum(c.values())
     run = n - c["not checked"] - c["not generated"]
-    return n, run, c["killed"] + c["timeout"] + c["equivalent"]
+    return n, run, c["killed"] + c["caught by type check"] + c["timeout"] + c["equivalent"]
 
 
 def row(label: str, c: Counter) -> str:

@@ -52,13 +52,11 @@ def rows_by_name(variables, rows: np.ndarray, names: list[str]) -> set[tuple[int
 
 
 def closed_loop_automaton(space: StateSpace) -> Automaton:
-    events = space.efa.events
-    used = sorted({int(e) for e in space.event})
-    index = {e: k for k, e in enumerate(used)}
-    return Automaton("closed loop", tuple(Event(events[e][0], events[e][1]) for e in used),
+    """The explored closed loop as an automaton over the model's events (one initial state)."""
+    return Automaton("closed loop", tuple(Event(n, c) for n, c in space.efa.events),
                      tuple(str(i) for i in range(space.num_states)), int(space.initial_index[0]),
                      frozenset(np.flatnonzero(space.marked).tolist()),
-                     tuple((int(s), index[int(e)], int(d)) for s, e, d in zip(space.src, space.event, space.dst)))
+                     tuple(zip(space.src.tolist(), space.event.tolist(), space.dst.tolist())))
 
 
 def deterministic(space: StateSpace) -> bool:
