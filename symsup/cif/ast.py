@@ -73,6 +73,13 @@ class Call:
 
 
 @dataclass(frozen=True, eq=False)
+class Received:
+    """``?``: the value received over a channel (only in the updates of a receiving edge)."""
+
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
 class ListLit:
     items: tuple["Expr", ...]
     pos: Pos
@@ -91,7 +98,7 @@ class Index:
     pos: Pos
 
 
-Expr = Union[BoolLit, IntLit, NameRef, Unary, Binary, IfExpr, Switch, Call, ListLit, SetLit, Index]
+Expr = Union[BoolLit, IntLit, NameRef, Unary, Binary, IfExpr, Switch, Call, ListLit, SetLit, Index, Received]
 
 
 # -- types ----------------------------------------------------------------------------------------------------
@@ -129,6 +136,8 @@ class EventDecl:
     name: str
     controllable: bool
     pos: Pos
+    channel: bool = False  # an event with a data type (``void``: a channel without data)
+    data: "TypeSyn | None" = None  # the channel's data type (None: void)
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,6 +166,15 @@ class ConstDecl:
 class AlgDecl:
     name: str
     type: TypeSyn
+    value: Expr | None  # None: defined by equations (of its scope, or of every location of its automaton)
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class Equation:
+    """``equation x = e`` for an algebraic variable ``x`` declared without a value (derivatives: unsupported)."""
+
+    name: str
     value: Expr
     pos: Pos
 
@@ -218,6 +236,8 @@ class Edge:
     updates: tuple[Assign, ...]
     target: str | None
     pos: Pos
+    comms: tuple[str | None, ...] = ()  # per event: "!" send, "?" receive, None synchronise (empty: all None)
+    sent: tuple["Expr | None", ...] = ()  # per event: the value sent (``e!v``), else None
 
 
 @dataclass(frozen=True, eq=False)
@@ -228,6 +248,7 @@ class Location:
     invariants: tuple[Invariant, ...]
     edges: tuple[Edge, ...]
     pos: Pos
+    equations: tuple[Equation, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -277,7 +298,7 @@ class Import:
     token_end: int = field(default=-1, compare=False)
 
 
-Decl = Union[EventDecl, EnumDecl, TypeDecl, ConstDecl, AlgDecl, InputDecl, DiscDecl, Predicates, Invariant,
+Decl = Union[EventDecl, EnumDecl, TypeDecl, ConstDecl, AlgDecl, Equation, InputDecl, DiscDecl, Predicates, Invariant,
              EventSet, Automaton, Group, Instantiation, Import]
 
 

@@ -186,14 +186,17 @@ class _Builder:
                 if j + 1 < len(items) and isinstance(items[j + 1], Token) and str(items[j + 1]) == "=":
                     out.append(ast.AlgDecl(self.ident(items[j]), ty, self.expr(items[j + 2]), self.pos(items[j])))
                     j += 3
-                else:
-                    raise self.unsupported("algebraic variable without a value", items[j])
+                else:  # defined by equations (resolve.py checks that they exist)
+                    out.append(ast.AlgDecl(self.ident(items[j]), ty, None, self.pos(items[j])))
+                    j += 1
             return out
         if h == "input":
             ty = self.type(k[1])
             return [ast.InputDecl(self.ident(i), ty, self.pos(i)) for i in self.flat(k[2])]
-        if h in ("cont", "equation"):
-            raise self.unsupported("continuous variable" if h == "cont" else "equation", head)
+        if h == "equation":
+            return self.equations(k[1])
+        if h == "cont":
+            raise self.unsupported("continuous variable", head)
         if h in ("initial", "marked"):
             return [ast.Predicates(h, self.flat_exprs(k[1]), self.pos(head))]
         if isinstance(head, Tree) and head.data == "invariant_decls":
@@ -203,13 +206,14 @@ class _Builder:
         # events
         ctrl = self.controllability(head)
         ev_type = next((c for c in k if isinstance(c, Tree) and c.data == "event_type"), None)
-        if ev_type is not None:
-            raise self.unsupported("channel (event with a data type)", ev_type)
         ids = next(c for c in k if isinstance(c, Tree) and c.data == "identifiers")
         if ctrl is None:
             raise self.unsupported("event without controllability (declare it controllable or uncontrollable)",
                                    t)
-        return [ast.EventDecl(self.ident(i), ctrl, self.pos(i)) for i in self.flat(ids)]
+        data = None
+        if ev_type is not None and isinstance(ev_type.children[0], Tree):
+            data = self.type(ev_type.children[0])
+        return [ast.EventDecl(self.ident(i), ctrl, self.pos(i), ev_type is not None, data) for i in self.flat(ids)]
 
     def invariant_decls(self, t: Tree) -> list:
         k = self.kids(t)
@@ -286,6 +290,7 @@ class _Builder:
         initial = marked = None
         invs: list = []
         edges: list = []
+        eqs: list = []
         elems = k[-1]
         if isinstance(elems, Tree) and elems.data == "location_elements":
             for el in self.flat(elems):
@@ -305,8 +310,18 @@ class _Builder:
                 elif h == "urgent":
                     raise self.unsupported("urgent location", head)
                 else:
-                    raise self.unsupported("equation", head)
-        return ast.Location(name, initial, marked, tuple(invs), tuple(edges), self.pos(t))
+                    eqs.extend(self.equations(ek[1]))
+        return ast.Location(name, initial, marked, tuple(invs), tuple(edges), self.pos(t), tuple(eqs))
+
+    def equations(self, t: Tree) -> list:
+        """``x = e`` equations (of algebraic variables); ``x' = e`` defines a derivative: unsupported."""
+        out = []
+        for eq in self.flat(t):
+            ek = eq.children
+            if str(ek[1]) == "'":
+                raise self.unsupported("derivative equation (continuous variable)", eq)
+            out.append(ast.Equation(self.ident(ek[0]), self.expr(ek[2]), self.pos(ek[0])))
+        return out
 
     def edge(self, ek: list) -> ast.Edge:
         core = ek[1]
@@ -314,14 +329,14 @@ class _Builder:
         ck = core.children
         if isinstance(ck[0], Token):
             raise self.unsupported("edge without events (tau)" if str(ck[0]) != "now" else "urgent edge", core)
-        events = []
+        events, comms, sent = [], [], []
         for ev in self.flat(ck[0]):
             ec = ev.children
             if isinstance(ec[0], Token) and str(ec[0]) == "tau":
                 raise self.unsupported("tau event", ec[0])
-            if len(ec) > 1:
-                raise self.unsupported("channel communication (send/receive)", ec[1])
             events.append(ast.NameRef(self.name(ec[0]), self.pos(ec[0])))
+            comms.append(str(ec[1]) if len(ec) > 1 else None)
+            sent.append(self.expr(ec[2]) if len(ec) > 2 else None)
         guards = () if not ck[1].children else self.flat_exprs(ck[1].children[1])
         if ck[2].children:
             raise self.unsupported("urgent edge (now)", ck[2])
@@ -337,7 +352,9 @@ class _Builder:
                     raise self.unsupported("multi-assignment or partial variable assignment", addr)
                 n = addr.children[0]
                 updates.append(ast.Assign(ast.NameRef(self.name(n), self.pos(n)), self.expr(uk[2]), self.pos(u)))
-        return ast.Edge(tuple(events), guards, tuple(updates), target, self.pos(ek[0]))
+        if not any(comms):
+            comms, sent = [], []
+        return ast.Edge(tuple(events), guards, tuple(updates), target, self.pos(ek[0]), tuple(comms), tuple(sent))
 
     # -- types --------------------------------------------------------------------------------------------------
     def type(self, t: Tree) -> ast.TypeSyn:
@@ -459,7 +476,9 @@ class _Builder:
                 else:
                     otherwise = self.expr(body[1])
                 return ast.Switch(self.expr(k[1]), tuple(cases), otherwise, p)
-            what = {"time": "time", "{": "set or dictionary literal", "<": "cast", "?": "receive value",
+            if h == "?":
+                return ast.Received(p)
+            what = {"time": "time", "{": "set or dictionary literal", "<": "cast",
                     "self": "self"}.get(h, h)
             raise self.unsupported(what, head)
         raise self.unsupported(d.replace("_", " "), t)

@@ -14,8 +14,8 @@ from typing import Any
 from symsup.cif import ast
 from symsup.cif.build import parse_specification
 from symsup.model.efa import (BOOL, TRUE, BoolT, Const, Efa, EfaAutomaton, EfaEdge, EnumT, Expr, IntT, ListT, Op,
-                            Type, Variable, VarRef, compatible)
-from symsup.cif.typecheck import Typer, error, fold
+                            Type, Variable, VarRef, compatible, support)
+from symsup.cif.typecheck import Typer, error, fold, substitute
 from symsup.errors import InputError
 
 
@@ -54,6 +54,8 @@ class Resolver:
         self.event_index: dict[int, int] = {}  # id(EventDecl) -> event index
         self.scopes: list[Scope] = []
         self.aut_loc_var: dict[int, int] = {}  # id(automaton scope) -> its location variable
+        self.channels: dict[int, tuple[ast.EventDecl, Scope]] = {}  # event index -> its channel declaration
+        self.comm: dict[int, list] = {}  # channel event -> [(kind "!"/"?", automaton, edge, sent value)]
 
     # -- phase 1: scopes and names --------------------------------------------------------------------------
     def declare(self, scope: Scope) -> None:
@@ -88,6 +90,8 @@ class Resolver:
         if isinstance(d, ast.EventDecl):
             self.event_index[id(d)] = len(self.events)
             self.events.append((scope.child_path(d.name), d.controllable))
+            if d.channel:
+                self.channels[len(self.events) - 1] = (d, scope)
             return [(d.name, Sym("event", d, scope, value=len(self.events) - 1))]
         if isinstance(d, ast.EnumDecl):
             t = EnumT(d.literals, scope.name)
@@ -208,17 +212,70 @@ class Resolver:
                 p, arg = sym.node
                 v = self.typer(sym.scope).expr(arg)
                 declared = self.type_of(p.type, sym.scope)
+            elif getattr(sym.node, "value", 0) is None:  # an algebraic variable defined by equations
+                d = sym.node
+                declared = self.type_of(d.type, sym.scope)
+                v = self._by_equations(d, sym.scope, declared)
             else:
                 d = sym.node
                 v = self.typer(sym.scope).expr(d.value)
                 declared = self.type_of(d.type, sym.scope)
                 if sym.what == "const" and not isinstance(v, Const):
                     raise error(f"the value of constant {d.name!r} cannot be computed statically", d.value.pos)
-            check_value(v, declared, getattr(sym.node, "value", None) or sym.node[1])
+            check_value(v, declared, getattr(sym.node, "value", None) or
+                        (sym.node if sym.what != "param" else sym.node[1]))
         finally:
             sym.busy = False
         sym.value = v
         return v
+
+    def _by_equations(self, d: ast.AlgDecl, scope: Scope, declared: Type) -> Expr:
+        """The value of algebraic variable ``d`` (declared without one) from its equation in ``scope``, or
+        from one equation in every location of its automaton (an ``if`` over the locations)."""
+        typer = self.typer(scope)
+        own = [e for e in scope.decls if isinstance(e, ast.Equation) and e.name == d.name]
+        per_loc = [[e for e in loc.equations if e.name == d.name] for loc in scope.locations]
+        if len(own) > 1:
+            raise error(f"algebraic variable {d.name!r} has more than one equation", own[1].pos)
+        if own:
+            if any(per_loc):
+                raise error(f"algebraic variable {d.name!r} has an equation in its scope and in a location",
+                            next(e for es in per_loc for e in es).pos)
+            v = typer.expr(own[0].value)
+            check_value(v, declared, own[0].value)
+            return v
+        if scope.kind != "automaton" or not scope.locations:
+            raise error(f"algebraic variable {d.name!r} has no value and no equation", d.pos)
+        values: list[Expr] = []
+        for loc, es in zip(scope.locations, per_loc):
+            if not es:
+                raise error(f"algebraic variable {d.name!r} has no equation in location "
+                            f"{loc.name or '(nameless)'!r} of {scope.name!r}", loc.pos)
+            if len(es) > 1:
+                raise error(f"algebraic variable {d.name!r} has more than one equation in location "
+                            f"{loc.name or '(nameless)'!r}", es[1].pos)
+            v = typer.expr(es[0].value)
+            check_value(v, declared, es[0].value)
+            values.append(v)
+        out = values[-1]
+        for li in range(len(values) - 2, -1, -1):
+            out = fold("ite", (self._at(scope, li), values[li], out), declared if not isinstance(declared, IntT)
+                       else IntT(None, None))
+        return out
+
+    def _check_equations(self, s: Scope) -> None:
+        """Every equation defines an algebraic variable of its own scope that was declared without a value."""
+        def check(e: ast.Equation) -> None:
+            sym = s.symbols.get(e.name)
+            if sym is None or sym.what != "alg" or sym.scope is not s or sym.node.value is not None:
+                raise error(f"equation for {e.name!r}: not an algebraic variable declared without a value in "
+                            f"{s.name or 'the specification'!r}", e.pos)
+        for d in s.decls:
+            if isinstance(d, ast.Equation):
+                check(d)
+        for loc in s.locations:
+            for e in loc.equations:
+                check(e)
 
     def type_of(self, t: ast.TypeSyn, scope: Scope) -> Type:
         if isinstance(t, ast.BoolTypeSyn):
@@ -285,6 +342,7 @@ class Resolver:
         for s in automata_scopes:
             s.index = len(efa.automata)
             efa.automata.append(self._automaton(s, efa))
+        self._expand_channels(efa)
         for s in self.scopes:
             self._scope_predicates(s, efa)
         for v_i, v in enumerate(self.variables):
@@ -317,6 +375,11 @@ class Resolver:
                 self._invariant(inv, s, efa, at)
             for e in loc.edges:
                 guard = typer.conjunction(e.guards)
+                received = None
+                if "?" in e.comms:
+                    ev = self.event_of(e.events[e.comms.index("?")], s)
+                    received = self._received(ev, e.events[e.comms.index("?")])
+                utyper = typer if received is None else Typer(typer.lookup, received)
                 if e.target is None:
                     tgt = li
                 elif e.target in loc_names:
@@ -335,14 +398,20 @@ class Resolver:
                     if sym.value in seen:
                         raise error(f"variable {a.target.name!r} assigned twice on one edge", a.target.pos)
                     seen.add(sym.value)
-                    val = typer.expr(a.value)
+                    val = utyper.expr(a.value)
                     var = self.variables[sym.value]
                     if not compatible(val.type, var.type):
                         raise error(f"type error: cannot assign {val.type} to {a.target.name!r} of type {var.type}",
                                     a.value.pos)
                     updates.append((sym.value, val))
-                for ev_ref in e.events:
-                    edges.append(EfaEdge(self.event_of(ev_ref, s), li, tgt, guard, tuple(updates)))
+                for j, ev_ref in enumerate(e.events):
+                    ev = self.event_of(ev_ref, s)
+                    comm = e.comms[j] if e.comms else None
+                    if comm is None:
+                        edges.append(EfaEdge(ev, li, tgt, guard, tuple(updates)))
+                        continue
+                    self._communication(s, ev, ev_ref, comm, e.sent[j], EfaEdge(ev, li, tgt, guard, tuple(updates)),
+                                        typer, len(efa.automata))
         alphabet = {e.event for e in edges}
         monitors: set[int] = set()
         for d in s.decls:
@@ -370,8 +439,93 @@ class Resolver:
         return EfaAutomaton(s.name, kind, tuple(loc_names), loc_var, frozenset(alphabet), frozenset(monitors),
                             edges, own)
 
+    # -- channels --------------------------------------------------------------------------------------------------
+    def _received(self, ev: int, ref: ast.NameRef) -> Expr:
+        """The placeholder for ``?`` on a receiving edge of channel ``ev`` (variable -1 of its data type)."""
+        if ev not in self.channels:
+            raise error(f"cannot receive on {ref.name!r}: not a channel (an event with a data type)", ref.pos)
+        d, scope = self.channels[ev]
+        if d.data is None:
+            return VarRef(-1, BOOL)  # void: a ``?`` in the updates is reported by the type checks below
+        return VarRef(-1, self.type_of(d.data, scope))
+
+    def _communication(self, s: Scope, ev: int, ref: ast.NameRef, comm: str, sent: ast.Expr | None,
+                       edge: EfaEdge, typer: Typer, aut: int) -> None:
+        """Record a send (``!``) or receive (``?``) edge of channel ``ev`` for :meth:`_expand_channels`."""
+        if ev not in self.channels:
+            raise error(f"cannot {'send' if comm == '!' else 'receive'} on {ref.name!r}: not a channel (an event "
+                        f"with a data type)", ref.pos)
+        if s.aut_kind != "plant":
+            raise error(f"unsupported: channel communication (send/receive) in a {s.aut_kind} automaton", ref.pos)
+        d, scope = self.channels[ev]
+        value = None
+        if comm == "!":
+            if d.data is None and sent is not None:
+                raise error(f"channel {ref.name!r} is void: it sends no value", sent.pos)
+            if d.data is not None:
+                if sent is None:
+                    raise error(f"sending on channel {ref.name!r} needs a value ({ref.name}!value)", ref.pos)
+                value = typer.expr(sent)
+                want = self.type_of(d.data, scope)
+                if not compatible(value.type, want):
+                    raise error(f"type error: sending {value.type} over channel {ref.name!r} of type {want}",
+                                sent.pos)
+        elif d.data is None:
+            for _v, u in edge.updates:
+                if -1 in support(u):
+                    raise error(f"channel {ref.name!r} is void: there is no received value", ref.pos)
+        self.comm.setdefault(ev, []).append((comm, aut, edge, value, ref.pos))
+
+    def _expand_channels(self, efa: Efa) -> None:
+        """Channels as ESCET's linearization sees them: each transition of channel c has one sender edge,
+        one receiving automaton (a different one) and every automaton that synchronises on c. Each
+        (sender edge, receiver automaton) pair becomes an event of its own named c (the first keeps c's
+        index), on which the sender takes just that edge, the receiver any of its receiving edges (``?``
+        replaced by the sent value) and each synchronising automaton any of its c-edges."""
+        for ev, comms in sorted(self.comm.items()):
+            syncers = [i for i, a in enumerate(efa.automata) if ev in a.alphabet]
+            for _k, a_i, _e, _v, pos in comms:
+                if a_i in syncers:
+                    raise error(f"unsupported: automaton {efa.automata[a_i].name!r} both synchronises on and "
+                                f"sends or receives over channel {self.events[ev][0]!r}", pos)
+            senders = [(a, e, v) for k, a, e, v, _p in comms if k == "!"]
+            receivers: dict[int, list[EfaEdge]] = {}
+            for k, a, e, _v, _p in comms:
+                if k == "?":
+                    receivers.setdefault(a, []).append(e)
+            variants = [(a, e, v, b) for a, e, v in senders for b in receivers if b != a]
+            if not variants:  # no sender/receiver pair: the channel never communicates
+                a = efa.automata[comms[0][1]]
+                a.alphabet = a.alphabet | {ev}
+                continue
+            for j, (a, e, v, b) in enumerate(variants):
+                if j == 0:
+                    eid = ev
+                else:
+                    eid = len(self.events)
+                    self.events.append(self.events[ev])
+                    for table in (efa.plant_needs, efa.requirement_needs):
+                        if ev in table:
+                            table[eid] = list(table[ev])
+                    for i in syncers:
+                        sy = efa.automata[i]
+                        sy.edges.extend(EfaEdge(eid, x.source, x.target, x.guard, x.updates)
+                                        for x in list(sy.edges) if x.event == ev)
+                        sy.alphabet = sy.alphabet | {eid}
+                        if ev in sy.monitors:
+                            sy.monitors = sy.monitors | {eid}
+                sa = efa.automata[a]
+                sa.edges.append(EfaEdge(eid, e.source, e.target, e.guard, e.updates))
+                sa.alphabet = sa.alphabet | {eid}
+                rb = efa.automata[b]
+                for r in receivers[b]:
+                    ups = r.updates if v is None else tuple((x, substitute(u, -1, v)) for x, u in r.updates)
+                    rb.edges.append(EfaEdge(eid, r.source, r.target, r.guard, ups))
+                rb.alphabet = rb.alphabet | {eid}
+
     def _scope_predicates(self, s: Scope, efa: Efa) -> None:
         typer = self.typer(s)
+        self._check_equations(s)
         for d in s.decls:
             if isinstance(d, ast.Predicates):
                 (efa.initial if d.kind == "initial" else efa.marked).append(typer.conjunction(d.preds))

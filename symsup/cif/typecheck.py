@@ -88,8 +88,9 @@ def evaluate_op(op: str, v: list) -> object:
 class Typer:
     """Converts AST expressions of one scope; ``lookup`` binds a name to an IR expression."""
 
-    def __init__(self, lookup: Lookup) -> None:
+    def __init__(self, lookup: Lookup, received: Expr | None = None) -> None:
         self.lookup = lookup
+        self.received = received  # what ``?`` stands for (the updates of a receiving edge), else None
 
     def predicate(self, e: ast.Expr) -> Expr:
         ir = self.expr(e)
@@ -189,6 +190,10 @@ class Typer:
             if not -n <= i < n:
                 raise error(f"list index {i} out of bounds for a list of size {n}", e.index.pos)
             return Const(base.value[i], base.type.element)  # type: ignore[index]
+        if isinstance(e, ast.Received):
+            if self.received is None:
+                raise error("'?' (received value) outside the updates of an edge that receives a value", e.pos)
+            return self.received
         if isinstance(e, ast.SetLit):
             raise error("unsupported: set value (only as the right side of 'in')", e.pos)
         raise error(f"unsupported: expression {type(e).__name__}", e.pos)
@@ -259,3 +264,13 @@ def _join(a: Type, b: Type) -> Type:
     if isinstance(a, IntT):
         return IntT(None, None)
     return a
+
+
+def substitute(e: Expr, var: int, value: Expr) -> Expr:
+    """``e`` with every reference to variable ``var`` replaced by ``value`` (folded again)."""
+    from symsup.model.efa import VarRef
+    if isinstance(e, VarRef):
+        return value if e.var == var else e
+    if isinstance(e, Op):
+        return fold(e.op, tuple(substitute(a, var, value) for a in e.args), e.type)
+    return e

@@ -12,16 +12,49 @@ from symsup.cif import ast
 from symsup.model.efa import BoolT, EnumT, Variable
 from symsup.cif.model import CifModel
 from symsup.cif.parser import GRAMMAR
+from symsup.errors import InputError
 from symsup.supervisor import Cube, Supervisor
 
 _KEYWORDS = frozenset(re.findall(r'"([a-z]+)"', GRAMMAR.read_text()))
 
 
-def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path) -> None:
-    """Write ``model`` with ``supervisor`` added to ``path`` (temp file, then ``os.replace``)."""
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+def default_output(model_path: str | Path) -> Path:
+    """ESCET's default output path: the input path less ``.cif``, plus ``.ctrlsys.cif``."""
+    p = str(model_path)
+    return Path((p[:-4] if p.endswith(".cif") else p) + ".ctrlsys.cif")
+
+
+def check_sup_name(name: str) -> None:
+    if not _IDENT.match(name) or name in _KEYWORDS:
+        raise InputError(f"--sup-name: {name!r} is not a valid CIF identifier")
+
+
+def check_namespace(namespace: str) -> None:
+    if not all(_IDENT.match(p) and p not in _KEYWORDS for p in namespace.split(".")):
+        raise InputError(f"--sup-namespace: {namespace!r} is not a dot-separated list of CIF identifiers")
+
+
+def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path, sup_name: str | None = None,
+                     namespace: str | None = None) -> str:
+    """Write ``model`` with ``supervisor`` added to ``path`` (temp file, then ``os.replace``); returns the
+    name the supervisor automaton got. ``sup_name`` (default ``sup``) is renamed ``NAME2``, ``NAME3``, ...
+    when it clashes with a top-level declaration (ESCET renames and warns); ``namespace`` (``a.b``) puts
+    the whole result in groups ``a`` and ``b``."""
     path = Path(path)
     text = _relocated_text(model, path.resolve().parent)
-    out = text.rstrip("\n") + "\n\n" + supervisor_automaton(model, supervisor) + "\n"
+    if sup_name is not None:
+        check_sup_name(sup_name)
+    if namespace:
+        check_namespace(namespace)
+    name = supervisor_name(model, sup_name or "sup")
+    body = text.rstrip("\n") + "\n\n" + supervisor_automaton(model, supervisor, name) + "\n"
+    out = body
+    if namespace:
+        parts = namespace.split(".")
+        out = "".join(f"group {_name(p)}:\n" for p in parts) + body + "end\n" * len(parts)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
     try:
         with os.fdopen(fd, "w", encoding="ascii") as f:
@@ -31,23 +64,35 @@ def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path) 
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+    return name
 
 
-def supervisor_automaton(model: CifModel, supervisor: Supervisor) -> str:
-    """The CIF text of the supervisor automaton."""
-    efa = model.efa
+def supervisor_name(model: CifModel, wanted: str = "sup") -> str:
+    """``wanted``, or ``wanted2``, ``wanted3``, ... when a top-level declaration already has that name."""
     taken = {d.name for d in model.spec.decls if hasattr(d, "name")}
-    name, k = "sup", 1
+    name, k = wanted, 1
     while name in taken:
         k += 1
-        name = f"sup{k}"
-    lines = [f"supervisor automaton {name}:"]
+        name = f"{wanted}{k}"
+    return name
+
+
+def supervisor_automaton(model: CifModel, supervisor: Supervisor, name: str | None = None) -> str:
+    """The CIF text of the supervisor automaton. The events a channel was split into (one per sender edge
+    and receiver, see :mod:`symsup.cif.resolve`) share the channel's name and get one edge, the union of
+    their guards."""
+    efa = model.efa
+    name = name or supervisor_name(model)
+    lines = [f"supervisor automaton {_name(name)}:"]
     if supervisor.initial_restricted():
         lines.append(f"  initial {_dnf(efa.variables, supervisor.initial_cubes())};")
     lines += ["  location:", "    initial;", "    marked;"]
+    guards: dict[str, list[Cube]] = {}
     for e, (ev, controllable) in enumerate(efa.events):
         if controllable and efa.participants(e):
-            lines.append(f"    edge {_name(ev)} when {_dnf(efa.variables, supervisor.guard_cubes(e))};")
+            guards.setdefault(ev, []).extend(supervisor.guard_cubes(e))
+    for ev, cubes in guards.items():
+        lines.append(f"    edge {_name(ev)} when {_dnf(efa.variables, cubes)};")
     lines.append("end")
     return "\n".join(lines)
 
