@@ -55,10 +55,144 @@ def engine_options(args: argparse.Namespace, progress: Callable[[str], None] | N
     return {**options, "progress": progress}
 
 
+ESCET_FIXED_POINT_ORDERS = ("nonblock-ctrl-reach", "nonblock-reach-ctrl", "ctrl-nonblock-reach", "ctrl-reach-nonblock",
+                            "reach-nonblock-ctrl", "reach-ctrl-nonblock")
+ESCET_STRATEGIES = {"saturation": "saturation", "chaining-fixed": "chaining", "chaining-workset": "chaining"}
+ESCET_STATS = ("bdd-gc-collect", "bdd-gc-resize", "bdd-perf-cache", "bdd-perf-cont", "ctrl-sys-states",
+               "bdd-perf-max-nodes", "timing", "max-memory")
+ESCET_SIMPLIFY = ("guards-plants", "guards-req-auts", "guards-se-excl-plant-invs", "guards-se-excl-req-invs",
+                  "guards-state-plant-invs", "guards-state-req-invs", "guards-ctrl-beh", "initial-unctrl",
+                  "initial-state-plant-invs")
+_EDGE_ORDERS = ("model", "reverse-model", "sorted", "reverse-sorted", "random")
+_ON = {"on": True, "true": True, "yes": True, "off": False, "false": False, "no": False}
+
+
+def escet_fixpoint_order(fixed_point_order: str | None, forward_reach: str | None, ours: str) -> str:
+    """Our ``--fixpoint-order`` from ESCET's ``--fixed-point-order`` and ``--forward-reach`` (docs/cif.md).
+
+    ESCET names all three computations and performs ``reach`` only with forward reachability on (off by
+    default); ours names the phases run: ``reach`` first (then also last, the count is of reachable states),
+    or last, or not at all."""
+    reach = None if forward_reach is None else _ON[forward_reach.lower()]
+    if fixed_point_order is None:
+        if reach is None:
+            return ours
+        core = "-".join(p for p in ours.split("-") if p != "reach")
+        return (ours if ours.endswith("reach") else f"{core}-reach") if reach else core
+    phases = fixed_point_order.split("-")
+    core = "-".join("nb" if p == "nonblock" else p for p in phases if p != "reach")
+    if not reach:
+        return core
+    return f"reach-{core}-reach" if phases[0] == "reach" else f"{core}-reach"
+
+
+def _escet_list(flag: str, value: str | None, allowed: tuple[str, ...]) -> list[str]:
+    """A comma-separated ESCET option value; ``+x``/``-x`` add to/remove from the defaults (``--bdd-simplify``)."""
+    if value is None:
+        return []
+    items = [v.strip() for v in value.split(",") if v.strip()]
+    plain = [v for v in items if v[0] not in "+-"]
+    if plain and len(plain) != len(items):
+        raise InputError(f"{flag}: replacements may not be combined with additions/removals (+/-)")
+    for v in items:
+        if v.lstrip("+-") not in allowed:
+            raise InputError(f"{flag}: unknown value {v.lstrip('+-')!r} (one of {', '.join(allowed)})")
+    if not plain and items:
+        chosen = list(allowed)
+        for v in items:
+            name = v[1:]
+            if v[0] == "+" and name not in chosen:
+                chosen.append(name)
+            elif v[0] == "-" and name in chosen:
+                chosen.remove(name)
+        return chosen
+    return plain
+
+
+def _escet_edge_order(flag: str, value: str | None) -> None:
+    """ESCET's edge orders: model, reverse-model, sorted, reverse-sorted, random[:SEED] or event names."""
+    if value is None or value in _EDGE_ORDERS:
+        return
+    if value.startswith("random:"):
+        if not value[7:].isdigit():
+            raise InputError(f"{flag}: random:SEED needs a non-negative integer seed, got {value[7:]!r}")
+        return
+    if not all(p.strip() for p in value.split(",")):
+        raise InputError(f"{flag}: {value!r} is not an edge order (model, reverse-model, sorted, reverse-sorted, "
+                         "random[:SEED] or event names separated by commas)")
+
+
+def escet_options(args: argparse.Namespace) -> dict[str, Any]:
+    """Validate the ESCET-named ``synth`` options and apply the ones with an effect to ``args`` (in place).
+    Returns what the JSON reports of them (``escet`` key, only the options given)."""
+    names = ("forward_reach", "fixed_point_order", "exploration_strategy", "edge_granularity",
+             "backward_edge_order", "forward_edge_order", "edge_order_duplicate_events", "state_req_invs",
+             "bdd_simplify", "sup_name", "sup_namespace", "stats")
+    given = {k: getattr(args, k) for k in names if getattr(args, k, None) is not None}
+    if not given:
+        return {}
+    if not args.model and set(given) - {"exploration_strategy", "fixed_point_order", "forward_reach", "stats"}:
+        raise InputError("--" + sorted(set(given) - {"exploration_strategy", "fixed_point_order", "forward_reach",
+                                                     "stats"})[0].replace("_", "-") + " applies to CIF models only")
+    if args.forward_reach is not None and args.forward_reach.lower() not in _ON:
+        raise InputError(f"--forward-reach: {args.forward_reach!r} is not on or off")
+    args.fixpoint_order = escet_fixpoint_order(args.fixed_point_order, args.forward_reach, args.fixpoint_order)
+    if args.exploration_strategy is not None:
+        args.strategy = ESCET_STRATEGIES[args.exploration_strategy]
+    _escet_edge_order("--backward-edge-order", args.backward_edge_order)
+    _escet_edge_order("--forward-edge-order", args.forward_edge_order)
+    simplify = _escet_list("--bdd-simplify", args.bdd_simplify, ESCET_SIMPLIFY) if args.bdd_simplify else []
+    stats = _escet_list("--stats", args.stats, ESCET_STATS)
+    if args.sup_name is not None:
+        from symsup.cif.writer import check_sup_name
+        check_sup_name(args.sup_name)
+    if args.sup_namespace is not None:
+        from symsup.cif.writer import check_namespace
+        check_namespace(args.sup_namespace)
+    out = {k: v for k, v in given.items() if k not in ("bdd_simplify", "stats")}
+    if args.bdd_simplify is not None:
+        out["bdd_simplify"] = simplify
+    if stats:
+        out["stats"] = stats
+    return out
+
+
+def escet_statistics(sup: Any, kinds: list[str], seconds: float) -> dict[str, Any]:
+    """ESCET's ``--stats`` kinds that symsup can report (docs/cif.md): controlled-system states, the peak of
+    used BDD nodes, CUDD's operation-cache counters, timing and the peak resident memory."""
+    out: dict[str, Any] = {}
+    if "ctrl-sys-states" in kinds:
+        out["ctrl-sys-states"] = int(sup.controlled_states)
+    if "bdd-perf-max-nodes" in kinds and sup.method == "symbolic":
+        out["bdd-perf-max-nodes"] = int(sup.stats.get("peak_nodes", 0))
+    if "bdd-perf-cache" in kinds and sup.method == "symbolic":
+        stat = getattr(getattr(sup, "backend", None), "_statistics", None)
+        info = stat() if stat is not None else {}
+        if "cache_lookups" in info:
+            out["bdd-perf-cache"] = {"lookups": int(info["cache_lookups"]), "hits": int(info["cache_hits"]),
+                                     "insertions": int(info.get("cache_insertions", 0))}
+    if "timing" in kinds:
+        out["timing"] = {"total_seconds": round(seconds, 6), **{k: round(v, 6) for k, v in
+                                                              sup.stats.get("phase_seconds", {}).items()}}
+    if "max-memory" in kinds:
+        import resource
+        out["max-memory"] = int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024
+    return out
+
+
 def cmd_synth(args: argparse.Namespace) -> int:
     import symsup
     progress = None if args.quiet else _stderr
     t0 = time.perf_counter()
+    escet = escet_options(args)
+    if args.output == DEFAULT_OUTPUT:
+        if not args.model:
+            raise InputError("-o without a path names the default output MODEL.ctrlsys.cif: give a CIF model")
+        from symsup.cif.writer import default_output
+        args.output = str(default_output(args.model))
+    elif args.output is None and args.model and (args.sup_name is not None or args.sup_namespace is not None):
+        from symsup.cif.writer import default_output  # a supervisor name asks for the controlled system
+        args.output = str(default_output(args.model))
     if args.model:
         if args.plant or args.spec:
             raise InputError("give either a CIF model or --plant/--spec files, not both")
@@ -68,6 +202,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
         model = load_problem(args.plant, args.spec or [])
     else:
         raise InputError("no plant given (use --plant P.gen ... or a MODEL.cif)")
+    _check_edge_orders(args, model)
     options = engine_options(args, progress)
     sup = symsup.synthesize(model, method=args.method, **options)
     budgets = {k: v for k, v in options.items() if k in ("max_nodes", "time_limit")}
@@ -101,11 +236,39 @@ def cmd_synth(args: argparse.Namespace) -> int:
     elif args.output:
         if args.model:
             from symsup.cif import write_controlled
-            write_controlled(model, sup, args.output)
+            name = write_controlled(model, sup, args.output, args.sup_name, args.sup_namespace)
+            if name != (args.sup_name or "sup") and not args.quiet:
+                _stderr(f"symsup: warning: supervisor automaton renamed to {name!r} (the name "
+                        f"{args.sup_name or 'sup'!r} is taken)")
+            result["output"] = args.output
+            result["supervisor_name"] = name
         else:
             write_gen(sup.to_automaton(Path(args.output).stem), args.output)
+    if escet:
+        result["escet"] = escet
+        if escet.get("stats"):
+            result["escet_stats"] = escet_statistics(sup, escet["stats"], time.perf_counter() - t0)
     _report(result, args.json)
     return 0
+
+
+DEFAULT_OUTPUT = "\0default"  # ``-o`` given without a path
+
+
+def _check_edge_orders(args: argparse.Namespace, model: Any) -> None:
+    """Custom ESCET edge orders name events of the model (each once unless duplicates are allowed)."""
+    for flag in ("backward_edge_order", "forward_edge_order"):
+        value = getattr(args, flag, None)
+        if value is None or value in _EDGE_ORDERS or value.startswith("random:") or not args.model:
+            continue
+        names = [p.strip() for p in value.split(",")]
+        known = {n for n, _ in model.efa.events}
+        for n in names:
+            if n not in known:
+                raise InputError(f"--{flag.replace('_', '-')}: unknown event {n!r}", args.model)
+        if len(set(names)) != len(names) and args.edge_order_duplicate_events != "allowed":
+            raise InputError(f"--{flag.replace('_', '-')}: an event is named twice (see "
+                             "--edge-order-duplicate-events)", args.model)
 
 
 def _report(result: dict[str, Any], as_json: bool) -> None:
@@ -181,12 +344,39 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--time-limit", type=float, help="time budget in seconds, none if not given (exit 3 when "
                    "exceeded)")
     s.add_argument("--json", action="store_true", help="print one JSON object")
-    s.add_argument("-o", "--output", help="write the supervisor (.gen, or .cif for a CIF model)")
+    s.add_argument("-o", "--output", nargs="?", const=DEFAULT_OUTPUT,
+                   help="write the supervisor (.gen, or .cif for a CIF model: the controlled system); -o without "
+                   "a path: MODEL.ctrlsys.cif")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     s.add_argument("--reduce", action="store_true", help="also reduce the supervisor (Su & Wonham): R with "
                    "L(R) ∩ L(G) = L(S/G), Lm(R) ∩ Lm(G) = Lm(S/G); -o then writes R (.gen)")
     s.add_argument("--minimal", nargs="*", metavar="A.gen", help="minimal behaviour A: check A ⊆ L(S/G) "
                    "(CIF: the model's minimal_* automata, or the automata NAME ...)")
+    e = s.add_argument_group("ESCET cifdatasynth options (docs/cif.md)")
+    e.add_argument("--forward-reach", metavar="on|off", help="forward reachability (ESCET; off: the count is of "
+                   "every controllable nonblocking state); not given: as --fixpoint-order says")
+    e.add_argument("--fixed-point-order", choices=ESCET_FIXED_POINT_ORDERS,
+                   help="ESCET's order of the fixed-point computations (reach only with --forward-reach on)")
+    e.add_argument("--exploration-strategy", choices=tuple(ESCET_STRATEGIES),
+                   help="ESCET's exploration strategy (chaining-*: our chaining, saturation: ours)")
+    e.add_argument("--edge-granularity", choices=("per-edge", "per-event"),
+                   help="accepted; symsup's relations are per event (clustered), the result is the same")
+    e.add_argument("--backward-edge-order", metavar="ORDER", help="accepted and checked; no effect (saturation "
+                   "orders the clusters by BDD level)")
+    e.add_argument("--forward-edge-order", metavar="ORDER", help="accepted and checked; no effect")
+    e.add_argument("--edge-order-duplicate-events", choices=("allowed", "disallowed"),
+                   help="whether a custom edge order may name an event twice")
+    e.add_argument("--state-req-invs", choices=("all-ctrl-beh", "per-edge"),
+                   help="accepted; state requirement invariants are enforced on the controlled behaviour")
+    e.add_argument("--bdd-simplify", metavar="LIST", help="ESCET's guard simplifications (checked; the written "
+                   "guards are simplified on the states where the plant enables the event)")
+    e.add_argument("--sup-name", metavar="NAME", help="name of the supervisor automaton (default sup); implies "
+                   "an output")
+    e.add_argument("--sup-namespace", metavar="NS", help="put the controlled system in groups NS (a.b); implies "
+                   "an output")
+    e.add_argument("--stats", metavar="LIST", help="ESCET statistics to report (ctrl-sys-states, "
+                   "bdd-perf-max-nodes, bdd-perf-cache, timing, max-memory; the others are accepted): JSON key "
+                   "escet_stats, else printed")
     s.set_defaults(func=cmd_synth)
 
     x = sub.add_parser("explain", help="why an event is disabled, why A ⊄ L(S/G), why G ‖ E blocks", **fmt)

@@ -307,3 +307,4 @@ class Specification:
     file: str
     text: str
     decls: tuple[Decl, ...]
+    body_start: int = 0  # offset in ``text`` after the specification's own annotations (``@@...``)

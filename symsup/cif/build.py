@@ -74,7 +74,9 @@ class _Builder:
     # -- specification and groups -------------------------------------------------------------------------------
     def specification(self, t: Tree) -> ast.Specification:
         body = next(c for c in t.children if isinstance(c, Tree) and c.data == "group_body")
-        return ast.Specification(self.file, self.text, self.group_body(body))
+        annos = next((c for c in t.children if isinstance(c, Tree) and c.data == "opt_double_annos"), None)
+        start = annos.meta.end_pos if annos is not None and not annos.meta.empty else 0
+        return ast.Specification(self.file, self.text, self.group_body(body), start)
 
     def group_body(self, t: Tree) -> tuple:
         decls: list = []

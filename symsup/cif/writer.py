@@ -52,9 +52,10 @@ def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path, 
     name = supervisor_name(model, sup_name or "sup")
     body = text.rstrip("\n") + "\n\n" + supervisor_automaton(model, supervisor, name) + "\n"
     out = body
-    if namespace:
+    if namespace:  # the specification's annotations stay at the top
         parts = namespace.split(".")
-        out = "".join(f"group {_name(p)}:\n" for p in parts) + body + "end\n" * len(parts)
+        head, rest = body[:model.files[0].body_start], body[model.files[0].body_start:]
+        out = head + "\n" + "".join(f"group {_name(p)}:\n" for p in parts) + rest + "end\n" * len(parts)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
     try:
         with os.fdopen(fd, "w", encoding="ascii") as f:
