@@ -148,7 +148,7 @@ def _parse_tokens(text: str, file: str) -> tuple[str, list[tuple[str, bool | Non
                 for i in range(int(a.value), int(b.value) + 1):
                     yield _Tok("word", str(i), a.line)
                 continue
-            if t.kind in ("begin", "empty", "end"):
+            if t.kind in ("begin", "empty"):  # (an end tag has returned above)
                 raise InputError(f"unexpected <{t.value}> in <{section}>", file, t.line)
             yield t
 
@@ -168,10 +168,9 @@ def _parse_tokens(text: str, file: str) -> tuple[str, list[tuple[str, bool | Non
                 if it.kind == "option":
                     if not events:
                         raise InputError(f"flag {it.value} before any event", file, it.line)
-                    flags = it.value.strip("+")
-                    if "C" in flags or "c" in flags:
+                    if "C" in it.value or "c" in it.value:  # +C+ controllable, +c+ uncontrollable
                         n, _, ln = events[-1]
-                        events[-1] = (n, "C" in flags, ln)
+                        events[-1] = (n, "C" in it.value, ln)
                         typed = True
                 else:
                     events.append((it.value, None, it.line))
@@ -211,7 +210,7 @@ def _build(name: str, events: list[tuple[str, bool | None, int]], states: _State
         if ev_names.count(n) > 1:
             raise InputError(f"event {n!r} declared twice", file, ln)
     if not typed and controllability is not None:
-        evs = tuple(Event(n, bool(controllability.get(n, False))) for n, _, _ in events)
+        evs = tuple(Event(n, bool(controllability.get(n))) for n, _, _ in events)
     else:
         evs = tuple(Event(n, bool(c)) for n, c, _ in events)
     ev_index = {e.name: i for i, e in enumerate(evs)}
@@ -246,7 +245,9 @@ def parse_gen(text: str, file: str = "<string>",
     taken from ``controllability`` when given (e.g. the plants' events), else every event is uncontrollable.
     """
     stripped = text.lstrip()
-    if stripped.startswith("<?xml") or re.search(r"<StateSet\b|<TransitionRelation\b", text):
+    if stripped.startswith("<?xml"):  # white space before the declaration, which expat refuses, is skipped
+        return _parse_xml(stripped, file, controllability, text[:len(text) - len(stripped)].count("\n"))
+    if re.search(r"<StateSet\b|<TransitionRelation\b", text):
         return _parse_xml(text, file, controllability)
     name, events, states, trans, init, marked, typed = _parse_tokens(text, file)
     t = [(states.resolve(a), b.value, states.resolve(c), a.line) for a, b, c in trans]
@@ -254,8 +255,12 @@ def parse_gen(text: str, file: str = "<string>",
                   [states.resolve(m) for m in marked], typed, file, controllability)
 
 
-def _parse_xml(text: str, file: str, controllability: Mapping[str, bool] | None) -> Automaton:
+def _parse_xml(text: str, file: str, controllability: Mapping[str, bool] | None, skipped_lines: int = 0) -> Automaton:
+    """libFAUDES' XML format; ``skipped_lines``: lines cut off before ``text`` (added to every line reported)."""
     parser = expat.ParserCreate("UTF-8")  # the text is already decoded; override the declared encoding
+
+    def line() -> int:
+        return parser.CurrentLineNumber + skipped_lines
     stack: list[str] = []
     name = "Generator"
     typed = False
@@ -268,19 +273,19 @@ def _parse_xml(text: str, file: str, controllability: Mapping[str, bool] | None)
 
     def need(attrs: dict, key: str, tag: str) -> str:
         if key not in attrs:
-            raise InputError(f"<{tag}> without {key}=", file, parser.CurrentLineNumber)
+            raise InputError(f"<{tag}> without {key}=", file, line())
         return attrs[key]
 
     def index(v: str) -> int:
         if not v.isdigit():
-            raise InputError(f"bad state id {v!r}", file, parser.CurrentLineNumber)
+            raise InputError(f"bad state id {v!r}", file, line())
         return int(v)
 
     def start(tag: str, attrs: dict) -> None:
         nonlocal name, typed
         parent = stack[-1] if stack else None
         stack.append(tag)
-        ln = parser.CurrentLineNumber
+        ln = line()
         if tag == "Generator" and parent is None:
             name = attrs.get("name", name)
             typed = attrs.get("ftype") == "System"
@@ -308,7 +313,7 @@ def _parse_xml(text: str, file: str, controllability: Mapping[str, bool] | None)
     try:
         parser.Parse(text.encode("utf-8"), True)
     except expat.ExpatError as exc:
-        raise InputError(f"malformed XML: {expat.errors.messages[exc.code]}", file, exc.lineno,
+        raise InputError(f"malformed XML: {expat.errors.messages[exc.code]}", file, exc.lineno + skipped_lines,
                          exc.offset + 1) from None
     return _build(name, events, states, trans, init, marked, typed, file, controllability)
 

@@ -79,7 +79,7 @@ def test_written_file_is_the_input_plus_the_supervisor(tmp_path: Path, monkeypat
     from symsup.cif import write_controlled
     from symsup.cif.writer import supervisor_automaton
     src = tmp_path / "small.cif"
-    src.write_text(SMALL + "\n\n", encoding="utf-8")
+    src.write_text(SMALL + " \t\n\n", encoding="utf-8")  # trailing blanks of the last line stay
     model = load(src)
     sup = synthesize(model)
     replaced = []
@@ -90,7 +90,7 @@ def test_written_file_is_the_input_plus_the_supervisor(tmp_path: Path, monkeypat
     write_controlled(model, sup, out)
     text = out.read_text(encoding="utf-8")
     automaton = supervisor_automaton(model, sup)
-    assert text == SMALL + "\n\n" + automaton + "\n"
+    assert text == SMALL + " \t\n\n" + automaton + "\n"
     assert automaton.startswith("supervisor automaton sup2:") and "edge c when false;" in automaton
     (tmp, target), = replaced
     assert Path(target) == out and Path(tmp).parent == out.parent

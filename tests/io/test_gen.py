@@ -346,3 +346,69 @@ def test_token_format_flags_and_remaining_errors():
         with pytest.raises(InputError) as info:
             parse_gen(base.replace(old, new), "bad.gen")
         assert (info.value.message, info.value.file, info.value.line) == (message, "bad.gen", line), new
+
+
+TOKEN_BASE = ("<Generator>\n<Alphabet> a b </Alphabet>\n<States> x y </States>\n<TransRel>\nx a y\ny b x\n</TransRel>\n"
+              "<InitStates> x </InitStates>\n<MarkedStates> y </MarkedStates>\n</Generator>\n")
+
+
+@pytest.mark.parametrize("old, new, message, line", [
+    ("y b x\n", "y b\n", "incomplete transition (expected source, event, target)", 6),
+    ("<InitStates> x </InitStates>", "<InitStates> x\ny </InitStates>",
+     "more than one initial state (only deterministic automata are supported)", 9),
+    ("</Generator>\n", "</Generator>\n\n<Generator>\n", "unexpected content after </Generator>: 'Generator'", 12),
+    ("</Generator>\n", "</Generator>\nstray\n", "unexpected content after </Generator>: 'stray'", 11),
+    ("<States> x y </States>", "<States> x y 2 <Consecutive> 1 3 </Consecutive> </States>",
+     "state index 2 declared twice", 3),
+])
+def test_token_structure_errors_name_cause_file_and_line(old, new, message, line):
+    """The structural errors of the token format, each with its exact cause, the file and the line of the token
+    at fault (for a <Consecutive> range: the line of its first bound)."""
+    with pytest.raises(InputError) as info:
+        parse_gen(TOKEN_BASE.replace(old, new), "bad.gen")
+    assert (info.value.message, info.value.file, info.value.line) == (message, "bad.gen", line)
+
+
+def test_default_file_name_in_errors():
+    with pytest.raises(InputError) as info:
+        parse_gen("<Alphabet>")
+    assert info.value.file == "<string>" and str(info.value).startswith("<string>:1:")
+
+
+def test_token_format_skips_attribute_sections_and_flags():
+    """Sections of other generator types (nested, with empty tags and words) are skipped, balanced, wherever
+    they stand; flags in <InitStates>/<MarkedStates> are skipped; a repeated identical transition is one
+    transition (its line number is not mistaken for a target)."""
+    plain = parse_gen(TOKEN_BASE, "p.gen")
+    skipped = TOKEN_BASE.replace(
+        "<States>", "<StateAttributes> <Attr> x <Flag/> </Attr> <Attr> 1 </Attr> </StateAttributes>\n<States>").replace(
+        "</Generator>", "<Global> <Info> y </Info> </Global>\n</Generator>").replace(
+        "<InitStates> x", "<InitStates> x +I+").replace("<MarkedStates> y", "<MarkedStates> +M+ y")
+    a = parse_gen(skipped, "s.gen")
+    assert (a.events, a.states, a.initial, a.marked, a.transitions) == (
+        plain.events, plain.states, plain.initial, plain.marked, plain.transitions)
+    # twelve lines of identical transitions: the duplicate on a line > the target's index is still a duplicate
+    repeated = TOKEN_BASE.replace("y b x\n", "y b x\n" + "\n" * 10 + "y b x\n")
+    assert parse_gen(repeated, "r.gen").transitions == plain.transitions
+
+
+def test_xml_detected_by_declaration_or_by_its_sections():
+    """A document is XML when it starts (after white space) with an XML declaration, or when it holds a
+    <StateSet> or <TransitionRelation> section; otherwise it is the token format."""
+    a = parse_gen(XML, "m.gen")
+    for text in ["\n  " + XML, XML.split("\n", 1)[1]]:
+        b = parse_gen(text, "m.gen")
+        assert (b.events, b.states, b.initial, b.marked, b.transitions) == (
+            a.events, a.states, a.initial, a.marked, a.transitions)
+    no_sections = ' \n<?xml version="1.0"?>\n<Generator name="G"><Alphabet/></Generator>'
+    with pytest.raises(InputError) as info:
+        parse_gen(no_sections, "x.gen")
+    assert info.value.message == "no initial state"
+    # the lines skipped before the declaration still count: errors name the line of the file
+    for text, line in [("\n\n" + XML.replace('id="5"', 'id="five"'), 12),
+                       ("\n\n" + XML.replace('<Event name="b"/>', "<Event/>"), 7),
+                       ("\n\n" + XML.replace('x2="5"/>', 'x2="6"/>'), 16),
+                       ("\n\n" + XML.replace("</Alphabet>", "</Alphabe>"), 8)]:
+        with pytest.raises(InputError) as info:
+            parse_gen(text, "x.gen")
+        assert info.value.line == line, (info.value, text)
