@@ -73,6 +73,15 @@ class Call:
 
 
 @dataclass(frozen=True, eq=False)
+class FuncCall:
+    """A call of an internal (user-defined) function; evaluated statically (every argument constant)."""
+
+    function: "Expr"
+    args: tuple["Expr", ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
 class Received:
     """``?``: the value received over a channel (only in the updates of a receiving edge)."""
 
@@ -98,7 +107,8 @@ class Index:
     pos: Pos
 
 
-Expr = Union[BoolLit, IntLit, NameRef, Unary, Binary, IfExpr, Switch, Call, ListLit, SetLit, Index, Received]
+Expr = Union[BoolLit, IntLit, NameRef, Unary, Binary, IfExpr, Switch, Call, FuncCall, ListLit, SetLit, Index,
+             Received]
 
 
 # -- types ----------------------------------------------------------------------------------------------------
@@ -251,6 +261,55 @@ class Location:
     equations: tuple[Equation, ...] = ()
 
 
+# -- internal functions ----------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class FAssign:
+    targets: tuple[NameRef, ...]
+    values: tuple[Expr, ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class FIf:
+    branches: tuple[tuple[tuple[Expr, ...], tuple["Stmt", ...]], ...]  # (guards, body)
+    otherwise: tuple["Stmt", ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class FWhile:
+    guards: tuple[Expr, ...]
+    body: tuple["Stmt", ...]
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class FJump:
+    kind: str  # "break" | "continue"
+    pos: Pos
+
+
+@dataclass(frozen=True, eq=False)
+class FReturn:
+    values: tuple[Expr, ...]
+    pos: Pos
+
+
+Stmt = Union[FAssign, FIf, FWhile, FJump, FReturn]
+
+
+@dataclass(frozen=True, eq=False)
+class FuncDecl:
+    """An internal function: parameters and local variables (type, name), statements."""
+
+    name: str
+    returns: tuple[TypeSyn, ...]
+    params: tuple[tuple[TypeSyn, str], ...]
+    local_vars: tuple[tuple[TypeSyn, str, Expr | None], ...]
+    body: tuple[Stmt, ...]
+    pos: Pos
+
+
 @dataclass(frozen=True, eq=False)
 class Param:
     """A component definition parameter: kind "event" (with controllability), "location", "alg" or
@@ -298,7 +357,7 @@ class Import:
     token_end: int = field(default=-1, compare=False)
 
 
-Decl = Union[EventDecl, EnumDecl, TypeDecl, ConstDecl, AlgDecl, Equation, InputDecl, DiscDecl, Predicates, Invariant,
+Decl = Union[EventDecl, EnumDecl, TypeDecl, ConstDecl, AlgDecl, Equation, FuncDecl, InputDecl, DiscDecl, Predicates, Invariant,
              EventSet, Automaton, Group, Instantiation, Import]
 
 

@@ -76,12 +76,27 @@ class _Builder:
         body = next(c for c in t.children if isinstance(c, Tree) and c.data == "group_body")
         annos = next((c for c in t.children if isinstance(c, Tree) and c.data == "opt_double_annos"), None)
         start = annos.meta.end_pos if annos is not None and not annos.meta.empty else 0
-        return ast.Specification(self.file, self.text, self.group_body(body), start)
+        return ast.Specification(self.file, self.text, self.group_body(body, top=True), start)
 
-    def group_body(self, t: Tree) -> tuple:
+    def group_body(self, t: Tree, top: bool = False) -> tuple:
         decls: list = []
+        namespace = None
         for gd in self.flat(t.children[0]):
+            k = self.kids(gd)
+            if isinstance(k[0], Token) and str(k[0]) == "namespace":
+                if not top:
+                    raise self.unsupported("namespace declaration inside a group", k[0])
+                if namespace is not None or decls:
+                    raise InputError("a namespace declaration must come first in its file, and only once",
+                                     self.file, k[0].line, k[0].column)
+                namespace = (str(k[1]), self.pos(k[0]))
+                continue
             decls.extend(self.group_decl(gd))
+        if namespace is not None:  # ``namespace a.b;``: the same as groups a and b around the rest of the file
+            out = tuple(decls)
+            for part in reversed(namespace[0].split(".")):
+                out = (ast.Group(part.lstrip("$"), out, namespace[1]),)
+            return out
         return tuple(decls)
 
     def group_decl(self, t: Tree) -> list:
@@ -96,10 +111,8 @@ class _Builder:
                 tok = st.children[0]
                 out.append(ast.Import(_unquote(str(tok)), self.pos(tok), tok.start_pos, tok.end_pos))
             return out
-        if h == "namespace":
-            raise self.unsupported("namespace declaration", head)
         if h == "func":
-            raise self.unsupported("function", head)
+            return [self.function(k)]
         if isinstance(head, Tree) and head.data == "identifier" and len(k) > 1 and str(k[1]) == ":" \
                 and isinstance(k[2], Tree) and k[2].data == "name":
             args = self.flat_exprs(k[3])
@@ -128,6 +141,75 @@ class _Builder:
             name_t, body = k[i], k[i + 2]
         decls, locs = self.automaton_body(body)
         return [ast.Automaton(self.ident(name_t), kind, decls, locs, self.pos(t), params)]
+
+    # -- internal functions -------------------------------------------------------------------------------------
+    def function(self, k: list) -> ast.FuncDecl:
+        """``func T f(params): locals statements end``; external functions are unsupported."""
+        rets = tuple(self.type(x) for x in self.flat(k[1]) if isinstance(x, Tree) and x.data == "type") \
+            if k[1].data == "types" else (self.type(k[1]),)
+        params: list = []
+        if len(k[3].children) > 2:
+            for pd in self.flat(k[3].children[1]):
+                pk = self.kids(pd)
+                ty = self.type(pk[0])
+                params += [(ty, self.ident(i)) for i in self.flat(pk[1])]
+        body = k[5]
+        if isinstance(body.children[0], Tree) and body.children[0].data == "string_token":
+            raise self.unsupported("external function", body.children[0])
+        local_vars: list = []
+        stack = [body.children[0]]
+        decls: list = []
+        while stack:  # func_var_decls is left recursive: (func_var_decls, [annos], type, func_var_decl, ";")
+            node = stack.pop()
+            if not node.children:
+                continue
+            stack.append(node.children[0])
+            rest = [c for c in self.kids(node)[1:] if isinstance(c, Tree)]
+            decls.append((rest[0], rest[1]))
+        for ty_t, vd in reversed(decls):
+            ty = self.type(ty_t)
+            items = self.flat(vd)
+            j = 0
+            while j < len(items):
+                if j + 1 < len(items) and isinstance(items[j + 1], Token) and str(items[j + 1]) == "=":
+                    local_vars.append((ty, self.ident(items[j]), self.expr(items[j + 2])))
+                    j += 3
+                else:
+                    local_vars.append((ty, self.ident(items[j]), None))
+                    j += 1
+        return ast.FuncDecl(self.ident(k[2]), rets, tuple(params), tuple(local_vars),
+                            self.statements(body.children[1]), self.pos(k[0]))
+
+    def statements(self, t: Tree) -> tuple:
+        return tuple(self.statement(st) for st in self.flat(t))
+
+    def statement(self, t: Tree) -> Any:
+        k = t.children
+        p = self.pos(t)
+        head = k[0]
+        if isinstance(head, Tree):  # addressables := expressions
+            targets = []
+            for a in self.flat(head):
+                if len(a.children) != 1 or not isinstance(a.children[0], Tree) or a.children[0].data != "name":
+                    raise self.unsupported("partial or tuple assignment in a function", a)
+                targets.append(ast.NameRef(self.name(a.children[0]), self.pos(a)))
+            return ast.FAssign(tuple(targets), self.flat_exprs(k[2]), p)
+        h = str(head)
+        if h in ("break", "continue"):
+            return ast.FJump(h, p)
+        if h == "return":
+            return ast.FReturn(self.flat_exprs(k[1]), p)
+        if h == "while":
+            return ast.FWhile(self.flat_exprs(k[1]), self.statements(k[3]), p)
+        branches = [(self.flat_exprs(k[1]), self.statements(k[3]))]
+        elifs: list = []
+        node = k[4]
+        while node.children:  # opt_elif_func_stats: (opt_elif_func_stats, "elif", expressions, ":", statements)
+            elifs.append((self.flat_exprs(node.children[2]), self.statements(node.children[4])))
+            node = node.children[0]
+        branches += reversed(elifs)
+        otherwise = self.statements(k[5].children[1]) if k[5].children else ()
+        return ast.FIf(tuple(branches), otherwise, p)
 
     def comp_def_parms(self, t: Tree) -> tuple:
         if len(t.children) == 2:
@@ -430,7 +512,8 @@ class _Builder:
                 args = () if len(k) == 3 else self.flat_exprs(k[2])
                 return ast.Call(fn, args, p)
             if str(k[1]) == "(":
-                raise self.unsupported("function call", k[1])
+                args = () if len(k) == 3 else self.flat_exprs(k[2])
+                return ast.FuncCall(self.expr(k[0]), args, self.pos(k[1]))
             if len(k) == 4:
                 return ast.Index(self.expr(k[0]), self.expr(k[2]), self.pos(k[1]))
             raise self.unsupported("list slice", k[1])

@@ -2,13 +2,13 @@
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 from pathlib import Path
 
 from symsup.cif import ast
-from symsup.model.efa import Efa
-from symsup.cif.resolve import load_specification, resolve
+from symsup.model.efa import Efa, Expr
+from symsup.cif.resolve import load_specification, resolve_with_channels
 from symsup.errors import InputError
 
 
@@ -18,6 +18,7 @@ class CifModel:
     spec: ast.Specification  # the top file, imports spliced in
     files: list[ast.Specification]  # every file read, the top one first
     efa: Efa
+    channel_enabling: dict[int, Expr] = field(default_factory=dict)  # see resolve_with_channels
 
     @property
     def name(self) -> str:
@@ -36,11 +37,11 @@ def load(path: str | Path,
         spec, files = load_specification(path)
         if transform is not None:
             spec = transform(spec)
-        efa = resolve(spec)
+        efa, channels = resolve_with_channels(spec)
     except RecursionError:
         raise InputError("model too deeply nested", str(path)) from None
     finally:
         sys.setrecursionlimit(old)
     if not any(a.kind == "plant" for a in efa.automata):
         raise InputError("unsupported: specification without plant automata", str(path))
-    return CifModel(path, spec, files, efa)
+    return CifModel(path, spec, files, efa, channels)

@@ -14,7 +14,7 @@ from typing import Any
 from symsup.cif import ast
 from symsup.cif.build import parse_specification
 from symsup.model.efa import (BOOL, TRUE, BoolT, Const, Efa, EfaAutomaton, EfaEdge, EnumT, Expr, IntT, ListT, Op,
-                            Type, Variable, VarRef, compatible, support)
+                            Type, Variable, VarRef, any_of, compatible, support)
 from symsup.cif.typecheck import Typer, error, fold, substitute
 from symsup.errors import InputError
 
@@ -56,6 +56,7 @@ class Resolver:
         self.aut_loc_var: dict[int, int] = {}  # id(automaton scope) -> its location variable
         self.channels: dict[int, tuple[ast.EventDecl, Scope]] = {}  # event index -> its channel declaration
         self.comm: dict[int, list] = {}  # channel event -> [(kind "!"/"?", automaton, edge, sent value)]
+        self.channel_enabling: dict[int, Expr] = {}  # split channel event -> its sender and receiver can move
 
     # -- phase 1: scopes and names --------------------------------------------------------------------------
     def declare(self, scope: Scope) -> None:
@@ -104,6 +105,8 @@ class Resolver:
             return [(d.name, Sym("const", d, scope))]
         if isinstance(d, ast.AlgDecl):
             return [(d.name, Sym("alg", d, scope))]
+        if isinstance(d, ast.FuncDecl):
+            return [(d.name, Sym("func", d, scope))]
         if isinstance(d, (ast.InputDecl, ast.DiscDecl)):
             return [(d.name, Sym("var", d, scope))]
         if isinstance(d, (ast.Automaton, ast.Group)):
@@ -178,7 +181,18 @@ class Resolver:
 
     # -- values -------------------------------------------------------------------------------------------------
     def typer(self, scope: Scope) -> Typer:
-        return Typer(lambda ref: self.value(ref, scope))
+        return Typer(lambda ref: self.value(ref, scope), call=lambda node, args: self.call(node, args, scope))
+
+    def call(self, node: ast.FuncCall, args: list[Expr], scope: Scope, depth: int = 0) -> Expr:
+        """A call of an internal function, evaluated statically (:mod:`symsup.cif.functions`)."""
+        from symsup.cif.functions import evaluate
+        if not isinstance(node.function, ast.NameRef):
+            raise error("unsupported: call of a computed function value", node.pos)
+        sym = self.lookup(node.function.name, scope, node.function.pos)
+        if sym.what != "func":
+            raise error(f"{node.function.name!r} is a{'n' if sym.what[0] in 'aeiou' else ''} {sym.what}, not a "
+                        "function", node.function.pos)
+        return evaluate(self, sym.node, sym.scope, args, node.pos, depth)
 
     def value(self, ref: ast.NameRef, scope: Scope) -> Expr:
         sym = self.lookup(ref.name, scope, ref.pos)
@@ -479,8 +493,8 @@ class Resolver:
     def _expand_channels(self, efa: Efa) -> None:
         """Channels as ESCET's linearization sees them: each transition of channel c has one sender edge,
         one receiving automaton (a different one) and every automaton that synchronises on c. Each
-        (sender edge, receiver automaton) pair becomes an event of its own named c (the first keeps c's
-        index), on which the sender takes just that edge, the receiver any of its receiving edges (``?``
+        (sender edge, receiver automaton) pair becomes an event of its own, named ``c!sender?receiver`` when
+        there are several (the first keeps c's index), on which the sender takes just that edge, the receiver any of its receiving edges (``?``
         replaced by the sent value) and each synchronising automaton any of its c-edges."""
         for ev, comms in sorted(self.comm.items()):
             syncers = [i for i, a in enumerate(efa.automata) if ev in a.alphabet]
@@ -498,12 +512,30 @@ class Resolver:
                 a = efa.automata[comms[0][1]]
                 a.alphabet = a.alphabet | {ev}
                 continue
+            if self.events[ev][1] and len(variants) > 1:
+                self._check_channel_determinism(efa, ev, variants, receivers, syncers, comms[0][4])
+            base, controllable = self.events[ev]
+            labels: list[str] = []
+            for a, _e, _v, b in variants:  # ``c!sender?receiver`` (no CIF name has ``!``; the writer cuts it off)
+                label = f"{base}!{efa.automata[a].name}?{efa.automata[b].name}"
+                k = 1
+                while (label if k == 1 else f"{label}#{k}") in labels:
+                    k += 1
+                labels.append(label if k == 1 else f"{label}#{k}")
             for j, (a, e, v, b) in enumerate(variants):
+                if len(variants) > 1:
+                    label = labels[j]
+                    rb_ = efa.automata[b]
+                    self.channel_enabling[ev if j == 0 else len(self.events)] = Op("and", (
+                        Op("and", (efa.automata[a].at(e.source), e.guard), BOOL),
+                        any_of([Op("and", (rb_.at(r.source), r.guard), BOOL) for r in receivers[b]])), BOOL)
                 if j == 0:
                     eid = ev
+                    if len(variants) > 1:
+                        self.events[ev] = (label, controllable)
                 else:
                     eid = len(self.events)
-                    self.events.append(self.events[ev])
+                    self.events.append((label, controllable))
                     for table in (efa.plant_needs, efa.requirement_needs):
                         if ev in table:
                             table[eid] = list(table[ev])
@@ -522,6 +554,40 @@ class Resolver:
                     ups = r.updates if v is None else tuple((x, substitute(u, -1, v)) for x, u in r.updates)
                     rb.edges.append(EfaEdge(eid, r.source, r.target, r.guard, ups))
                 rb.alphabet = rb.alphabet | {eid}
+
+    def _check_channel_determinism(self, efa: Efa, ev: int, variants: list, receivers: dict, syncers: list,
+                                   pos: ast.Pos) -> None:
+        """ESCET rejects controllable events whose linearized edges overlap; for a channel, two sender/receiver
+        pairs that can both communicate in one state are such an overlap (the supervisor could not tell them
+        apart: it has one guard per event). Checked with BDDs over the model's variables."""
+        from symsup.symbolic.backend import make_backend
+        from symsup.symbolic.encoding import Encoding
+
+        def enabled(a: int, edges: list[EfaEdge]) -> Expr:
+            aut = efa.automata[a]
+            return any_of([Op("and", (aut.at(x.source), x.guard), BOOL) for x in edges])
+
+        sync = TRUE
+        for i in syncers:
+            sy = efa.automata[i]
+            if ev not in sy.monitors:
+                sync = Op("and", (sync, enabled(i, [x for x in sy.edges if x.event == ev])), BOOL)
+        guards = [Op("and", (Op("and", (enabled(a, [e]), enabled(b, receivers[b])), BOOL), sync), BOOL)
+                  for a, e, _v, b in variants]
+        probe = Efa(self.variables, self.events, [], [], [], [], [], {}, {})
+        enc = Encoding(probe, list(range(len(self.variables))))
+        bdd = make_backend("cudd" if _has_cudd() else "autoref", enc.variables)
+        enc.bind(bdd)
+        valid = enc.valid()
+        preds = [enc.pred(g) & valid for g in guards]
+        for i in range(len(preds)):
+            for j in range(i + 1, len(preds)):
+                if (preds[i] & preds[j]) != bdd.false:
+                    names = [efa.automata[x].name for x in (variants[i][0], variants[i][3], variants[j][0],
+                                                            variants[j][3])]
+                    raise error(f"unsupported: nondeterministic controllable channel {self.events[ev][0]!r} (sender "
+                                f"{names[0]!r} to {names[1]!r} and sender {names[2]!r} to {names[3]!r} can both "
+                                f"communicate in one state)", pos)
 
     def _scope_predicates(self, s: Scope, efa: Efa) -> None:
         typer = self.typer(s)
@@ -625,3 +691,19 @@ def load_specification(path: Path) -> tuple[ast.Specification, list[ast.Specific
 def resolve(spec: ast.Specification) -> Efa:
     """The flat EFA of a (merged) specification; raises InputError on any resolution or type error."""
     return Resolver(spec).flatten()
+
+
+def resolve_with_channels(spec: ast.Specification) -> tuple[Efa, dict[int, Expr]]:
+    """:func:`resolve`, and for each event a channel was split into (``c!sender?receiver``) the condition
+    under which its sender edge and its receiver can move (the writer tells the pairs apart by it)."""
+    r = Resolver(spec)
+    efa = r.flatten()
+    return efa, r.channel_enabling
+
+
+def _has_cudd() -> bool:
+    try:
+        import dd.cudd  # noqa: F401
+    except ImportError:  # pragma: no cover - depends on the installation
+        return False
+    return True

@@ -88,9 +88,11 @@ def evaluate_op(op: str, v: list) -> object:
 class Typer:
     """Converts AST expressions of one scope; ``lookup`` binds a name to an IR expression."""
 
-    def __init__(self, lookup: Lookup, received: Expr | None = None) -> None:
+    def __init__(self, lookup: Lookup, received: Expr | None = None,
+                 call: Callable[[ast.FuncCall, list[Expr]], Expr] | None = None) -> None:
         self.lookup = lookup
         self.received = received  # what ``?`` stands for (the updates of a receiving edge), else None
+        self.call = call  # evaluates a call of an internal function (symsup.cif.functions)
 
     def predicate(self, e: ast.Expr) -> Expr:
         ir = self.expr(e)
@@ -190,6 +192,11 @@ class Typer:
             if not -n <= i < n:
                 raise error(f"list index {i} out of bounds for a list of size {n}", e.index.pos)
             return Const(base.value[i], base.type.element)  # type: ignore[index]
+        if isinstance(e, ast.FuncCall):
+            args = [self.expr(a) for a in e.args]
+            if self.call is None:
+                raise error("unsupported: function call", e.pos)
+            return self.call(e, args)
         if isinstance(e, ast.Received):
             if self.received is None:
                 raise error("'?' (received value) outside the updates of an edge that receives a value", e.pos)

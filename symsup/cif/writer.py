@@ -9,7 +9,7 @@ import tempfile
 from pathlib import Path
 
 from symsup.cif import ast
-from symsup.model.efa import BoolT, EnumT, Variable
+from symsup.model.efa import BoolT, Const, EnumT, Expr, Variable, VarRef
 from symsup.cif.model import CifModel
 from symsup.cif.parser import GRAMMAR
 from symsup.errors import InputError
@@ -79,21 +79,31 @@ def supervisor_name(model: CifModel, wanted: str = "sup") -> str:
 
 
 def supervisor_automaton(model: CifModel, supervisor: Supervisor, name: str | None = None) -> str:
-    """The CIF text of the supervisor automaton. The events a channel was split into (one per sender edge
-    and receiver, see :mod:`symsup.cif.resolve`) share the channel's name and get one edge, the union of
-    their guards."""
+    """The CIF text of the supervisor automaton. The events a channel was split into (``c!sender?receiver``,
+    one per sender edge and receiver, see :mod:`symsup.cif.resolve`) get one edge for ``c``, the union of
+    their guards (a controllable channel splits only where no two pairs can communicate in one state)."""
     efa = model.efa
     name = name or supervisor_name(model)
     lines = [f"supervisor automaton {_name(name)}:"]
     if supervisor.initial_restricted():
         lines.append(f"  initial {_dnf(efa.variables, supervisor.initial_cubes())};")
     lines += ["  location:", "    initial;", "    marked;"]
-    guards: dict[str, list[Cube]] = {}
+    guards: dict[str, list[int]] = {}
     for e, (ev, controllable) in enumerate(efa.events):
         if controllable and efa.participants(e):
-            guards.setdefault(ev, []).extend(supervisor.guard_cubes(e))
-    for ev, cubes in guards.items():
-        lines.append(f"    edge {_name(ev)} when {_dnf(efa.variables, cubes)};")
+            guards.setdefault(ev.split("!")[0], []).append(e)
+    for ev, events in guards.items():
+        if len(events) == 1:
+            text = _dnf(efa.variables, supervisor.guard_cubes(events[0]))
+        else:  # a split channel: each pair's guard where that pair communicates (they never overlap)
+            terms = []
+            for e in events:
+                g = _dnf(efa.variables, supervisor.guard_cubes(e))
+                if g != "false":
+                    cond = expression(efa.variables, model.channel_enabling[e])
+                    terms.append(f"({cond})" if g == "true" else f"({cond}) and ({g})")
+            text = " or ".join(f"({t})" for t in terms) if len(terms) > 1 else (terms[0] if terms else "false")
+        lines.append(f"    edge {_name(ev)} when {text};")
     lines.append("end")
     return "\n".join(lines)
 
@@ -177,3 +187,34 @@ def _relocated_text(model: CifModel, out_dir: Path) -> str:
         quoted = '"' + target.replace("\\", "\\\\").replace('"', '\\"') + '"'
         text = text[:imp.token_start] + quoted + text[imp.token_end:]
     return text
+
+
+_INFIX = {"and": "and", "or": "or", "=>": "=>", "<=>": "<=>", "eq": "=", "ne": "!=", "lt": "<", "le": "<=",
+          "gt": ">", "ge": ">=", "add": "+", "sub": "-", "mul": "*", "div": "div", "mod": "mod"}
+
+
+def expression(variables: list[Variable], e: Expr) -> str:
+    """The CIF text of an IR expression (absolute names; fully parenthesised)."""
+    if isinstance(e, Const):
+        if isinstance(e.type, BoolT):
+            return "true" if e.value else "false"
+        if isinstance(e.type, EnumT):
+            scope = e.type.scope
+            return _name((f"{scope}." if scope else "") + e.type.literals[int(e.value)])  # type: ignore
+        return str(e.value)
+    if isinstance(e, VarRef):
+        return _name(variables[e.var].name)
+    if e.op == "eq" and isinstance(e.args[0], VarRef) and variables[e.args[0].var].kind == "loc" \
+            and isinstance(e.args[1], Const):
+        v = variables[e.args[0].var]
+        return f"{_name(v.name)}.{_name(v.type.literals[int(e.args[1].value)])}"  # type: ignore
+    args = [expression(variables, a) for a in e.args]
+    if e.op in _INFIX:
+        return f"({args[0]} {_INFIX[e.op]} {args[1]})"
+    if e.op == "not":
+        return f"(not {args[0]})"
+    if e.op == "neg":
+        return f"(-{args[0]})"
+    if e.op == "ite":
+        return f"(if {args[0]}: {args[1]} else {args[2]} end)"
+    return f"{e.op}({', '.join(args)})"  # min, max, abs
