@@ -55,7 +55,7 @@ def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path, 
     if namespace:  # the specification's annotations stay at the top
         parts = namespace.split(".")
         head, rest = body[:model.files[0].body_start], body[model.files[0].body_start:]
-        out = head + "\n" + "".join(f"group {_name(p)}:\n" for p in parts) + rest + "end\n" * len(parts)
+        out = head + ("\n" if head else "") + "".join(f"group {_name(p)}:\n" for p in parts) + rest + "end\n" * len(parts)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
     try:
         with os.fdopen(fd, "w", encoding="ascii") as f:
