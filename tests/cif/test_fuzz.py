@@ -127,3 +127,42 @@ def test_fuzz_short(datasynth, tmp_path_factory) -> None:
 def test_fuzz_long(datasynth, tmp_path_factory) -> None:
     tally = run(datasynth, tmp_path_factory, 100_000)
     assert tally["loaded"] >= 12_000, tally
+
+
+# -- the constructs of issue 16 (tests/cif/models): channels, equations, functions, namespaces ------------------
+NEW_MODELS = Path(__file__).with_name("models")
+NEW_INSERTS = INSERTS + ["!", "?", "equation", "alg", "func", "return", "while", "break", "namespace", "void",
+                         "event", "int", "'"]
+NEW_SIBLINGS = SIBLINGS + [("!", "?"), ("break", "continue"), ("while", "if")]
+CIF_NEW = fuzzing.Grammar(is_name=IDENT.fullmatch, is_number=str.isdigit,
+                          renumber=lambda t, j: NUMBERS[j % len(NUMBERS)], siblings=NEW_SIBLINGS,
+                          inserts=NEW_INSERTS)
+
+
+def run_new(tmp_path_factory, examples: int) -> Counter:
+    sources = [tokens(p.read_text()) for p in sorted(NEW_MODELS.glob("*.cif"))]
+    assert len(sources) >= 10
+    tally: Counter = Counter()
+    where = tmp_path_factory.mktemp("fuzz_new") / "mutant.cif"
+
+    @settings(max_examples=examples, deadline=None, derandomize=bool(os.environ.get("SYMSUP_CI")),
+              database=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(st.sampled_from(range(len(sources))), OPS)
+    def inner(source: int, ops) -> None:
+        check(fuzzing.mutate(sources[source], ops, CIF_NEW), where, tally)
+
+    inner()
+    return tally
+
+
+def test_fuzz_new_constructs_short(tmp_path_factory) -> None:
+    """Mutants of the channel, equation, function and namespace models: a clean rejection, or both engines
+    agree and the written guards produce the controlled states."""
+    tally = run_new(tmp_path_factory, 500)
+    assert tally["loaded"] >= 30 and tally["written guards checked"] >= 25, tally  # ≈ 10% load
+
+
+@pytest.mark.slow
+def test_fuzz_new_constructs_long(tmp_path_factory) -> None:
+    tally = run_new(tmp_path_factory, 20_000)
+    assert tally["loaded"] >= 1_500, tally
