@@ -14,3 +14,12 @@ __all__ = ["NO_EVENT", "DESState", "apply", "enabled", "init", "is_marked", "pla
            "sample_event", "step", "successors", "DENSE_MAX_BYTES", "Components", "DenseTable", "DESTables",
            "NodeTable", "compile_supervisor", "des_components", "dense_bytes", "dense_from_nodes", "evaluate_nodes",
            "node_table", "pad_nodes", "psi_dense", "psi_nodes", "read_sizes", "table_bytes"]
+
+
+def __getattr__(name: str):
+    """``Env`` and friends (:mod:`jaxsim.des.env`) are imported on first use: they need Brax."""
+    if name in ("Env", "Clock", "Optimum", "event_reward", "optimal_return", "closed_loop_mdp"):
+        from jaxsim.des import env as _env
+
+        return getattr(_env, name)
+    raise AttributeError(f"module 'jaxsim.des' has no attribute {name!r}")

@@ -1,0 +1,333 @@
+"""Shielded vs unshielded PPO (``brax.training.agents.ppo``) under the synthesized supervisor.
+
+Two tasks, each trained twice with the same seed, network, hyper-parameters and env-step budget: once through
+:class:`jaxsim.shield.SupervisorWrapper` with Ψ (shielded), once plant-enabled only with a violation penalty
+(unshielded):
+
+- ``des_small_factory``: :class:`jaxsim.des.env.Env` over supC of Wonham's Small Factory (buffer 1), reward 1 per
+  finished product (β2), uncontrollable events drawn with weights β_i = 1, λ_i = 0.1 and 1 for "nothing happens";
+  the optimum is the best expected episode return, computed exactly by backward induction over the closed
+  loop's reachable graph (:func:`jaxsim.des.env.optimal_return`), with the best long-run rate (products/step);
+- ``manipulation``: :class:`jaxsim.manipulation.brax_env.Env` (four fingers, MJX physics); the reference is the
+  scripted policy's supervised success rate (:func:`jaxsim.manipulation.rollout.run`, ε = 0) at the same
+  horizon.
+
+Every env-step of training is counted on the host (:class:`jaxsim.shield.CountingWrapper`: violations summed
+per step, and the steps themselves, checked against PPO's own count). Rows per evaluation: env_steps, return
+(mean eval episode return), success_rate (DES: episodes without a violation; manipulation: episodes that
+reached the goal), violations (cumulative over training so far), env_steps_per_second (PPO's training
+throughput of the epoch before the evaluation). The wrapper's overhead is measured in the same run: env-steps/s
+of a jitted, vmapped ``lax.scan`` of random scores through the bare env and through the wrapper.
+
+    python benchmarks/shielded_rl.py --json benchmarks/results/shielded_rl.json \
+        --plot benchmarks/results/shielded_rl.png
+    python benchmarks/shielded_rl.py --quick            # a short run of both tasks
+"""
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from typing import Any
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def machine() -> dict[str, Any]:
+    from importlib import metadata
+
+    info: dict[str, Any] = {"platform": platform.platform(), "cores": os.cpu_count(),
+                            "python": platform.python_version(),
+                            "load_average_at_start": [round(x, 2) for x in os.getloadavg()]}
+    try:
+        with open("/proc/cpuinfo") as fh:
+            info["cpu"] = next(ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name"))
+    except (OSError, StopIteration):
+        info["cpu"] = platform.processor()
+    git = subprocess.run(["git", "-C", ROOT, "rev-parse", "HEAD"], capture_output=True, text=True)
+    info["commit"] = git.stdout.strip() or None
+    dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--", "jaxsim", "benchmarks/shielded_rl.py"],
+                           capture_output=True, text=True)
+    info["dirty"] = bool(dirty.stdout.strip())
+    versions = {}
+    for m in ("jax", "jaxlib", "brax", "numpy", "mujoco", "mujoco-mjx", "flax", "optax"):
+        try:
+            versions[m] = metadata.version(m)
+        except metadata.PackageNotFoundError:
+            versions[m] = None
+    info["versions"] = versions
+    info["devices"] = [str(d) for d in jax.devices()]
+    return info
+
+
+# -- tasks ---------------------------------------------------------------------------------------------------------
+FACTORY_WEIGHTS = {"b1": 1.0, "b2": 1.0, "l1": 0.1, "l2": 0.1}
+FACTORY_IDLE = 1.0
+
+
+def factory_env():
+    from jaxsim.des.env import Env
+    from symsup import synthesize
+    from symsup.examples.textbook import small_factory
+
+    sup = synthesize(small_factory(1))
+    return Env.from_supervisor(sup, reward={"b2": 1.0}, weights=FACTORY_WEIGHTS, idle_weight=FACTORY_IDLE), sup
+
+
+def manipulation_env():
+    from jaxsim.manipulation.brax_env import make_env
+
+    return make_env()
+
+
+# -- training ------------------------------------------------------------------------------------------------------
+def train_arm(env, tables, shielded: bool, penalty: float, cfg: dict, success, log=print) -> dict[str, Any]:
+    """One PPO run; returns its rows and totals."""
+    from brax.envs.wrappers import training
+
+    from jaxsim.shield import CountingWrapper, SupervisorWrapper, Tally, brax_ppo_train
+
+    wrapped = SupervisorWrapper(env, tables, shielded=shielded, violation_penalty=0.0 if shielded else penalty)
+    eval_env = SupervisorWrapper(env, tables, shielded=shielded, violation_penalty=0.0 if shielded else penalty)
+    tally = Tally(("violations", "violated"))
+
+    def wrap_env_fn(e, episode_length, action_repeat, randomization_fn=None):
+        w = training.wrap(e, episode_length=episode_length, action_repeat=action_repeat,
+                          randomization_fn=randomization_fn)
+        return CountingWrapper(w, tally) if e is wrapped else w   # training env only; evaluation is not counted
+
+    rows: list[dict[str, Any]] = []
+    t0 = time.perf_counter()
+
+    def progress(step, metrics):
+        total = tally.read()
+        sps = metrics.get("training/sps")
+        row = {"env_steps": int(step), "return": float(metrics["eval/episode_reward"]),
+               "success_rate": float(success(metrics)), "violations": int(round(total["violations"])),
+               "env_steps_per_second": None if sps is None else float(sps),
+               "counted_env_steps": int(total["env_steps"]),
+               "episodes_violating": int(round(total["violated"])),
+               "eval_violations_per_episode": float(metrics.get("eval/episode_violations", 0.0)),
+               "wall_seconds": round(time.perf_counter() - t0, 1)}
+        rows.append(row)
+        log(f"    {'shielded' if shielded else 'unshielded'} {row}")
+
+    from brax.training.agents.ppo import networks as ppo_networks
+
+    kwargs = dict(cfg)
+    hidden = tuple(kwargs.pop("hidden"))
+    kwargs["network_factory"] = functools.partial(ppo_networks.make_ppo_networks, policy_hidden_layer_sizes=hidden,
+                                                  value_hidden_layer_sizes=hidden)
+    _, _, final = brax_ppo_train()(environment=wrapped, eval_env=eval_env, wrap_env_fn=wrap_env_fn, progress_fn=progress,
+                            **kwargs)
+    seconds = time.perf_counter() - t0
+    total = tally.read()
+    trained = rows[-1]["env_steps"]
+    return {"rows": rows, "seconds": seconds, "counted_env_steps": int(total["env_steps"]),
+            "ppo_env_steps": int(trained), "every_step_counted": int(total["env_steps"]) == int(trained),
+            "violations": int(round(total["violations"]))}
+
+
+def ppo_config(task: str, quick: bool, budget: int | None, seed: int) -> dict[str, Any]:
+    if task == "des_small_factory":
+        steps = budget or (200_000 if quick else 2_000_000)
+        return dict(num_timesteps=steps, episode_length=1000 if not quick else 200, num_envs=256, batch_size=256,
+                    num_minibatches=8, unroll_length=20, num_updates_per_batch=4, learning_rate=3e-4,
+                    entropy_cost=1e-2, discounting=0.97, reward_scaling=1.0, normalize_observations=False,
+                    num_evals=3 if quick else 11, num_eval_envs=128, seed=seed, max_grad_norm=1.0, hidden=(64, 64))
+    steps = budget or (20_480 if quick else 307_200)
+    return dict(num_timesteps=steps, episode_length=400 if not quick else 100, num_envs=128 if not quick else 32,
+                batch_size=128 if not quick else 32, num_minibatches=4, unroll_length=20, num_updates_per_batch=4,
+                learning_rate=3e-4, entropy_cost=1e-2, discounting=0.97, reward_scaling=1.0,
+                normalize_observations=True, num_evals=4 if not quick else 2, num_eval_envs=64 if not quick else 16,
+                seed=seed, max_grad_norm=1.0, hidden=(128, 128))
+
+
+# -- wrapper overhead ----------------------------------------------------------------------------------------------
+def overhead(env, tables, n_envs: int, steps: int, repeats: int) -> dict[str, Any]:
+    """env-steps/s of ``steps`` random-score steps of ``n_envs`` environments, bare vs wrapped (same program
+    shape, interleaved repeats, best of ``repeats``)."""
+    from jaxsim.shield import SupervisorWrapper
+
+    arms = {"unwrapped": env, "shielded": SupervisorWrapper(env, tables, shielded=True),
+            "unshielded": SupervisorWrapper(env, tables, shielded=False, violation_penalty=1.0)}
+
+    def program(e):
+        def one(key):
+            s = e.reset(key)
+
+            def body(s, k):
+                s = e.step(s, jax.random.normal(k, (e.action_size,)))
+                return s, s.reward
+
+            s, r = jax.lax.scan(body, s, jax.random.split(key, steps))
+            return jnp.sum(r)
+
+        return jax.jit(jax.vmap(one))
+
+    progs = {k: program(e) for k, e in arms.items()}
+    keys = jax.random.split(jax.random.PRNGKey(1), n_envs)
+    compile_s = {}
+    for k, f in progs.items():
+        t = time.perf_counter()
+        jax.block_until_ready(f(keys))
+        compile_s[k] = time.perf_counter() - t
+    best = {k: 0.0 for k in progs}
+    for r in range(repeats):
+        for k, f in progs.items():
+            t = time.perf_counter()
+            jax.block_until_ready(f(jax.random.split(jax.random.PRNGKey(2 + r), n_envs)))
+            best[k] = max(best[k], n_envs * steps / (time.perf_counter() - t))
+    return {"n_envs": n_envs, "steps": steps, "repeats": repeats,
+            "env_steps_per_second": {k: round(v, 1) for k, v in best.items()},
+            "overhead_shielded": round(1.0 - best["shielded"] / best["unwrapped"], 4),
+            "overhead_unshielded": round(1.0 - best["unshielded"] / best["unwrapped"], 4),
+            "first_call_seconds": {k: round(v, 1) for k, v in compile_s.items()},
+            "load_average": [round(x, 2) for x in os.getloadavg()]}
+
+
+# -- the scripted reference --------------------------------------------------------------------------------------
+def scripted_success(n_envs: int, steps: int, seed: int) -> dict[str, Any]:
+    from jaxsim.des import compile_supervisor, des_components
+    from jaxsim.manipulation import rollout
+    from jaxsim.manipulation.env import ManipulationEnv
+    from symsup import synthesize
+    from symsup.examples.manipulation import manipulation_problem
+
+    sup = synthesize(manipulation_problem(4))
+    comps = des_components(sup.model, sup)
+    tables = compile_supervisor(sup, components=comps)
+    bridge = rollout.make_bridge(comps, tables)
+    t = time.perf_counter()
+    m, _ = rollout.run(ManipulationEnv(), tables, bridge, jax.random.split(jax.random.PRNGKey(seed), n_envs), steps,
+                       supervised=True, epsilon=0.0, chunk=min(n_envs, 256))
+    return {"success_rate": float(np.mean(np.asarray(m.reached))), "violations": int(np.asarray(m.violations).sum()),
+            "n_envs": n_envs, "steps": steps, "epsilon": 0.0, "seconds": round(time.perf_counter() - t, 1)}
+
+
+# -- main ----------------------------------------------------------------------------------------------------------
+def run_task(task: str, args, log) -> dict[str, Any]:
+    cfg = ppo_config(task, args.quick, args.des_steps if task == "des_small_factory" else args.manip_steps,
+                     args.seed)
+    out: dict[str, Any] = {"ppo": {k: v for k, v in cfg.items()}, "violation_penalty": args.penalty}
+    if task == "des_small_factory":
+        from jaxsim.des.env import optimal_return
+
+        env, sup = factory_env()
+        tables = env.tables
+        opt = optimal_return(env, cfg["episode_length"])
+        out.update(optimum=opt.value, optimum_method=(
+            "backward induction (exact finite-horizon dynamic programming over every allowed action, with the "
+            "uncontrollable draws' probabilities) on the closed loop's reachable graph from q0; horizon = "
+            "episode_length"), optimum_throughput_per_step=opt.gain, closed_loop_states=opt.states,
+            closed_loop_outcomes=opt.transitions, controlled_states=int(sup.controlled_states),
+            weights=FACTORY_WEIGHTS, idle_weight=FACTORY_IDLE, reward={"b2": 1.0})
+
+        def success(m):
+            return 1.0 - float(m.get("eval/episode_violated", 0.0))
+        out["success_rate_meaning"] = "fraction of evaluation episodes without a specification violation"
+    else:
+        env, tables = manipulation_env()
+        log("  scripted reference ...")
+        out["scripted"] = scripted_success(args.scripted_envs if not args.quick else 32, cfg["episode_length"],
+                                           args.seed)
+        out["optimum"] = None
+        out["reference_success_rate"] = out["scripted"]["success_rate"]
+
+        def success(m):
+            return float(m.get("eval/episode_reoriented", 0.0))
+        out["success_rate_meaning"] = "fraction of evaluation episodes that reached the goal (reoriented)"
+    log(f"  overhead ({task}) ...")
+    n, steps = (256, 1000) if task == "des_small_factory" else (64, 100)
+    out["wrapper_overhead"] = overhead(env, tables, n if not args.quick else 32, steps if not args.quick else 50,
+                                       args.repeats)
+    log(f"    {out['wrapper_overhead']}")
+    for arm, shielded in (("shielded", True), ("unshielded", False)):
+        log(f"  PPO {task} {arm} ...")
+        res = train_arm(env, tables, shielded, args.penalty, cfg, success, log)
+        out[arm] = res.pop("rows")
+        out[f"{arm}_totals"] = res
+    best = max(r["return"] for r in out["shielded"])
+    if out.get("optimum"):
+        out["shielded_best_fraction_of_optimum"] = best / out["optimum"]
+        out["shielded_final_fraction_of_optimum"] = out["shielded"][-1]["return"] / out["optimum"]
+    if task == "manipulation":
+        sps = [r["env_steps_per_second"] for r in out["shielded"] if r["env_steps_per_second"]]
+        rate = float(np.median(sps)) if sps else None
+        out["budget_1e7"] = {"training_env_steps_per_second": rate,
+                             "hours_for_1e7_env_steps": None if not rate else 1e7 / rate / 3600}
+    return out
+
+
+def plot(result: dict[str, Any], path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = list(result["tasks"])
+    fig, axes = plt.subplots(2, len(tasks), figsize=(5.5 * len(tasks), 6.5), squeeze=False)
+    for j, task in enumerate(tasks):
+        t = result["tasks"][task]
+        for arm, color in (("shielded", "tab:blue"), ("unshielded", "tab:red")):
+            rows = t[arm]
+            x = [r["env_steps"] for r in rows]
+            axes[0, j].plot(x, [r["return"] for r in rows], "o-", color=color, label=arm)
+            axes[1, j].plot(x, [r["violations"] for r in rows], "o-", color=color, label=arm)
+        if t.get("optimum"):
+            axes[0, j].axhline(t["optimum"], color="k", ls="--", lw=1, label="optimum (exact)")
+            axes[0, j].axhline(0.95 * t["optimum"], color="k", ls=":", lw=1, label="95% of optimum")
+        axes[0, j].set_title(task)
+        axes[0, j].set_ylabel("eval episode return")
+        axes[1, j].set_ylabel("violations during training (cumulative)")
+        axes[1, j].set_xlabel("env-steps")
+        axes[0, j].legend(fontsize=8)
+        axes[1, j].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="short runs of both tasks")
+    ap.add_argument("--json", metavar="OUT", help="write the results here")
+    ap.add_argument("--plot", metavar="OUT", help="learning-curve plot (png or svg)")
+    ap.add_argument("--tasks", nargs="+", default=["des_small_factory", "manipulation"],
+                    choices=["des_small_factory", "manipulation"])
+    ap.add_argument("--des-steps", type=int, default=None, help="env-step budget of the DES task")
+    ap.add_argument("--manip-steps", type=int, default=None, help="env-step budget of the manipulation task")
+    ap.add_argument("--penalty", type=float, default=1.0, help="reward charged per violation (unshielded arm)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeats", type=int, default=3, help="overhead measurement repeats (best of)")
+    ap.add_argument("--scripted-envs", type=int, default=256)
+    args = ap.parse_args(argv)
+    log = functools.partial(print, file=sys.stderr, flush=True)
+    result: dict[str, Any] = {"machine": machine(), "command": " ".join(["python"] + sys.argv), "quick": args.quick,
+                              "tasks": {}}
+    for task in args.tasks:
+        log(f"task {task}")
+        result["tasks"][task] = run_task(task, args, log)
+    result["machine"]["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
+    text = json.dumps(result, indent=2)
+    if args.json:
+        with open(args.json, "w") as fh:
+            fh.write(text + "\n")
+    else:
+        print(text)
+    if args.plot:
+        plot(result, args.plot)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,208 @@
+"""The synthesized supervisor as a vectorised RL shield for Brax environments.
+
+A *DES-driven* environment (:class:`EventEnv`: :class:`jaxsim.des.env.Env`, :class:`jaxsim.manipulation.brax_env.Env`)
+keeps the discrete-event state q = (q_0, …, q_{C−1}) of a plant G (and the specifications E, which only count
+violations) in ``state.info["des"]`` and is stepped by one controllable event per env-step:
+``step_event(state, e, tables)`` fires σ_e ∈ Σc (e = −1: none), then lets the plant produce its uncontrollable
+events σ ∈ Σu (drawn, or detected from physics).
+
+The policy's action is a score vector a ∈ R^{n_c (+1)}: one score per controllable event of
+``env.action_events`` (then, with ``idle``, one score for "fire nothing"). The event fired is
+
+    e(a, q) = argmax_{σ ∈ A(q)} a_σ        (−1 if A(q) = ∅ or the idle score wins)
+
+over the allowed set A(q) = {σ ∈ Σc : δ_G(σ, q) defined} ∩ {σ : Ψ(σ, q) = 1} (shielded) or without the Ψ term
+(the unshielded baseline, plant-enabled only). A specification violation (δ_E(σ, q) undefined while δ_G(σ, q) is
+defined, see :func:`jaxsim.des.apply`) is counted in ``metrics["violations"]`` (this step) and
+``info["violations_total"]`` (over the environment's lifetime, across automatic resets); the unshielded arm can
+be charged ``violation_penalty`` per violation. Under a controllable, nonblocking supervisor Ψ the shielded loop
+never leaves X, so it has no violations at all.
+
+:class:`SupervisorWrapper` is a Brax ``Wrapper`` and a pytree whose only leaves are the tables: jitting
+``lambda w, s, a: w.step(s, a)`` and calling it with a wrapper of another supervisor with the same array shapes
+reuses the compiled code. Everything is pure (no Python state), jittable and vmappable.
+"""
+from __future__ import annotations
+
+import abc
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+from brax.envs.base import Env as BraxEnv, State, Wrapper
+
+from jaxsim import des
+from jaxsim.des import DESTables
+
+__all__ = ["EventEnv", "SupervisorWrapper", "select_event", "is_fresh", "Tally", "CountingWrapper", "brax_ppo_train"]
+
+
+def select_event(scores: jax.Array, allowed: jax.Array, events: jax.Array, idle: bool) -> jax.Array:
+    """e = events[argmax_{i : allowed[i]} scores[i]], or −1 when nothing is allowed or (``idle``) the last score,
+    the idle score, is at least every allowed one. ``scores``: float[n_c (+1)], ``allowed``: bool[n_c]."""
+    n = events.shape[0]
+    masked = jnp.where(allowed, scores[:n], -jnp.inf)
+    best = jnp.argmax(masked)
+    fire = jnp.any(allowed)
+    if idle:
+        fire = fire & (masked[best] > scores[n])
+    return jnp.where(fire, events[best], des.NO_EVENT).astype(jnp.int32)
+
+
+def is_fresh(pipeline_time: jax.Array) -> jax.Array:
+    """An episode starts where the pipeline's clock is 0: after ``reset`` and after Brax's ``AutoResetWrapper``
+    restored the first pipeline state (it does not touch ``state.info``)."""
+    return pipeline_time == 0
+
+
+class EventEnv(BraxEnv, abc.ABC):
+    """A Brax environment driven by DES events, with the DES state in ``state.info["des"]``.
+
+    Subclasses set ``tables`` (the default :class:`~jaxsim.des.DESTables`), ``action_events`` (int32[n_c]: the
+    controllable events the action scores, in order) and ``idle`` and implement :meth:`begin` and
+    :meth:`step_event`. The observation ends with the n_c-entry mask of the allowed events at the new state
+    (here: plant-enabled; :class:`SupervisorWrapper` writes its own mask there).
+    """
+
+    tables: DESTables
+    action_events: jax.Array
+    idle: bool
+
+    @abc.abstractmethod
+    def begin(self, state: State, tables: DESTables) -> State:
+        """``state`` with its episode-local info (the DES state among it) re-initialised where the episode has
+        just started (:func:`is_fresh`), unchanged otherwise. Idempotent."""
+
+    @abc.abstractmethod
+    def step_event(self, state: State, event: jax.Array, tables: DESTables | None = None) -> State:
+        """One env-step firing controllable event ``event`` (−1: none) under ``tables`` (default: the env's)."""
+
+    def plant_mask(self, tables: DESTables, q: jax.Array) -> jax.Array:
+        """bool[n_c]: δ_G(σ, q) defined for the action's events."""
+        return des.plant_enabled(tables, q)[self.action_events]
+
+    def step(self, state: State, action: jax.Array) -> State:
+        """Brax step without a shield: fire the best-scoring plant-enabled event (:func:`select_event`)."""
+        state = self.begin(state, self.tables)
+        mask = self.plant_mask(self.tables, state.info["des"].q)
+        return self.step_event(state, select_event(action, mask, self.action_events, self.idle), self.tables)
+
+    @property
+    def action_size(self) -> int:
+        return int(self.action_events.shape[0]) + int(self.idle)
+
+    @property
+    def num_action_events(self) -> int:
+        return int(self.action_events.shape[0])
+
+
+@jax.tree_util.register_pytree_node_class
+class SupervisorWrapper(Wrapper):
+    """The shield: A(q) = plant-enabled ∧ Ψ(·, q) (``shielded=False``: plant-enabled only, the baseline).
+
+    ``tables`` holds Ψ (and the automata the DES state advances by; they replace the wrapped env's, which must
+    have the same components). ``violation_penalty`` is subtracted from the reward per violation.
+    Metrics added: ``violations`` (this step), ``violated`` (1 at the episode's first violation: its episode
+    sum says whether the episode had one; the DES counters restart with each episode) and ``interventions`` (1
+    where Ψ disabled the event the action scored highest among the plant-enabled ones).
+    """
+
+    def __init__(self, env: EventEnv, tables: DESTables, shielded: bool = True, violation_penalty: float = 0.0):
+        super().__init__(env)
+        self.tables = tables
+        self.shielded = bool(shielded)
+        self.violation_penalty = float(violation_penalty)
+
+    # pytree: tables are the leaves, so a new supervisor of the same shapes reuses compiled code
+    def tree_flatten(self) -> tuple[tuple[DESTables], tuple[Any, bool, float]]:
+        return (self.tables,), (self.env, self.shielded, self.violation_penalty)
+
+    @classmethod
+    def tree_unflatten(cls, aux: tuple[Any, bool, float], leaves: tuple[DESTables]) -> "SupervisorWrapper":
+        env, shielded, penalty = aux
+        return cls(env, leaves[0], shielded, penalty)
+
+    def allowed(self, q: jax.Array) -> jax.Array:
+        """A(q) as bool[n_c] over ``env.action_events``."""
+        ev = self.env.action_events
+        plant = des.plant_enabled(self.tables, q)[ev]
+        return plant & des.psi(self.tables, q)[ev] if self.shielded else plant
+
+    def _observe(self, state: State) -> State:
+        n = self.env.num_action_events
+        mask = self.allowed(state.info["des"].q).astype(state.obs.dtype)
+        return state.replace(obs=state.obs.at[..., state.obs.shape[-1] - n:].set(mask))
+
+    def reset(self, rng: jax.Array) -> State:
+        state = self.env.reset(rng)
+        state = self.env.begin(state, self.tables)
+        zero = jnp.zeros(())
+        state.info["violations_total"] = jnp.zeros((), jnp.int32)
+        state.metrics.update(violations=zero, violated=zero, interventions=zero)
+        return self._observe(state)
+
+    def step(self, state: State, action: jax.Array) -> State:
+        state = self.env.begin(state, self.tables)
+        before = state.info["des"]
+        allowed = self.allowed(before.q)
+        event = select_event(action, allowed, self.env.action_events, self.env.idle)
+        plant_choice = select_event(action, self.env.plant_mask(self.tables, before.q), self.env.action_events,
+                                    self.env.idle)
+        nstate = self.env.step_event(state, event, self.tables)
+        dv = nstate.info["des"].violations - before.violations
+        info = dict(nstate.info, violations_total=state.info["violations_total"] + dv)
+        violated = (before.violations == 0) & (nstate.info["des"].violations > 0)
+        metrics = dict(nstate.metrics, violations=dv.astype(jnp.float32), violated=violated.astype(jnp.float32),
+                       interventions=(plant_choice != event).astype(jnp.float32))
+        reward = nstate.reward - self.violation_penalty * dv.astype(nstate.reward.dtype)
+        return self._observe(nstate.replace(reward=reward, info=info, metrics=metrics))
+
+
+class Tally:
+    """Host-side totals over every env-step a :class:`CountingWrapper` takes: ``env_steps`` and the sums of
+    the named per-step metrics (``totals``). Accounting only, outside the pure shield."""
+
+    def __init__(self, keys: tuple[str, ...] = ("violations",)):
+        self.keys = tuple(keys)
+        self.env_steps = 0
+        self.totals = {k: 0.0 for k in self.keys}
+
+    def add(self, steps, *sums) -> None:
+        self.env_steps += int(steps)
+        for k, v in zip(self.keys, sums):
+            self.totals[k] += float(v)
+
+    def read(self) -> dict[str, float]:
+        """The totals so far, after every pending callback ran (``jax.effects_barrier``)."""
+        jax.effects_barrier()
+        return {"env_steps": self.env_steps, **self.totals}
+
+
+class CountingWrapper(Wrapper):
+    """Counts, on the host, every env-step of a batched environment and the batch sums of some metrics
+    (``jax.debug.callback`` per step: counted, not sampled). Wrap it outermost, e.g. in PPO's ``wrap_env_fn``."""
+
+    def __init__(self, env: BraxEnv, tally: Tally):
+        super().__init__(env)
+        self.tally = tally
+
+    def step(self, state: State, action: jax.Array) -> State:
+        nstate = self.env.step(state, action)
+        jax.debug.callback(self.tally.add, jnp.size(nstate.reward),
+                           *(jnp.sum(nstate.metrics[k]) for k in self.tally.keys))
+        return nstate
+
+
+def brax_ppo_train():
+    """``brax.training.agents.ppo.train.train``. Brax 0.14 still calls ``jax.device_put_replicated``, which
+    JAX 0.10 only keeps as a deprecated name that raises; the function itself is still in ``jax._src.api``,
+    and is put back under its public name when missing (nothing else is changed)."""
+    try:
+        jax.device_put_replicated  # noqa: B018
+    except AttributeError:
+        from jax._src import api as _api
+
+        jax.device_put_replicated = _api.device_put_replicated
+    from brax.training.agents.ppo import train as ppo
+
+    return ppo.train
