@@ -229,11 +229,9 @@ class _Builder:
             else:
                 ctrl = self.controllability(head)
                 rest = [c for c in k if isinstance(c, Tree) and c.data in ("event_type", "event_param_ids")]
-                if rest[0].data == "event_type":
-                    raise self.unsupported("channel (event with a data type)", rest[0])
-                for ep in self.flat(rest[0]):
-                    if ep.children[1].children:
-                        raise self.unsupported("event parameter flags", ep.children[1])
+                # a channel parameter (with its data type) and the flags !, ?, ~ (what the body may do with
+                # the event) are accepted; the argument's own declaration decides how it is used
+                for ep in self.flat(rest[-1]):
                     params.append(ast.Param("event", self.ident(ep.children[0]), controllable=ctrl,
                                             pos=self.pos(ep)))
         return tuple(params)

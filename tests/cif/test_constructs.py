@@ -25,6 +25,7 @@ TWINS = {
     "channel_data": (4, 4),
     "channel_multi": (12, 38),
     "channel_void": (6, 4),
+    "channel_params": (5, 3),
     "function": (4, 4),
     "namespace_defs": (4, 3),
 }
