@@ -75,10 +75,10 @@ def test_channel_variants_are_named_by_sender_and_receiver() -> None:
 def test_channel_value_is_the_senders() -> None:
     """The received value is the sent expression evaluated before the step: a sender that sends n and then
     increments it delivers the old n."""
-    from symsup.cif import load as load_cif
-    sup = synthesize(load_cif(MODELS / "channel_data.cif"), method="explicit")
-    states = {tuple(s) for s in sup.state_tuples()}
-    assert len(states) == 4
+    model = load(MODELS / "channel_data.cif")
+    assert [v.name for v in model.efa.variables] == ["s.n", "r.v"]
+    sup = synthesize(model, method="explicit")
+    assert {tuple(int(x) for x in s) for s in sup.state_tuples()} == {(0, 0), (1, 0), (2, 1), (0, 2)}
 
 
 REJECTED = [
