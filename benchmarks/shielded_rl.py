@@ -310,13 +310,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeats", type=int, default=3, help="overhead measurement repeats (best of)")
     ap.add_argument("--scripted-envs", type=int, default=256)
+    ap.add_argument("--update", action="store_true",
+                    help="keep the other tasks already in the --json file (each task records its own machine)")
     args = ap.parse_args(argv)
     log = functools.partial(print, file=sys.stderr, flush=True)
     result: dict[str, Any] = {"machine": machine(), "command": " ".join(["python"] + sys.argv), "quick": args.quick,
                               "tasks": {}}
+    if args.update and args.json and os.path.exists(args.json):
+        with open(args.json) as fh:
+            result["tasks"] = json.load(fh).get("tasks", {})
     for task in args.tasks:
         log(f"task {task}")
-        result["tasks"][task] = run_task(task, args, log)
+        started = machine()
+        out = run_task(task, args, log)
+        started["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
+        out["machine"] = started
+        out["command"] = result["command"]
+        result["tasks"][task] = out
     result["machine"]["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
     text = json.dumps(result, indent=2)
     if args.json:

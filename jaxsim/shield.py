@@ -104,7 +104,8 @@ class SupervisorWrapper(Wrapper):
     have the same components). ``violation_penalty`` is subtracted from the reward per violation.
     Metrics added: ``violations`` (this step), ``violated`` (1 at the episode's first violation: its episode
     sum says whether the episode had one; the DES counters restart with each episode) and ``interventions`` (1
-    where Ψ disabled the event the action scored highest among the plant-enabled ones).
+    where Ψ disabled the event the action scored highest among the plant-enabled ones); ``info["event"]`` is the
+    controllable event fired (−1: none).
     """
 
     def __init__(self, env: EventEnv, tables: DESTables, shielded: bool = True, violation_penalty: float = 0.0):
@@ -138,6 +139,7 @@ class SupervisorWrapper(Wrapper):
         state = self.env.begin(state, self.tables)
         zero = jnp.zeros(())
         state.info["violations_total"] = jnp.zeros((), jnp.int32)
+        state.info["event"] = jnp.int32(des.NO_EVENT)
         state.metrics.update(violations=zero, violated=zero, interventions=zero)
         return self._observe(state)
 
@@ -150,7 +152,7 @@ class SupervisorWrapper(Wrapper):
                                     self.env.idle)
         nstate = self.env.step_event(state, event, self.tables)
         dv = nstate.info["des"].violations - before.violations
-        info = dict(nstate.info, violations_total=state.info["violations_total"] + dv)
+        info = dict(nstate.info, violations_total=state.info["violations_total"] + dv, event=event)
         violated = (before.violations == 0) & (nstate.info["des"].violations > 0)
         metrics = dict(nstate.metrics, violations=dv.astype(jnp.float32), violated=violated.astype(jnp.float32),
                        interventions=(plant_choice != event).astype(jnp.float32))
