@@ -13,17 +13,15 @@ from scipy.sparse.csgraph import breadth_first_order
 from symsup.explain.result import Explanation
 from symsup.explain.system import ProductSystem
 from symsup.explicit.fixpoint import reach
-from symsup.explicit.product import explore, marked_mask
+from symsup.explicit.product import product_graph
 from symsup.model.problem import Problem
 
 
 def why_blocking(problem: Problem) -> Explanation:
     """A deadlock or livelock witness of G ‖ E (``nonblocking`` when every reachable state is coreachable)."""
     system = ProductSystem(problem)
-    prod, _ = explore(problem.components, problem.events, num_plants=len(problem.plants))
-    marked = marked_mask(problem.components, prod.states)
-    return blocking_witness(system, [tuple(r) for r in prod.states.tolist()], prod.src, prod.event, prod.dst,
-                            marked, 0)
+    states, g = product_graph(problem)
+    return blocking_witness(system, [tuple(r) for r in states.tolist()], g.src, g.event, g.dst, g.marked, 0)
 
 
 def blocking_witness(system, rows: list, src: np.ndarray, event: np.ndarray, dst: np.ndarray,

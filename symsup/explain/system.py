@@ -33,8 +33,8 @@ class ProductSystem:
 
     def product_graph(self):
         """(index of each reachable product state, the reachable :class:`ProductGraph` of G ‖ E)."""
-        prod, g = product_graph(self.problem)
-        return {tuple(r): i for i, r in enumerate(prod.states.tolist())}, g
+        states, g = product_graph(self.problem)
+        return {tuple(r): i for i, r in enumerate(states.tolist())}, g
 
     def event(self, name: str) -> int:
         try:

@@ -6,8 +6,7 @@ it (the others stay). The enumeration is :class:`~symsup.explicit.statespace.Sta
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -22,53 +21,17 @@ def global_table(a: Automaton, events: Sequence[Event]) -> np.ndarray:
     local = a.table()
     index = a.event_index
     t = np.empty((a.num_states, len(events)), dtype=np.int32)
-    own = np.arange(a.num_states, dtype=np.int32)
+    own = np.arange(a.num_states)
     for e, ev in enumerate(events):
         t[:, e] = local[:, index[ev.name]] if ev.name in index else own
     return t
 
 
-@dataclass(eq=False)
-class Product:
-    """The reachable product of ``components``: ``states[x]`` is the component-state row of x (x0 = 0); edges
-    ``src --event--> dst`` with event indices into ``events``."""
-
-    components: tuple[Automaton, ...]
-    events: tuple[Event, ...]
-    states: np.ndarray
-    src: np.ndarray
-    event: np.ndarray
-    dst: np.ndarray
-
-
-def explore(components: Sequence[Automaton], events: Sequence[Event], *, num_plants: int | None = None,
-            progress: Callable[[str], None] | None = None) -> tuple[Product, np.ndarray]:
-    """The reachable product of ``components`` (the first ``num_plants`` plants, default all, the rest
-    specifications) with event indices into ``events``, and ``bad``: the plants enable an uncontrollable event
-    that some specification disables."""
-    comps = tuple(components)
-    k = len(comps) if num_plants is None else num_plants
-    problem = Problem(comps[:k], comps[k:])
-    space = StateSpace(problem.efa, progress=progress)
-    position = {e.name: i for i, e in enumerate(events)}
-    remap = np.array([position[e.name] for e in problem.events], dtype=np.int32)
-    return Product(comps, tuple(events), space.states, space.src, remap[space.event], space.dst), space.bad
-
-
-def marked_mask(components: Sequence[Automaton], states: np.ndarray) -> np.ndarray:
-    """x ∈ Qm of the product iff every component's state is marked."""
-    m = np.ones(len(states), dtype=bool)
-    for c, a in enumerate(components):
-        m &= a.marked_mask()[states[:, c]]
-    return m
-
-
-def product_graph(problem: Problem, progress: Callable[[str], None] | None = None
-                  ) -> tuple[Product, ProductGraph]:
-    """The reachable G ‖ E of a problem as the supC fixpoint's input (x0 = 0, no virtual root)."""
-    space = StateSpace(problem.efa, progress=progress)
-    prod = Product(problem.components, problem.events, space.states, space.src, space.event, space.dst)
-    return prod, space.graph(root=False)
+def product_graph(problem: Problem) -> tuple[np.ndarray, ProductGraph]:
+    """The reachable G ‖ E of a problem: ``states[x]``, the component-state row of x, and the graph the supC
+    fixpoint takes (x0 = 0, no virtual root)."""
+    space = StateSpace(problem.efa)
+    return space.states, space.graph(root=False)
 
 
 def synchronous_product(components: Sequence[Automaton], name: str = "product") -> Automaton:
