@@ -248,7 +248,7 @@ def run_task(task: str, args, log) -> dict[str, Any]:
             return float(m.get("eval/episode_reoriented", 0.0))
         out["success_rate_meaning"] = "fraction of evaluation episodes that reached the goal (reoriented)"
     log(f"  overhead ({task}) ...")
-    n, steps = (256, 1000) if task == "des_small_factory" else (64, 100)
+    n, steps = (256, 1000) if task == "des_small_factory" else (128, 200)
     out["wrapper_overhead"] = overhead(env, tables, n if not args.quick else 32, steps if not args.quick else 50,
                                        args.repeats)
     log(f"    {out['wrapper_overhead']}")
@@ -308,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--manip-steps", type=int, default=None, help="env-step budget of the manipulation task")
     ap.add_argument("--penalty", type=float, default=1.0, help="reward charged per violation (unshielded arm)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--repeats", type=int, default=3, help="overhead measurement repeats (best of)")
+    ap.add_argument("--repeats", type=int, default=5, help="overhead measurement repeats (best of)")
     ap.add_argument("--scripted-envs", type=int, default=256)
     ap.add_argument("--update", action="store_true",
                     help="keep the other tasks already in the --json file (each task records its own machine)")

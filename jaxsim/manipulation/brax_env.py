@@ -81,7 +81,12 @@ class Env(EventEnv):
 
     @property
     def sys(self):
+        """The MJX ``System`` (settable: Brax's domain randomisation swaps it in and out)."""
         return self.sim.sys
+
+    @sys.setter
+    def sys(self, value) -> None:
+        self.sim.sys = value
 
     @property
     def observation_size(self) -> int:

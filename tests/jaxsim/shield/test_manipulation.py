@@ -70,3 +70,26 @@ def test_unshielded_random_scores_violate(env_tables):
     assert float(np.asarray(violations).sum()) > 0
     _, (_, _, violations, _, _) = _rollout(SupervisorWrapper(env, tables, shielded=True), 8, 150, 150, seed=2)
     assert float(np.asarray(violations).sum()) == 0
+
+
+@pytest.mark.slow
+def test_domain_randomisation_wrapper_applies_unchanged(env_tables):
+    """Brax's DomainRandomizationVmapWrapper swaps ``env.unwrapped.sys`` through the shield: per-env damping."""
+    env, tables = env_tables
+    n = 4
+
+    def randomize(sys, rng):
+        scale = jax.vmap(lambda k: jax.random.uniform(k, (), minval=0.5, maxval=2.0))(rng)
+        sys_v = jax.vmap(lambda s: sys.tree_replace({"dof_damping": sys.dof_damping * s}))(scale)
+        in_axes = jax.tree_util.tree_map(lambda _: None, sys).tree_replace({"dof_damping": 0})
+        return sys_v, in_axes
+
+    w = training.wrap(SupervisorWrapper(env, tables), episode_length=20,
+                      randomization_fn=lambda s: randomize(s, jax.random.split(jax.random.PRNGKey(5), n)))
+    s = jax.jit(w.reset)(jax.random.split(jax.random.PRNGKey(0), n))
+    step = jax.jit(w.step)
+    for k in range(5):
+        s = step(s, jax.random.normal(jax.random.PRNGKey(k), (n, w.action_size)))
+    assert s.obs.shape == (n, env.observation_size)
+    assert float(np.asarray(s.metrics["violations"]).sum()) == 0.0
+    assert env.sys.dof_damping.ndim == 1            # the original system is restored after tracing
