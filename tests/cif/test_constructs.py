@@ -14,8 +14,6 @@ from symsup import synthesize
 from symsup.cif import load, write_controlled
 from symsup.errors import InputError
 
-from cif_oracles import check_written_guards
-
 MODELS = Path(__file__).with_name("models")
 
 # model: (plant states, controlled states)
@@ -49,20 +47,6 @@ def test_construct_matches_its_twin(name: str, method: str) -> None:
     got = counts(MODELS / f"{name}.cif", method)
     twin = counts(MODELS / f"{name}.twin.cif", method)
     assert got == twin == TWINS[name], (got, twin)
-
-
-@pytest.mark.parametrize("name", sorted(TWINS))
-def test_written_controlled_system(name: str, tmp_path: Path) -> None:
-    """The controlled system loads again, gives the same count, and its guards alone produce the controlled
-    states (the observer oracle); channels get one supervisor edge (no split names in the text)."""
-    model = load(MODELS / f"{name}.cif")
-    sup = synthesize(model)
-    out = tmp_path / f"{name}.ctrlsys.cif"
-    problem = check_written_guards(model, sup, out)
-    assert problem is None, problem
-    text = out.read_text()
-    assert "!" not in text.split("supervisor automaton")[-1]
-    assert synthesize(load(out)).controlled_states == sup.controlled_states
 
 
 def test_channel_variants_are_named_by_sender_and_receiver() -> None:

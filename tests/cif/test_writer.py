@@ -4,13 +4,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import random
+
 import pytest
 
 from symsup import synthesize
 from symsup.cif import load
+from symsup.cif.writer import (_dnf, _literal, _name, check_namespace, check_sup_name, default_output, expression,
+                               merge_cubes)
+from symsup.errors import InputError
 from symsup.explicit.statespace import StateSpace
+from symsup.model.efa import BoolT, Const, EnumT, IntT, Op, Variable, VarRef
 
 from cif_oracles import check_written_guards, observers
+from test_constructs import MODELS, TWINS
 
 
 @pytest.mark.parametrize("method", ["symbolic", "explicit"])
@@ -187,3 +194,128 @@ def test_imports_are_re_pointed_from_the_output(tmp_path: Path, folder: str) -> 
     again = load(out)
     assert [a.name for a in again.efa.automata] == ["p", "g.r", "sup"]
     assert synthesize(again).controlled_states == sup.controlled_states == 2
+
+
+# -- the text forms: cube merging, guards in disjunctive normal form, literals, escaped names ------------------
+def _covered(cubes, sizes):
+    """The set of assignments (tuples over all variables) a list of cubes covers (a missing variable: any)."""
+    from itertools import product
+    return {x for x in product(*(range(n) for n in sizes))
+            if any(all(x[v] in vals for v, vals in c.items()) for c in cubes)}
+
+
+def test_merge_cubes_merges_until_no_two_differ_in_one_variable():
+    # two cubes that differ only in a: one cube
+    assert merge_cubes([{0: frozenset({0})}, {0: frozenset({1})}]) == [{0: frozenset({0, 1})}]
+    # merging on b (the second variable) makes a merge on a possible: it needs a second round
+    cubes = [{0: frozenset({0}), 1: frozenset({0})}, {0: frozenset({0}), 1: frozenset({1})},
+             {0: frozenset({1}), 1: frozenset({0, 1})}]
+    assert merge_cubes(cubes) == [{0: frozenset({0, 1}), 1: frozenset({0, 1})}]
+    # a variable missing from a cube (any value) absorbs the other cube's values of it
+    assert merge_cubes([{0: frozenset({1}), 1: frozenset({2})}, {1: frozenset({2})}]) == [{1: frozenset({2})}]
+    # nothing to merge: the cubes come back as they are
+    apart = [{0: frozenset({0}), 1: frozenset({0})}, {0: frozenset({1}), 1: frozenset({1})}]
+    assert merge_cubes(apart) == apart
+
+
+def test_merge_cubes_keeps_the_union_on_random_cubes():
+    rng = random.Random(7)
+    sizes = (3, 2, 4)
+    for _ in range(200):
+        cubes = [{v: frozenset(rng.sample(range(n), rng.randint(1, n))) for v, n in enumerate(sizes)
+                  if rng.random() < 0.8} for _ in range(rng.randint(1, 6))]
+        merged = merge_cubes(cubes)
+        assert _covered(merged, sizes) == _covered(cubes, sizes)
+        assert len(merged) <= len(cubes)
+
+
+X = Variable("x", "disc", IntT(0, 3), 0, 3)
+B = Variable("b", "disc", BoolT(), 0, 1)
+M = Variable("m", "loc", EnumT(("idle", "busy", "off")), 0, 2, owner=0)
+E = Variable("p.e", "disc", EnumT(("red", "green", "blue"), scope="p"), 0, 2)
+
+
+def test_dnf_forms():
+    vs = [X, B]
+    assert _dnf(vs, []) == "false"
+    assert _dnf(vs, [{}]) == "true"
+    assert _dnf(vs, [{0: frozenset({0, 1, 2, 3})}]) == "true"  # the whole domain: no literal
+    # a cube that is everything makes the disjunction true, whatever the others say
+    assert _dnf(vs, [{}, {0: frozenset({1}), 1: frozenset({1})}]) == "true"
+    # one term is not parenthesised; two terms with spaces are, a bare name is not
+    assert _dnf(vs, [{0: frozenset({1}), 1: frozenset({1})}]) == "x = 1 and b"
+    assert _dnf(vs, [{0: frozenset({1}), 1: frozenset({1})}, {0: frozenset({2}), 1: frozenset({0})}]) == (
+        "(x = 1 and b) or (x = 2 and not b)")
+    assert _dnf(vs, [{1: frozenset({1})}, {0: frozenset({2}), 1: frozenset({0})}]) == "b or (x = 2 and not b)"
+
+
+def test_literal_forms():
+    assert _literal(X, frozenset()) == "false"
+    assert _literal(X, frozenset({2})) == "x = 2"
+    assert _literal(X, frozenset({0, 3})) == "(x = 0 or x = 3)"
+    assert (_literal(B, frozenset({1})), _literal(B, frozenset({0}))) == ("b", "not b")
+    assert _literal(M, frozenset({1})) == "m.busy"
+    assert _literal(M, frozenset({0, 2})) == "(m.idle or m.off)"
+    assert _literal(E, frozenset({1})) == "p.e = p.green"
+
+
+def test_names_escape_keywords_in_every_part():
+    assert _name("g.plant.event") == "g.$plant.$event"
+    assert _name("a.b") == "a.b"
+    assert _literal(Variable("g.plant", "loc", EnumT(("on", "initial")), 0, 1, owner=0),
+                    frozenset({1})) == "g.$plant.$initial"
+
+
+# -- the construct models of issue 16 (tests/cif/models): channels are written as one edge -------------------
+@pytest.mark.parametrize("name", sorted(TWINS))
+def test_written_controlled_system(name: str, tmp_path: Path) -> None:
+    """The controlled system loads again, gives the same count, and its guards alone produce the controlled
+    states (the observer oracle); channels get one supervisor edge (no split names in the text)."""
+    model = load(MODELS / f"{name}.cif")
+    sup = synthesize(model)
+    out = tmp_path / f"{name}.ctrlsys.cif"
+    problem = check_written_guards(model, sup, out)
+    assert problem is None, problem
+    text = out.read_text()
+    assert "!" not in text.split("supervisor automaton")[-1]
+    assert synthesize(load(out)).controlled_states == sup.controlled_states
+
+
+def test_expression_text_of_every_form():
+    """The CIF text of IR expressions (a channel pair's enabling condition): constants of each type, variables,
+    a location test, every operator, fully parenthesised."""
+    x, b, m = (VarRef(0, X.type), VarRef(1, B.type), VarRef(2, M.type))
+    e = VarRef(3, E.type)
+    vs = [X, B, M, E]
+    one, two = Const(1, X.type), Const(2, X.type)
+    assert [expression(vs, c) for c in (Const(1, BoolT()), Const(0, BoolT()), one, Const(2, E.type))] == [
+        "true", "false", "1", "p.blue"]
+    assert expression(vs, Const(0, EnumT(("a", "b")))) == "a"  # a literal of the root scope
+    assert [expression(vs, v) for v in (x, b, m, e)] == ["x", "b", "m", "p.e"]
+    assert expression(vs, Op("eq", (m, Const(1, M.type)), BoolT())) == "m.busy"
+    assert expression(vs, Op("eq", (x, one), BoolT())) == "(x = 1)"
+    assert expression(vs, Op("eq", (one, x), BoolT())) == "(1 = x)"
+    infix = {"and": "and", "or": "or", "=>": "=>", "<=>": "<=>", "eq": "=", "ne": "!=", "lt": "<", "le": "<=",
+             "gt": ">", "ge": ">=", "add": "+", "sub": "-", "mul": "*", "div": "div", "mod": "mod"}
+    for op, text in infix.items():
+        assert expression(vs, Op(op, (x, two), X.type)) == f"(x {text} 2)"
+    assert expression(vs, Op("not", (b,), BoolT())) == "(not b)"
+    assert expression(vs, Op("neg", (x,), X.type)) == "(-x)"
+    assert expression(vs, Op("ite", (b, one, two), X.type)) == "(if b: 1 else 2 end)"
+    assert expression(vs, Op("max", (x, Op("abs", (Op("neg", (x,), X.type),), X.type)), X.type)) == "max(x, abs((-x)))"
+
+
+def test_default_output_and_name_checks():
+    assert default_output("dir/model.cif") == Path("dir/model.ctrlsys.cif")
+    assert default_output(Path("m.txt")) == Path("m.txt.ctrlsys.cif")
+    assert default_output("a.cif.cif") == Path("a.cif.ctrlsys.cif")
+    for good in ("sup", "S_2", "_x"):
+        check_sup_name(good)
+    for bad in ("2s", "a.b", "plant", "s-1", ""):
+        with pytest.raises(InputError, match=f"--sup-name: {bad!r} is not a valid CIF identifier"):
+            check_sup_name(bad)
+    for good in ("a", "a.b_1", "x.y.z"):
+        check_namespace(good)
+    for bad in ("a..b", "a.plant", ".a", "a b", "1a"):
+        with pytest.raises(InputError, match="is not a dot-separated list of CIF identifiers"):
+            check_namespace(bad)
