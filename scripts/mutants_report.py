@@ -9,13 +9,12 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import tomllib
 from collections import Counter, defaultdict
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mutmut"]
-MUTANTS = (ROOT / CONFIG["mutants_dir"]).resolve()
+sys.path.insert(0, str(ROOT / "scripts"))
+from mutants_projects import projects  # noqa: E402
 
 
 def equivalent() -> dict[str, str]:
@@ -33,8 +32,9 @@ def main() -> int:
     known = equivalent()
     per_module: dict[str, Counter] = defaultdict(Counter)
     survivors = []
-    for module in CONFIG["only_mutate"]:
-        meta = MUTANTS / (module + ".meta")
+    project_of = {}
+    for module, p in ((m, p) for p in projects() for m in p.config["only_mutate"]):
+        meta = p.mutants / (module + ".meta")
         if not meta.exists():
             per_module[module]["not generated"] += 1
             continue
@@ -45,6 +45,7 @@ def main() -> int:
             per_module[module][status] += 1
             if status in ("survived", "timeout", "suspicious", "no tests"):
                 survivors.append((name, status))
+                project_of[name] = p
     total = Counter()
     print(f"{'module':34} {'mutants':>8} {'not run':>8} {'killed':>7} {'timeout':>8} {'equiv.':>7} {'survived':>9} "
           f"{'no tests':>9} {'score':>7}")
@@ -58,8 +59,8 @@ def main() -> int:
         print(f"\nnot killed, not survived ({len(others)}): " + ", ".join(others))
     for name in (name for name, status in survivors if status == "survived"):
         print(f"\n--- survived: {name}")
-        shown = subprocess.run([str(ROOT / ".venv/bin/mutmut"), "show", name], cwd=ROOT, capture_output=True,
-                               text=True)
+        shown = subprocess.run([str(ROOT / ".venv/bin/mutmut"), "show", name], cwd=project_of[name].root,
+                               capture_output=True, text=True)
         print(shown.stdout.strip() or shown.stderr.strip())
     return 0
 
@@ -70,7 +71,7 @@ def save(per_module: dict[str, Counter], total: Counter, survivors: list[tuple[s
     from symsup.io.atomic import write_text_atomic
     data = {"machine": machine_info(), "command": "bash scripts/mutants.sh", "modules": {m: dict(c) for m, c in
             per_module.items()}, "total": dict(total), "survivors": [n for n, _ in survivors],
-            "equivalent": equivalent(), "tests": CONFIG["pytest_add_cli_args_test_selection"]}
+            "equivalent": equivalent(), "tests": {p.name: p.config["pytest_add_cli_args_test_selection"] for p in projects()}}
     out = ROOT / "benchmarks" / "results" / "mutants"
     write_text_atomic(out.with_suffix(".json"), json.dumps(data, indent=1) + "\n")
     lines = [f"From `{data['command']}` ({machine_line(data['machine'])}). Score: of the mutants run, the share "
