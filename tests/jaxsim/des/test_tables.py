@@ -157,6 +157,12 @@ def test_auto_form_threshold():
     sup = explicit_synthesize(small_factory())
     assert isinstance(D.compile_supervisor(sup).psi, D.DenseTable)
     assert isinstance(D.compile_supervisor(sup, dense_max_bytes=16).psi, D.NodeTable)
+    # the threshold is on the dense words' exact size (dense_bytes): at it dense, one byte under it nodes
+    words = int(D.compile_supervisor(sup, form="dense").psi.words.nbytes)
+    assert isinstance(D.compile_supervisor(sup, dense_max_bytes=words).psi, D.DenseTable)
+    assert isinstance(D.compile_supervisor(sup, dense_max_bytes=words - 1).psi, D.NodeTable)
+    assert D.dense_bytes(np.array([3, 5, 2]), 33) == 3 * 5 * 2 * 2 * 4  # 33 events: two 32-bit words a code
+    assert D.dense_bytes(np.array([], dtype=np.int64), 32) == 4
     with pytest.raises(ValueError):
         D.compile_supervisor(sup, form="sparse")
     with pytest.raises(ValueError):
