@@ -125,13 +125,20 @@ class SupervisorWrapper(Wrapper):
 
     def allowed(self, q: jax.Array) -> jax.Array:
         """A(q) as bool[n_c] over ``env.action_events``."""
-        ev = self.env.action_events
-        plant = des.plant_enabled(self.tables, q)[ev]
-        return plant & des.psi(self.tables, q)[ev] if self.shielded else plant
+        plant = self.env.plant_mask(self.tables, q)
+        return plant & self._psi(q) if self.shielded else plant
+
+    def _psi(self, q: jax.Array) -> jax.Array:
+        return des.psi(self.tables, q)[self.env.action_events]
 
     def _observe(self, state: State) -> State:
+        """The env wrote the plant-enabled mask at the end of the observation; shielded, it becomes A(q) by one
+        Ψ lookup (no second evaluation of the plant)."""
+        if not self.shielded:
+            return state
         n = self.env.num_action_events
-        mask = self.allowed(state.info["des"].q).astype(state.obs.dtype)
+        tail = state.obs[..., state.obs.shape[-1] - n:]
+        mask = tail * self._psi(state.info["des"].q).astype(state.obs.dtype)
         return state.replace(obs=state.obs.at[..., state.obs.shape[-1] - n:].set(mask))
 
     def reset(self, rng: jax.Array) -> State:
@@ -146,10 +153,10 @@ class SupervisorWrapper(Wrapper):
     def step(self, state: State, action: jax.Array) -> State:
         state = self.env.begin(state, self.tables)
         before = state.info["des"]
-        allowed = self.allowed(before.q)
+        plant = self.env.plant_mask(self.tables, before.q)
+        allowed = plant & self._psi(before.q) if self.shielded else plant
         event = select_event(action, allowed, self.env.action_events, self.env.idle)
-        plant_choice = select_event(action, self.env.plant_mask(self.tables, before.q), self.env.action_events,
-                                    self.env.idle)
+        plant_choice = select_event(action, plant, self.env.action_events, self.env.idle) if self.shielded else event
         nstate = self.env.step_event(state, event, self.tables)
         dv = nstate.info["des"].violations - before.violations
         info = dict(nstate.info, violations_total=state.info["violations_total"] + dv, event=event)

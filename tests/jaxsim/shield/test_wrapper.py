@@ -92,6 +92,16 @@ def test_shield_masks_the_disabled_event_and_baseline_violates(sup):
     assert np.asarray(r.obs[-n:]).tolist() == [float(psi[ev(env, k)] and plant[ev(env, k)]) for k in names]
     assert np.asarray(unshielded.reset(jax.random.PRNGKey(0)).obs[-n:]).tolist() == \
         [float(plant[ev(env, k)]) for k in names]
+    # after a step too, at the new state, and along a random walk
+    walk = make(sup)
+    for arm in (SupervisorWrapper(walk, walk.tables), SupervisorWrapper(walk, walk.tables, shielded=False)):
+        st = arm.reset(jax.random.PRNGKey(1))
+        for t in range(30):
+            st = arm.step(st, jax.random.normal(jax.random.PRNGKey(t), (arm.action_size,)))
+            q = st.info["des"].q
+            ok = np.asarray(des.plant_enabled(walk.tables, q)) & (np.asarray(des.psi(walk.tables, q))
+                                                                  | (not arm.shielded))
+            assert np.asarray(st.obs[-n:]).tolist() == [float(ok[ev(walk, k)]) for k in names]
 
 
 def test_no_op_when_nothing_is_enabled(sup):
@@ -222,33 +232,33 @@ def test_env_over_either_engine_is_the_same(sup):
         Env.from_supervisor(sup, reward={"nope": 1.0})
 
 
-def _policy_gain(actions, choice) -> float:
-    """Long-run reward per step of the stationary policy ``choice`` (index per state) from state 0."""
+def _policy_gains(actions, policies: np.ndarray) -> np.ndarray:
+    """Long-run reward per step from state 0 of every stationary policy (row: action index per state): the
+    distribution after 2^16 steps of the lazy chain (I + P) / 2, by repeated squaring, times the rewards."""
     n = len(actions)
-    p, r = np.zeros((n, n)), np.zeros(n)
-    for s, c in enumerate(choice):
-        for prob, rew, nx in actions[s][c][1]:
-            p[s, nx] += prob
-            r[s] += prob * rew
-    # stationary distribution of the chain from state 0 (power iteration on the lazy chain)
-    mu = np.zeros(n)
-    mu[0] = 1.0
-    lazy = 0.5 * (np.eye(n) + p)
-    for _ in range(20_000):
-        mu = mu @ lazy
-    return float(mu @ r)
+    p, r = np.zeros((len(policies), n, n)), np.zeros((len(policies), n))
+    for s, acts in enumerate(actions):
+        for c, (_, outs) in enumerate(acts):
+            rows = policies[:, s] == c
+            for prob, rew, nx in outs:
+                p[rows, s, nx] += prob
+                r[rows, s] += prob * rew
+    m = 0.5 * (np.eye(n)[None] + p)
+    for _ in range(16):
+        m = m @ m
+    return np.einsum("kj,kj->k", m[:, 0, :], r)
 
 
 def test_optimum_equals_brute_force_over_every_policy(sup):
     env = make(sup)
     states, actions = closed_loop_mdp(env)
     assert len(states) == sup.controlled_states          # the closed loop reaches all of X
-    policies = list(itertools.product(*[range(len(a)) for a in actions]))
+    policies = np.array(list(itertools.product(*[range(len(a)) for a in actions])))
     assert len(policies) > 100
-    gains = [_policy_gain(actions, c) for c in policies]
+    gains = _policy_gains(actions, policies)
     opt = optimal_return(env, 300)
     assert opt.gain == pytest.approx(max(gains), abs=1e-8)
-    assert opt.gain > sorted(gains)[-2] - 1e-12 and min(gains) < opt.gain   # the choice matters
+    assert min(gains) < opt.gain - 0.05                    # the choice matters
     # the horizon value: one step is the best expected immediate reward, and grows like gain · T
     one = optimal_return(env, 1)
     assert one.value == pytest.approx(max(sum(p * r for p, r, _ in o) for _, o in actions[0]))
