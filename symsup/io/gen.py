@@ -286,6 +286,8 @@ def _parse_xml(text: str, file: str, controllability: Mapping[str, bool] | None,
         parent = stack[-1] if stack else None
         stack.append(tag)
         ln = line()
+        if parent is None and tag != "Generator":
+            raise InputError(f"expected <Generator>, found <{tag}>", file, ln)
         if tag == "Generator" and parent is None:
             name = attrs.get("name", name)
             typed = attrs.get("ftype") == "System"

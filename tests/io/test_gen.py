@@ -408,7 +408,14 @@ def test_xml_detected_by_declaration_or_by_its_sections():
     for text, line in [("\n\n" + XML.replace('id="5"', 'id="five"'), 12),
                        ("\n\n" + XML.replace('<Event name="b"/>', "<Event/>"), 7),
                        ("\n\n" + XML.replace('x2="5"/>', 'x2="6"/>'), 16),
-                       ("\n\n" + XML.replace("</Alphabet>", "</Alphabe>"), 8)]:
+                       ("\n\n" + XML.replace("</Alphabet>", "</Alphabe>"), 8),
+                       (XML.split("\n", 1)[1].replace('id="5"', 'id="five"'), 9)]:  # no declaration: as written
         with pytest.raises(InputError) as info:
             parse_gen(text, "x.gen")
         assert info.value.line == line, (info.value, text)
+
+
+def test_xml_root_must_be_a_generator():
+    with pytest.raises(InputError) as info:
+        parse_gen(XML.replace("<Generator", "<System").replace("</Generator>", "</System>"), "r.gen")
+    assert (info.value.message, info.value.line) == ("expected <Generator>, found <System>", 2)

@@ -9,7 +9,7 @@ import symsup.explicit as explicit
 from symsup.errors import BudgetExceeded, SymsupError
 from symsup.examples.random_models import random_problem as shared_random_problem, varied_parameters
 from symsup.examples.textbook import small_factory, small_factory_chain
-from symsup.model.automaton import Automaton
+from symsup.model.automaton import Automaton, Event
 from symsup.model.problem import Problem
 from symsup.symbolic import FIXPOINT_ORDERS, ORDERS, STRATEGIES, fixpoints, synthesize
 
@@ -237,3 +237,13 @@ def test_chaining_counts_accumulate_over_rounds_and_the_budget_is_told_the_pass(
     synthesize(Problem([Automaton.build("G", {"a": True}, [("0", "a", "1")], "0", ["1"])]), strategy="chaining")
     assert [t for t in ticks if t[0] == "reach(G||E)"] == [("reach(G||E)", 1), ("reach(G||E)", 2)]
     assert [it for ph, it in ticks if ph == "nonblocking"] == [1, 2, 3]
+
+def test_guard_of_an_event_never_plant_enabled_in_x_is_false():
+    """With no state of X where the plant enables σ (here: σ leaves only an unreachable state), g_σ is FALSE,
+    not a restriction to an empty care set (which is any function); both engines agree."""
+    g = Automaton("G", (Event("a", True), Event("c", True)), ("s0", "s1", "s2"), 0, frozenset({0, 1}),
+                  ((0, 0, 1), (2, 1, 0)))
+    sup = synthesize(Problem([g]))
+    assert sup.guard("c") == sup.backend.false and sup.guard("a") != sup.backend.false
+    c = sup.problem.event_index["c"]
+    assert sup.guard_cubes(c) == [] == explicit.synthesize(Problem([g])).guard_cubes(c)
