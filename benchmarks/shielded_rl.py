@@ -262,10 +262,27 @@ def run_task(task: str, args, log) -> dict[str, Any]:
         out["shielded_best_fraction_of_optimum"] = best / out["optimum"]
         out["shielded_final_fraction_of_optimum"] = out["shielded"][-1]["return"] / out["optimum"]
     if task == "manipulation":
-        sps = [r["env_steps_per_second"] for r in out["shielded"] if r["env_steps_per_second"]]
-        rate = float(np.median(sps)) if sps else None
-        out["budget_1e7"] = {"training_env_steps_per_second": rate,
-                             "hours_for_1e7_env_steps": None if not rate else 1e7 / rate / 3600}
+        out["budget_1e7"] = budget(out["shielded"])
+    return out
+
+
+def budget(rows: list[dict[str, Any]], target: float = 1e7) -> dict[str, Any]:
+    """Wall time that ``target`` env-steps would take at this run's pace: env-steps over wall seconds between
+    the first and the last evaluation after training started (training and its evaluations, compilation
+    excluded: the first epoch compiles), and at PPO's own training throughput (median over the epochs after
+    the first)."""
+    trained = [r for r in rows if r["env_steps"] > 0]
+    out: dict[str, Any] = {"target_env_steps": target}
+    if len(trained) >= 2:
+        steps = trained[-1]["env_steps"] - trained[0]["env_steps"]
+        wall = trained[-1]["wall_seconds"] - trained[0]["wall_seconds"]
+        out["env_steps_per_wall_second"] = steps / wall
+        out["hours_at_wall_pace"] = target / (steps / wall) / 3600
+    sps = [r["env_steps_per_second"] for r in trained[1:] if r["env_steps_per_second"]]
+    if sps:
+        out["training_env_steps_per_second_median"] = float(np.median(sps))
+        out["hours_at_training_throughput"] = target / float(np.median(sps)) / 3600
+    out["method"] = budget.__doc__.split("\n\n")[0].replace("\n    ", " ")
     return out
 
 
