@@ -56,7 +56,7 @@ def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path, 
         parts = namespace.split(".")
         head, rest = body[:model.files[0].body_start], body[model.files[0].body_start:]
         out = head + ("\n" if head else "") + "".join(f"group {_name(p)}:\n" for p in parts) + rest + "end\n" * len(parts)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)  # "." for a bare name
     try:
         with os.fdopen(fd, "w", encoding="ascii") as f:
             f.write(out)

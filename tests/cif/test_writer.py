@@ -319,3 +319,83 @@ def test_default_output_and_name_checks():
     for bad in ("a..b", "a.plant", ".a", "a b", "1a"):
         with pytest.raises(InputError, match="is not a dot-separated list of CIF identifiers"):
             check_namespace(bad)
+
+
+@pytest.mark.parametrize("tail", ["", "\n\n", " \t\n"])
+def test_only_trailing_newlines_are_trimmed(tmp_path: Path, tail: str) -> None:
+    """The input ends in a comment ending in X (a character a wrong strip set would take) and ``tail``:
+    everything but the trailing newlines is kept."""
+    from symsup.cif import write_controlled
+    from symsup.cif.writer import supervisor_automaton
+    src = tmp_path / "small.cif"
+    src.write_text(SMALL + tail)
+    model = load(src)
+    sup = synthesize(model)
+    write_controlled(model, sup, tmp_path / "o.cif")
+    kept = (SMALL + tail).rstrip("\n")
+    assert (tmp_path / "o.cif").read_text() == kept + "\n\n" + supervisor_automaton(model, sup, "sup2") + "\n"
+
+
+def test_supervisor_name_and_namespace(tmp_path: Path) -> None:
+    """``sup_name`` names the automaton (a taken name gets 2, 3, ...; a bad one is refused before anything is
+    written); ``namespace`` a.b wraps the whole result in groups a and b, the annotations of the specification
+    staying first."""
+    from symsup.cif import write_controlled
+    from symsup.cif.writer import supervisor_automaton
+    src = tmp_path / "small.cif"
+    src.write_text(SMALL)
+    model = load(src)
+    sup = synthesize(model)
+    assert write_controlled(model, sup, tmp_path / "n.cif", sup_name="S") == "S"
+    assert (tmp_path / "n.cif").read_text() == SMALL + "\n\n" + supervisor_automaton(model, sup, "S") + "\n"
+    assert "supervisor automaton S:" in (tmp_path / "n.cif").read_text()
+    assert write_controlled(model, sup, tmp_path / "n2.cif", sup_name="sup") == "sup2"
+    assert write_controlled(model, sup, tmp_path / "n3.cif", sup_name="p") == "p2"
+    for kwargs, message in [({"sup_name": "plant"}, "--sup-name"), ({"namespace": "a..b"}, "--sup-namespace")]:
+        with pytest.raises(InputError, match=message):
+            write_controlled(model, sup, tmp_path / "bad.cif", **kwargs)
+        assert not (tmp_path / "bad.cif").exists()
+    assert write_controlled(model, sup, tmp_path / "ns.cif", namespace="a.b") == "sup2"
+    body = SMALL + "\n\n" + supervisor_automaton(model, sup, "sup2") + "\n"
+    assert (tmp_path / "ns.cif").read_text() == "group a:\ngroup b:\n" + body + "end\nend\n"
+    annotated = tmp_path / "annotated.cif"
+    annotated.write_text('@@doc("x")\n' + SMALL)
+    model = load(annotated)
+    write_controlled(model, synthesize(model), tmp_path / "ans.cif", namespace="x.y", sup_name="K")
+    text = (tmp_path / "ans.cif").read_text()
+    assert text.startswith('@@doc("x")\ngroup x:\ngroup y:\n\n// a model') and text.endswith("end\nend\nend\n")
+    assert synthesize(load(tmp_path / "ans.cif")).controlled_states == 1
+
+
+CHANNEL = """// a controllable channel c: two senders (never able to send in the same state), one receiver
+controllable void c; uncontrollable u;
+plant automaton turn:
+  location A: initial; marked; edge u goto B;
+  location B: marked; edge u goto A;
+end
+plant automaton s1: location: initial; marked; edge c! when turn.A; end
+plant automaton s2: location: initial; marked; edge c! when turn.B; end
+plant automaton r:
+  disc int[0..3] n = 0;
+  location: initial; marked; edge c? when n < 3 do n := n + 1;
+end
+requirement invariant not (r.n = 2 and turn.B);
+requirement invariant r.n < 3;
+"""
+
+
+@pytest.mark.parametrize("method", ["explicit", "symbolic"])
+def test_a_split_channel_gets_one_edge_guarded_per_pair(tmp_path: Path, method: str) -> None:
+    """The split channel (c!s1?r, c!s2?r) is written as one edge for c: the disjunction over the pairs of "this
+    pair can communicate and its guard holds" (here both pairs are restricted on r.n, one in each location of
+    turn); the observer oracle checks that the written guards alone produce the controlled states."""
+    src = tmp_path / "channel.cif"
+    src.write_text(CHANNEL)
+    model = load(src)
+    sup = synthesize(model, method=method)
+    out = tmp_path / "channel.ctrlsys.cif"
+    assert check_written_guards(model, sup, out) is None
+    edges = [ln for ln in out.read_text().split("supervisor automaton")[1].splitlines() if "edge" in ln]
+    assert len(edges) == 1 and edges[0].startswith("    edge c when ((") and " or " in edges[0]
+    assert "turn.A" in edges[0] and "turn.B" in edges[0] and "r.n" in edges[0]
+    assert synthesize(load(out), method=method).controlled_states == sup.controlled_states
