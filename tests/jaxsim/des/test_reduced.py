@@ -82,6 +82,11 @@ def test_reduced_dense_table_is_over_r_alone():
     assert (strides[:-1] == 0).all() and strides[-1] == 1  # Ψ reads y only
     assert np.asarray(small.psi.words).shape[0] == red.num_states
     assert D.table_bytes(small.psi) < D.table_bytes(full.psi)
+    # the default form is auto (dense while the words fit), a wrong form is named with the choices
+    assert isinstance(D.compile_supervisor(sup, reduced=red).psi, D.DenseTable)
+    assert isinstance(D.compile_supervisor(sup, reduced=red, dense_max_bytes=1).psi, D.NodeTable)
+    with pytest.raises(ValueError, match=r"^unknown table form 'sparse' \(choose from auto, dense, nodes\)$"):
+        D.compile_supervisor(sup, form="sparse", reduced=red)
 
 
 def test_reduced_state_map_and_mismatch():

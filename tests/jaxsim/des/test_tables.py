@@ -178,6 +178,10 @@ def test_pad_nodes_keeps_the_function(des):
     assert padded.var.shape == (t.psi.num_nodes + 17,) and padded.var_comp.shape == (t.psi.num_vars + 3,)
     assert all(a.dtype == jnp.int32 for a in (padded.var, padded.low, padded.high, padded.var_comp))
     assert int(padded.depth) == int(t.psi.depth)
+    n0, ids = t.psi.num_nodes, np.arange(t.psi.num_nodes, t.psi.num_nodes + 17)
+    for a in (padded.low, padded.high):  # the new nodes are idle terminals: both edges to themselves
+        assert a.shape == (n0 + 17,) and (np.asarray(a)[n0:] == ids).all()
+    assert (np.asarray(padded.var)[n0:] == t.psi.num_vars + 3).all()
     same = D.pad_nodes(t.psi, t.psi.num_nodes, t.psi.num_vars)  # padding to the same size is allowed
     assert (np.asarray(same.var) == np.asarray(t.psi.var)).all()
     for nodes, nvars in ((2, t.psi.num_vars), (t.psi.num_nodes, t.psi.num_vars - 1)):
