@@ -123,6 +123,21 @@ class SupervisorWrapper(Wrapper):
         env, shielded, penalty = aux
         return cls(env, leaves[0], shielded, penalty)
 
+    @property
+    def unwrapped(self) -> "SupervisorWrapper":
+        """The shield itself. Brax's ``DomainRandomizationVmapWrapper`` swaps ``env.unwrapped.sys`` and steps
+        ``env.unwrapped`` directly, past every wrapper in between: were this the wrapped env, domain
+        randomisation would silently train without the shield. ``sys`` is forwarded to the wrapped env."""
+        return self
+
+    @property
+    def sys(self):
+        return self.env.sys
+
+    @sys.setter
+    def sys(self, value) -> None:
+        self.env.unwrapped.sys = value
+
     def allowed(self, q: jax.Array) -> jax.Array:
         """A(q) as bool[n_c] over ``env.action_events``."""
         plant = self.env.plant_mask(self.tables, q)

@@ -74,22 +74,37 @@ def test_unshielded_random_scores_violate(env_tables):
 
 @pytest.mark.slow
 def test_domain_randomisation_wrapper_applies_unchanged(env_tables):
-    """Brax's DomainRandomizationVmapWrapper swaps ``env.unwrapped.sys`` through the shield: per-env damping."""
+    """Brax's DomainRandomizationVmapWrapper swaps ``env.unwrapped.sys`` and steps ``env.unwrapped`` directly: the
+    shield must be what it steps (no violation, unshielded random scores do violate) and the per-env damping
+    must reach the physics (identical envs and actions diverge)."""
     env, tables = env_tables
-    n = 4
+    n, steps = 4, 60
 
     def randomize(sys, rng):
-        scale = jax.vmap(lambda k: jax.random.uniform(k, (), minval=0.5, maxval=2.0))(rng)
-        sys_v = jax.vmap(lambda s: sys.tree_replace({"dof_damping": sys.dof_damping * s}))(scale)
+        scale = jnp.array([0.25, 1.0, 4.0, 16.0])[: rng.shape[0]]
+        sys_v = sys.tree_replace({"dof_damping": sys.dof_damping[None, :] * scale[:, None]})   # only it batched
         in_axes = jax.tree_util.tree_map(lambda _: None, sys).tree_replace({"dof_damping": 0})
         return sys_v, in_axes
 
-    w = training.wrap(SupervisorWrapper(env, tables), episode_length=20,
-                      randomization_fn=lambda s: randomize(s, jax.random.split(jax.random.PRNGKey(5), n)))
-    s = jax.jit(w.reset)(jax.random.split(jax.random.PRNGKey(0), n))
-    step = jax.jit(w.step)
-    for k in range(5):
-        s = step(s, jax.random.normal(jax.random.PRNGKey(k), (n, w.action_size)))
-    assert s.obs.shape == (n, env.observation_size)
-    assert float(np.asarray(s.metrics["violations"]).sum()) == 0.0
-    assert env.sys.dof_damping.ndim == 1            # the original system is restored after tracing
+    out = {}
+    for shielded in (True, False):
+        w = training.wrap(SupervisorWrapper(env, tables, shielded=shielded), episode_length=steps + 10,
+                          randomization_fn=lambda s: randomize(s, jax.random.split(jax.random.PRNGKey(5), n)))
+
+        def run(key):
+            s = w.reset(jnp.stack([key] * n))                       # n identical environments
+
+            def body(s, k):
+                a = jnp.broadcast_to(jax.random.normal(k, (w.action_size,)), (n, w.action_size))
+                s = w.step(s, a)
+                return s, s.metrics["violations"]
+
+            return jax.lax.scan(body, s, jax.random.split(key, steps))
+
+        s, v = jax.jit(run)(jax.random.PRNGKey(0))
+        out[shielded] = (np.asarray(s.pipeline_state.q), float(np.asarray(v).sum()))
+    q, violations = out[True]
+    assert q.shape[0] == n and violations == 0.0
+    assert np.abs(q[0] - q[3]).max() > 1e-4                         # the damping reached the physics
+    assert out[False][1] > 0
+    assert env.sys.dof_damping.ndim == 1                            # the original system is restored
