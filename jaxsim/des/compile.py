@@ -44,14 +44,12 @@ def compile_supervisor(sup: Supervisor, form: Literal["auto", "dense", "nodes"] 
     already built (:func:`~jaxsim.des.components.des_components`); ``reduced``: a reduced supervisor R of
     ``sup`` (:func:`symsup.reduce`), compiled instead of Ψ by :func:`compile_reduced` (``care`` then has no
     effect: R's table is exact on every y)."""
-    if reduced is not None:
-        if care not in CARES:
-            raise ValueError(f"unknown care set {care!r} (choose from {', '.join(CARES)})")
-        return compile_reduced(sup, reduced, form, dense_max_bytes, components)
     if care not in CARES:
         raise ValueError(f"unknown care set {care!r} (choose from {', '.join(CARES)})")
     if form not in FORMS:
         raise ValueError(f"unknown table form {form!r} (choose from {', '.join(FORMS)})")
+    if reduced is not None:
+        return compile_reduced(sup, reduced, form, dense_max_bytes, components)
     comps = des_components(sup.model, sup) if components is None else components
     psi = psi_table(sup, comps, care)
     ne = len(comps.events)
@@ -129,14 +127,13 @@ def with_reduced(comps: Components, model_events: list[str], reduced: Reduced) -
         state_map=ReducedMap(comps.state_map, RowIndex.of(reduced.rows, low, size), reduced.cells))
 
 
-def compile_reduced(sup: Supervisor, reduced: Reduced, form: Literal["auto", "dense", "nodes"] = "auto",
-                    dense_max_bytes: int = DENSE_MAX_BYTES, components: Components | None = None) -> DESTables:
+def compile_reduced(sup: Supervisor, reduced: Reduced, form: Literal["auto", "dense", "nodes"], dense_max_bytes: int,
+                    components: Components | None) -> DESTables:
     """The :class:`DESTables` of the reduced supervisor R of ``sup`` (:func:`symsup.reduce`): the components of
     ``sup.model`` plus R's own state y (:func:`with_reduced`), read alongside the plant state, and
     Ψ(σ, q) = [κ(y, σ)!] for σ ∈ Σc (1 for σ ∈ Σu), a table over y alone: by control equivalence,
-    L(R) ∩ L(G) = L(S/G), the closed loop is that of S. ``form`` as for :func:`compile_supervisor`."""
-    if form not in FORMS:
-        raise ValueError(f"unknown table form {form!r} (choose from {', '.join(FORMS)})")
+    L(R) ∩ L(G) = L(S/G), the closed loop is that of S. The arguments as for :func:`compile_supervisor`
+    (which checks them)."""
     if reduced.supervisor_states != sup.controlled_states:
         raise ValueError(f"the reduced supervisor was made from a supervisor of {reduced.supervisor_states} states, "
                          f"this one has {sup.controlled_states}")
