@@ -35,6 +35,7 @@ from jaxsim.des.compile import compile_supervisor
 from jaxsim.des.components import Components, des_components
 from jaxsim.des.tables import DESTables
 from jaxsim.shield import EventEnv, is_fresh
+from symsup.supervisor import Supervisor
 
 RewardFn = Callable[[jax.Array, jax.Array, jax.Array], jax.Array]
 """R(q, e, q') → float: reward of event e (−1: none) taking the DES from q to q'."""
@@ -78,7 +79,7 @@ class Env(EventEnv):
         self._offsets = jnp.asarray(np.concatenate([[0], np.cumsum(self.sizes)[:-1]]), jnp.int32)
 
     @classmethod
-    def from_supervisor(cls, sup, reward: Mapping[str, float] | RewardFn,
+    def from_supervisor(cls, sup: Supervisor, reward: Mapping[str, float] | RewardFn,
                         weights: Mapping[str, float] | None = None, idle_weight: float = 0.0, idle: bool = True,
                         **compile_options) -> "Env":
         """The environment of any :class:`~symsup.supervisor.Supervisor`: ``reward`` a map event name → reward
@@ -168,7 +169,7 @@ class Optimum:
     transitions: int
 
 
-def closed_loop_mdp(env: Env, tables: DESTables | None = None):
+def closed_loop_mdp(env: Env, tables: DESTables | None = None) -> tuple[np.ndarray, list]:
     """The MDP the shielded environment is on its reachable closed-loop graph (numpy).
 
     Returns (states int[N, C], actions list per state of (event or −1, [(prob, reward, next)]) ) where the
