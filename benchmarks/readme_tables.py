@@ -16,7 +16,9 @@ script replaces the inside of each block from ``benchmarks/results/``:
 * ``cif-models``: ``cif_models.json`` (default settings) beside ``cif_models_escet.json`` (ESCET's order chain,
   no forward reachability), one row per model that ran;
 * ``reduction``: ``reduction.json`` (symsup.reduce against TCT's supreduce and libFAUDES' SupReduce) and, where
-  present, ``reduction_guards.json`` (guard BDD sizes before/after), by ``benchmarks/reduction.py``'s renderers.
+  present, ``reduction_guards.json`` (guard BDD sizes before/after), by ``benchmarks/reduction.py``'s renderers;
+* ``shielded-rl``: ``shielded_rl.json`` (``benchmarks/shielded_rl.py``: PPO shielded and unshielded per task, the
+  last evaluation, the optimum, every training step's violations, the wrapper overhead).
 
 ``--check`` exits 1 if the README is not up to date (nothing is written).
 """
@@ -182,6 +184,49 @@ def demo(data: dict, bench: dict | None) -> str:
     return "\n".join(lines)
 
 
+def shielded_rl(data: dict) -> str:
+    """One row per task and arm: the last evaluation of PPO training (``benchmarks/shielded_rl.py``)."""
+    lines = ["| task | arm | env-steps | eval return | of optimum | success | violations in training | PPO env-steps/s |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
+    notes = []
+    for key, label in (("des_small_factory", "Small Factory (DES)"), ("manipulation", "manipulation")):
+        task = data["tasks"].get(key)
+        if not task:
+            continue
+        opt = task.get("optimum")
+        for arm in ("shielded", "unshielded"):
+            rows = task[arm]
+            last = rows[-1]
+            frac = "–"
+            if opt:
+                frac = f"{last['return'] / opt:.1%}"
+                if arm == "shielded":
+                    first = next((r["env_steps"] for r in rows if r["return"] >= 0.95 * opt), None)
+                    frac += f" (95% by {first:,})" if first is not None else " (95% not reached)"
+            success = f"{last['success_rate']:.0%}"
+            if arm == "shielded" and task.get("reference_success_rate") is not None:
+                success += f" (scripted {task['reference_success_rate']:.0%})"
+            violations = f"**{last['violations']:,}**" if arm == "shielded" else f"{last['violations']:,}"
+            lines.append(f"| {label} | {arm} | {last['env_steps']:,} | {last['return']:.2f} | {frac} | {success} | "
+                         f"{violations} | {last['env_steps_per_second']:,.0f} |")
+        o = task.get("wrapper_overhead")
+        if o:
+            notes.append(f"{label}: wrapper overhead {o['overhead_shielded']:+.1%} shielded, "
+                         f"{o['overhead_unshielded']:+.1%} unshielded against the bare env ({o['n_envs']} envs, same run)")
+        if opt:
+            notes.append(f"{label}: optimum {opt:.2f} per {task['ppo']['episode_length']}-step episode, exact "
+                         f"(dynamic programming over the closed loop's {task['closed_loop_states']} states)")
+        b = task.get("budget_1e7")
+        if b:
+            notes.append(f"{label}: 10^7 env-steps would take about {b['hours_at_wall_pace']:.1f} h at this run's pace")
+        m = task.get("machine")
+        if m:
+            versions = ", ".join(f"{k} {v}" for k, v in m["versions"].items() if k in ("jax", "brax", "numpy"))
+            notes.append(f"{label} measured at {m['commit'][:7]} on {m['cpu']}, {m['cores']} cores shared with other "
+                         f"jobs, load average {m['load_average_at_start']} at the start ({versions})")
+    return "\n".join(lines) + "\n\n" + "; ".join(notes) + "."
+
+
 def blocks() -> dict[str, str]:
     out = {}
     if (RESULTS / "orders.json").exists():
@@ -210,6 +255,8 @@ def blocks() -> dict[str, str]:
         bench = RESULTS / "rollout.json"
         out["demo"] = demo(json.loads((RESULTS / "demo.json").read_text()),
                            json.loads(bench.read_text()) if bench.exists() else None)
+    if (RESULTS / "shielded_rl.json").exists():
+        out["shielded-rl"] = shielded_rl(json.loads((RESULTS / "shielded_rl.json").read_text()))
     return out
 
 
