@@ -9,7 +9,7 @@ import tempfile
 from pathlib import Path
 
 from symsup.cif import ast
-from symsup.model.efa import BoolT, Const, EnumT, Expr, Variable, VarRef
+from symsup.model.efa import INFIX_TEXT, BoolT, Const, EnumT, Expr, Variable, VarRef
 from symsup.cif.model import CifModel
 from symsup.cif.parser import GRAMMAR
 from symsup.errors import InputError
@@ -189,10 +189,6 @@ def _relocated_text(model: CifModel, out_dir: Path) -> str:
     return text
 
 
-_INFIX = {"and": "and", "or": "or", "=>": "=>", "<=>": "<=>", "eq": "=", "ne": "!=", "lt": "<", "le": "<=",
-          "gt": ">", "ge": ">=", "add": "+", "sub": "-", "mul": "*", "div": "div", "mod": "mod"}
-
-
 def expression(variables: list[Variable], e: Expr) -> str:
     """The CIF text of an IR expression (absolute names; fully parenthesised)."""
     if isinstance(e, Const):
@@ -209,8 +205,8 @@ def expression(variables: list[Variable], e: Expr) -> str:
         v = variables[e.args[0].var]
         return f"{_name(v.name)}.{_name(v.type.literals[int(e.args[1].value)])}"  # type: ignore
     args = [expression(variables, a) for a in e.args]
-    if e.op in _INFIX:
-        return f"({args[0]} {_INFIX[e.op]} {args[1]})"
+    if e.op in INFIX_TEXT:
+        return f"({args[0]} {INFIX_TEXT[e.op]} {args[1]})"
     if e.op == "not":
         return f"(not {args[0]})"
     if e.op == "neg":

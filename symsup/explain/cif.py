@@ -24,7 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
-from symsup.model.efa import BoolT, Const, Efa, EnumT, Expr, VarRef
+from symsup.model.efa import INFIX_TEXT, BoolT, Const, Efa, EnumT, Expr, VarRef
 from symsup.explicit.evaluate import evaluate, holds_all as _all, move
 from symsup.explicit.statespace import explore
 from symsup.cif.minimal import MINIMAL_PREFIX
@@ -47,13 +47,11 @@ def expr_text(e: Expr, efa: Efa) -> str:
         return value_text(e.type, int(e.value)) if isinstance(e.value, (int, np.integer)) else str(e.value)
     if isinstance(e, VarRef):
         return efa.variables[e.var].name
-    infix = {"and": "and", "or": "or", "=>": "=>", "<=>": "<=>", "eq": "=", "ne": "!=", "lt": "<", "le": "<=",
-             "gt": ">", "ge": ">=", "add": "+", "sub": "-", "mul": "*", "div": "div", "mod": "mod"}
     if e.op in ("=>", "and") and isinstance(e.args[0], Const) and e.args[0].value == 1:
         return expr_text(e.args[1], efa)  # an invariant of a location that always holds: "true => p"
     args = [expr_text(x, efa) for x in e.args]
-    if e.op in infix and len(args) == 2:
-        return f"({args[0]} {infix[e.op]} {args[1]})"
+    if e.op in INFIX_TEXT and len(args) == 2:
+        return f"({args[0]} {INFIX_TEXT[e.op]} {args[1]})"
     if e.op == "not":
         return f"not {args[0]}"
     if e.op == "neg":

@@ -85,6 +85,10 @@ class Op:
 
 Expr = Const | VarRef | Op
 
+#: The CIF operator of each binary ``Op`` (for writing expressions back as CIF text).
+INFIX_TEXT = {"and": "and", "or": "or", "=>": "=>", "<=>": "<=>", "eq": "=", "ne": "!=", "lt": "<", "le": "<=",
+              "gt": ">", "ge": ">=", "add": "+", "sub": "-", "mul": "*", "div": "div", "mod": "mod"}
+
 TRUE = Const(1, BOOL)
 FALSE = Const(0, BOOL)
 
