@@ -2,7 +2,8 @@
 killed (a test failed), timed out (the tests ran 3x longer than clean: an endless loop) or explained as
 equivalent; "no tests" (no selected test reaches the function) counts against the score; "not run" mutants are
 listed apart. Then each surviving mutant with its diff (``mutmut show``). Equivalent mutants are listed, with
-the reason, in scripts/mutants_equivalent.txt (one ``name  reason`` per line). The table and the machine go to
+the reason, in scripts/mutants_equivalent.txt (one ``name | mutated line | reason`` per line; an entry whose
+name now names another mutant is reported and not counted). The table and the machine go to
 benchmarks/results/mutants.{json,md} (the README's ``mutants`` block)."""
 from __future__ import annotations
 
@@ -17,14 +18,28 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from mutants_projects import projects  # noqa: E402
 
 
-def equivalent() -> dict[str, str]:
+def equivalent() -> dict[str, tuple[str, str]]:
+    """name -> (the mutated line, the reason) from scripts/mutants_equivalent.txt (``name | line | reason``)."""
     path = ROOT / "scripts" / "mutants_equivalent.txt"
     out = {}
     for line in path.read_text().splitlines() if path.exists() else []:
         if line.strip() and not line.startswith("#"):
-            name, _, reason = line.partition(" ")
-            out[name] = reason.strip()
+            name, mutated, reason = (part.strip() for part in line.split(" | ", 2))
+            out[name] = (mutated, reason)
     return out
+
+
+def _diff(p, name: str) -> str:
+    shown = subprocess.run([str(ROOT / ".venv/bin/mutmut"), "show", name], cwd=p.root, capture_output=True,
+                           text=True)
+    return shown.stdout.strip() or shown.stderr.strip()
+
+
+def _still_that_mutant(p, name: str, mutated: str) -> bool:
+    """A listed name still names the mutant it was listed for: its diff adds the recorded line (mutmut numbers
+    mutants per function, so an edit of the function renames them)."""
+    added = [ln[1:].strip() for ln in _diff(p, name).splitlines() if ln.startswith("+") and not ln.startswith("+++")]
+    return mutated in added
 
 
 def main() -> int:
@@ -32,6 +47,7 @@ def main() -> int:
     known = equivalent()
     per_module: dict[str, Counter] = defaultdict(Counter)
     survivors = []
+    stale: list[str] = []
     project_of = {}
     for module, p in ((m, p) for p in projects() for m in p.config["only_mutate"]):
         meta = p.mutants / (module + ".meta")
@@ -41,7 +57,10 @@ def main() -> int:
         for name, code in json.loads(meta.read_text())["exit_code_by_key"].items():
             status = status_by_exit_code[code]
             if status == "survived" and name in known:
-                status = "equivalent"
+                if _still_that_mutant(p, name, known[name][0]):
+                    status = "equivalent"
+                else:
+                    stale.append(name)
             per_module[module][status] += 1
             if status in ("survived", "timeout", "suspicious", "no tests"):
                 survivors.append((name, status))
@@ -57,11 +76,11 @@ def main() -> int:
     others = [f"{name} ({status})" for name, status in survivors if status != "survived"]
     if others:
         print(f"\nnot killed, not survived ({len(others)}): " + ", ".join(others))
+    if stale:
+        print(f"\nlisted as equivalent but now another mutant (counted as survived; re-check them): {', '.join(stale)}")
     for name in (name for name, status in survivors if status == "survived"):
         print(f"\n--- survived: {name}")
-        shown = subprocess.run([str(ROOT / ".venv/bin/mutmut"), "show", name], cwd=project_of[name].root,
-                               capture_output=True, text=True)
-        print(shown.stdout.strip() or shown.stderr.strip())
+        print(_diff(project_of[name], name))
     return 0
 
 
@@ -71,7 +90,8 @@ def save(per_module: dict[str, Counter], total: Counter, survivors: list[tuple[s
     from symsup.io.atomic import write_text_atomic
     data = {"machine": machine_info(), "command": "bash scripts/mutants.sh", "modules": {m: dict(c) for m, c in
             per_module.items()}, "total": dict(total), "survivors": [n for n, _ in survivors],
-            "equivalent": equivalent(), "tests": {p.name: p.config["pytest_add_cli_args_test_selection"] for p in projects()}}
+            "equivalent": {n: reason for n, (_, reason) in equivalent().items()},
+            "tests": {p.name: p.config["pytest_add_cli_args_test_selection"] for p in projects()}}
     out = ROOT / "benchmarks" / "results" / "mutants"
     write_text_atomic(out.with_suffix(".json"), json.dumps(data, indent=1) + "\n")
     lines = [f"From `{data['command']}` ({machine_line(data['machine'])}). Score: of the mutants run, the share "
