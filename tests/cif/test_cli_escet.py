@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 
 from symsup.cif import load
-from symsup.cli import escet_fixpoint_order, main
+from symsup.cli import main
+from symsup.escet import escet_fixpoint_order
 
 MODELS = Path(__file__).with_name("models")
 
