@@ -418,4 +418,4 @@ def test_xml_detected_by_declaration_or_by_its_sections():
 def test_xml_root_must_be_a_generator():
     with pytest.raises(InputError) as info:
         parse_gen(XML.replace("<Generator", "<System").replace("</Generator>", "</System>"), "r.gen")
-    assert (info.value.message, info.value.line) == ("expected <Generator>, found <System>", 2)
+    assert (info.value.message, info.value.file, info.value.line) == ("expected <Generator>, found <System>", "r.gen", 2)
