@@ -399,3 +399,23 @@ def test_a_split_channel_gets_one_edge_guarded_per_pair(tmp_path: Path, method: 
     assert len(edges) == 1 and edges[0].startswith("    edge c when ((") and " or " in edges[0]
     assert "turn.A" in edges[0] and "turn.B" in edges[0] and "r.n" in edges[0]
     assert synthesize(load(out), method=method).controlled_states == sup.controlled_states
+
+
+@pytest.mark.parametrize("variant, edge", [
+    ("free", "    edge c when ((((true and turn.A) and (true and (r.n < 3))))) or "
+             "((((true and turn.B) and (true and (r.n < 3)))));"),
+    ("never", "    edge c when false;"),
+])
+def test_split_channel_edge_text(tmp_path: Path, variant: str, edge: str) -> None:
+    """The exact edge of a split channel: with no requirement every pair's guard is true and the edge is the
+    disjunction of the pairs' conditions; with c never allowed (r.n = 0 an invariant) no pair is kept: false."""
+    from symsup.cif.writer import supervisor_automaton
+    text = {"free": CHANNEL.replace("requirement invariant not (r.n = 2 and turn.B);\nrequirement invariant r.n < 3;\n",
+                                    ""),
+            "never": CHANNEL + "requirement invariant r.n = 0;\n"}[variant]
+    src = tmp_path / "channel.cif"
+    src.write_text(text)
+    model = load(src)
+    sup = synthesize(model)
+    assert [ln for ln in supervisor_automaton(model, sup).splitlines() if "edge" in ln] == [edge]
+    assert check_written_guards(model, sup, tmp_path / "out.cif") is None
