@@ -83,21 +83,25 @@ OPS = st.lists(st.tuples(st.sampled_from(KINDS), st.integers(0, 10**6), st.integ
                max_size=3)
 
 
-def run(datasynth, tmp_path_factory, examples: int) -> Counter:
-    tests, rows = datasynth
-    sources = [tokens((tests / name).read_text()) for name, _ in rows]
-    sources = [s for s in sources if s]
+def fuzz(sources: list[list[str]], grammar: fuzzing.Grammar, where: Path, examples: int) -> Counter:
+    """``examples`` structural mutants of the token lists ``sources`` (seeded; derandomised under SYMSUP_CI), each
+    checked by :func:`check`; the tally of outcomes."""
     tally: Counter = Counter()
-    where = tmp_path_factory.mktemp("fuzz") / "mutant.cif"
 
     @settings(max_examples=examples, deadline=None, derandomize=bool(os.environ.get("SYMSUP_CI")),
               database=None, suppress_health_check=[HealthCheck.too_slow])
     @given(st.sampled_from(range(len(sources))), OPS)
     def inner(source: int, ops) -> None:
-        check(mutate(sources[source], ops), where, tally)
+        check(fuzzing.mutate(sources[source], ops, grammar), where, tally)
 
     inner()
     return tally
+
+
+def run(datasynth, tmp_path_factory, examples: int) -> Counter:
+    tests, rows = datasynth
+    sources = [tokens((tests / name).read_text()) for name, _ in rows]
+    return fuzz([s for s in sources if s], CIF, tmp_path_factory.mktemp("fuzz") / "mutant.cif", examples)
 
 
 def test_tokens_drop_comments_and_keep_the_model():
@@ -142,17 +146,7 @@ CIF_NEW = fuzzing.Grammar(is_name=IDENT.fullmatch, is_number=str.isdigit,
 def run_new(tmp_path_factory, examples: int) -> Counter:
     sources = [tokens(p.read_text()) for p in sorted(NEW_MODELS.glob("*.cif"))]
     assert len(sources) >= 10
-    tally: Counter = Counter()
-    where = tmp_path_factory.mktemp("fuzz_new") / "mutant.cif"
-
-    @settings(max_examples=examples, deadline=None, derandomize=bool(os.environ.get("SYMSUP_CI")),
-              database=None, suppress_health_check=[HealthCheck.too_slow])
-    @given(st.sampled_from(range(len(sources))), OPS)
-    def inner(source: int, ops) -> None:
-        check(fuzzing.mutate(sources[source], ops, CIF_NEW), where, tally)
-
-    inner()
-    return tally
+    return fuzz(sources, CIF_NEW, tmp_path_factory.mktemp("fuzz_new") / "mutant.cif", examples)
 
 
 def test_fuzz_new_constructs_short(tmp_path_factory) -> None:
