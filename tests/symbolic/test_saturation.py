@@ -96,3 +96,36 @@ def test_after_sifting(backend):
         rels.initial, None, rels.clusters, "t")
     bad = rels.bad
     assert explorer.backward(bad, None, rels.clusters, "t") == chaining.backward(bad, None, rels.clusters, "t")
+
+
+@pytest.mark.parametrize("in_kernel", (True, False))
+def test_explorer_accounts_every_firing(native, in_kernel, monkeypatch):
+    """Each cluster firing is one image and one iteration of its phase, whether the kernel reports every 1,024th
+    firing or the Python reference every one: the budget's image count, the phase's iteration count (summed over
+    the phase's calls) and the iteration each budget check names agree with the firings of a bare Saturation."""
+    monkeypatch.setenv("SYMSUP_NATIVE", "1" if in_kernel else "0")
+    enc, rels, _ = _setup(cat_mouse_tower(2, 1).efa, "cudd", "force", False, None, None, None)
+    b = rels.b
+    fires = []
+    for forward, start in ((True, rels.initial), (False, rels.bad)):
+        bare = Saturation(b, rels.clusters, forward, lambda fires: None, native=in_kernel)
+        bare.fixpoint(start, None)
+        fires.append(bare.fires)
+    assert fires[0] > 1024  # the kernel reports to the budget at least once
+
+    budget = Budget(b, None, None, None)
+    checks: list[tuple[str, int, int]] = []
+
+    def tick(phase: str, iteration: int, images: int = 1, **kw) -> None:
+        checks.append((phase, iteration, images))
+        Budget.tick(budget, phase, iteration, images=images, **kw)
+    budget.tick = tick
+    explorer = Explorer(b, "saturation", budget)
+    explorer.forward(rels.initial, None, rels.clusters, "reach")
+    assert budget.images == explorer.iterations["reach"] == fires[0]
+    explorer.backward(rels.bad, None, rels.clusters, "reach")  # a second call of the same phase continues it
+    assert budget.images == explorer.iterations["reach"] == fires[0] + fires[1]
+    assert checks and {phase for phase, _, _ in checks} == {"reach"}
+    iterations = [it for _, it, _ in checks]
+    assert iterations == sorted(set(iterations)) and 0 < iterations[0] and iterations[-1] <= sum(fires)
+    assert sum(images for _, _, images in checks) <= budget.images
