@@ -15,11 +15,11 @@ from symsup.symbolic.relations import Relations
 from symsup.symbolic.saturation import Saturation
 
 
-def allowed(b: Backend, rels: Relations, event: str, reach: Node, steps: Saturation | None = None) -> Node:
+def allowed(b: Backend, rels: Relations, event: str, reach: Node, steps: Saturation) -> Node:
     """X ∧ Pre_{T_σ}(X): the supervisor states where σ leads into X (in one walk where ``steps`` has the
     native kernel)."""
     r = rels.events[event]
-    if steps is not None and steps.native:
+    if steps.native:
         return steps.step(r.rel, r.qnext, reach, reach)
     return b.preimage(r.rel, reach, r.qnext, r.to_next) & reach
 

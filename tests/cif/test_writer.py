@@ -404,14 +404,20 @@ def test_a_split_channel_gets_one_edge_guarded_per_pair(tmp_path: Path, method: 
 @pytest.mark.parametrize("variant, edge", [
     ("free", "    edge c when ((((true and turn.A) and (true and (r.n < 3))))) or "
              "((((true and turn.B) and (true and (r.n < 3)))));"),
+    ("one", "    edge c when (((true and turn.A) and (true and (r.n < 3))));"),
     ("never", "    edge c when false;"),
 ])
 def test_split_channel_edge_text(tmp_path: Path, variant: str, edge: str) -> None:
     """The exact edge of a split channel: with no requirement every pair's guard is true and the edge is the
-    disjunction of the pairs' conditions; with c never allowed (r.n = 0 an invariant) no pair is kept: false."""
+    disjunction of the pairs' conditions; with s2 never allowed to send (its send sets a forbidden flag) only the
+    pair of s1 is kept, without a disjunction; with c never allowed (r.n = 0 an invariant) no pair is kept: false."""
     from symsup.cif.writer import supervisor_automaton
-    text = {"free": CHANNEL.replace("requirement invariant not (r.n = 2 and turn.B);\nrequirement invariant r.n < 3;\n",
-                                    ""),
+    free = CHANNEL.replace("requirement invariant not (r.n = 2 and turn.B);\nrequirement invariant r.n < 3;\n", "")
+    text = {"free": free,
+            "one": free.replace("plant automaton s2: location: initial; marked; edge c! when turn.B; end",
+                                "plant automaton s2: disc bool sent = false;\n"
+                                "  location: initial; marked; edge c! when turn.B do sent := true;\nend")
+            + "requirement invariant not s2.sent;\n",
             "never": CHANNEL + "requirement invariant r.n = 0;\n"}[variant]
     src = tmp_path / "channel.cif"
     src.write_text(text)
