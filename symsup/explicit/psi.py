@@ -36,8 +36,8 @@ def psi_nodes_from_rows(sizes: np.ndarray, codes: np.ndarray, allowed: np.ndarra
     nv, n, ne = var_comp.shape[0], codes.shape[0], always.shape[0]
     var, low, high = [np.full(2, nv)], [np.arange(2)], [np.arange(2)]
     member = allowed.T & ~always[:, None]
-    if n == 0 or not member.any():
-        return PsiNodes(np.concatenate(var), np.concatenate(low), np.concatenate(high), always.astype(np.int64),
+    if not member.any():  # also when nothing is listed
+        return PsiNodes(np.concatenate(var), np.concatenate(low), np.concatenate(high), always,
                         var_comp, var_bit).compacted()
     bits = (codes[:, var_comp].astype(np.int64) >> var_bit) & 1
     prefix, parents = np.zeros(n, dtype=np.int64), []
@@ -50,7 +50,7 @@ def psi_nodes_from_rows(sizes: np.ndarray, codes: np.ndarray, allowed: np.ndarra
     count = 2
     for d in reversed(range(nv)):
         keys = parents[d]
-        width = int(keys[-1] // 2) + 1
+        width = int(keys[-1]) // 2 + 1
         lo, hi = np.full((ne, width), absent, dtype=np.int64), np.full((ne, width), absent, dtype=np.int64)
         zero = keys % 2 == 0
         lo[:, keys[zero] // 2], hi[:, keys[~zero] // 2] = node[:, zero], node[:, ~zero]
@@ -60,9 +60,10 @@ def psi_nodes_from_rows(sizes: np.ndarray, codes: np.ndarray, allowed: np.ndarra
         node = lo.copy()
         node[split] = count + inverse
         var.append(np.full(pair.shape[0], d))
-        low.append(pair // count)
-        high.append(pair % count)
+        lo_child, hi_child = np.divmod(pair, count)
+        low.append(lo_child)
+        high.append(hi_child)
         count += pair.shape[0]
     roots = np.where(always, 1, node[:, 0])
-    return PsiNodes(np.concatenate(var), np.concatenate(low), np.concatenate(high), roots.astype(np.int64),
+    return PsiNodes(np.concatenate(var), np.concatenate(low), np.concatenate(high), roots,
                     var_comp, var_bit).compacted()

@@ -26,6 +26,18 @@ def _expected(codes, allowed, always, grid):
     return out
 
 
+def _assert_reduced_ordered(nodes):
+    """A shared ROBDD: terminals 0 and 1 first, every inner node's children in the table and testing later
+    variables, no node with equal children, no two nodes alike, every root in the table."""
+    var, low, high, top = nodes.var, nodes.low, nodes.high, len(nodes.var_comp)
+    assert var[:2].tolist() == [top, top] and (var[2:] < top).all()
+    assert ((0 <= nodes.roots) & (nodes.roots < len(var))).all()
+    for child in (low[2:], high[2:]):
+        assert ((0 <= child) & (child < len(var))).all() and (var[child] > var[2:]).all()
+    assert (low[2:] != high[2:]).all()
+    assert len(set(zip(var[2:].tolist(), low[2:].tolist(), high[2:].tolist()))) == len(var) - 2
+
+
 def _check(sizes, codes, allowed, always):
     always = np.asarray(always, dtype=bool)
     sizes, codes = np.asarray(sizes), np.asarray(codes, dtype=np.int64).reshape(-1, len(sizes))
@@ -39,6 +51,7 @@ def _check(sizes, codes, allowed, always):
         rows = [grid.tolist().index(c) for c in codes.tolist()]
         assert (evaluate_nodes(restricted, codes) == want[rows]).all()
     for nodes in (exact, restricted):
+        _assert_reduced_ordered(nodes)
         assert all(a.dtype == np.int64 for a in (nodes.var, nodes.low, nodes.high, nodes.roots, nodes.var_comp,
                                                   nodes.var_bit))
     return exact
