@@ -247,3 +247,54 @@ def test_guard_of_an_event_never_plant_enabled_in_x_is_false():
     assert sup.guard("c") == sup.backend.false and sup.guard("a") != sup.backend.false
     c = sup.problem.event_index["c"]
     assert sup.guard_cubes(c) == [] == explicit.synthesize(Problem([g])).guard_cubes(c)
+
+
+@pytest.mark.parametrize("fixpoint_order", FIXPOINT_ORDERS)
+@pytest.mark.parametrize("strategy", STRATEGIES)
+def test_supc_bookkeeping(monkeypatch, fixpoint_order, strategy):
+    """supC's phases in the order asked for, and its statistics with a clock that moves only inside the fixpoints
+    (phase p's calls take cost[p] s each): each phase's seconds are the sum of its calls; every loop phase ends in a forced budget check (node limit
+    and progress) that names the phase and the supC round, rounds 1..R with R the reported count; and the
+    image count is the images of the fixpoints, none added by those checks (under saturation each firing is one
+    image and one iteration; a chaining pass applies at least one cluster)."""
+    ladder = Problem([Automaton.build("L", {"go": True, "to": True, "back": True, "u": False},
+                                      [("0", "go", "y2"), ("y2", "to", "x2"), ("x2", "u", "y1"), ("x2", "back", "0"),
+                                       ("y1", "to", "x1"), ("x1", "u", "d"), ("x1", "back", "0")], "0", ["0"])])
+    now = [1e6]
+    monkeypatch.setattr(fixpoints, "time", type("Clock", (), {"perf_counter": staticmethod(lambda: now[0])}))
+    cost = {"reach(G||E)": 1.0, "controllability": 10.0, "nonblocking": 100.0, "reach(S)": 1000.0}
+    calls: list[str] = []
+    forced: list[tuple[str, int]] = []
+    for name in ("forward", "backward"):
+        run = getattr(fixpoints.Explorer, name)
+
+        def timed(self, start, within, clusters, phase, run=run):
+            calls.append(phase)
+            now[0] += cost[phase]
+            return run(self, start, within, clusters, phase)
+        monkeypatch.setattr(fixpoints.Explorer, name, timed)
+    tick = fixpoints.Budget.tick
+
+    def record(self, phase, iteration, force=False, image=True, images=1):
+        if force:
+            forced.append((phase, iteration))
+        tick(self, phase, iteration, force=force, image=image, images=images)
+    monkeypatch.setattr(fixpoints.Budget, "tick", record)
+
+    sup = synthesize(ladder, strategy=strategy, fixpoint_order=fixpoint_order)
+    first, loop, last = fixpoints.parse_order(fixpoint_order)
+    seconds, iterations = sup.stats["phase_seconds"], sup.stats["iterations"]
+    for key, phase in (("reach_plant", "reach(G||E)"), ("controllability", "controllability"),
+                       ("nonblocking", "nonblocking"), ("reach", "reach(S)")):
+        assert seconds[key] == cost[phase] * calls.count(phase), key
+    assert calls.count("reach(G||E)") == first and calls.count("reach(S)") == last
+    rounds = iterations["supc"]
+    assert rounds >= 2
+    names = {"ctrl": "controllability", "nb": "nonblocking"}
+    assert [c for c in calls if c in names.values()] == [names[p] for _ in range(rounds) for p in loop]
+    assert forced == [("encoding", 0)] + [(p, r) for r in range(1, rounds + 1) for p in loop]
+    fixpoint_iterations = sum(n for phase, n in iterations.items() if phase != "supc")
+    if strategy == "saturation":
+        assert sup.stats["images"] == fixpoint_iterations
+    else:
+        assert sup.stats["images"] >= fixpoint_iterations
