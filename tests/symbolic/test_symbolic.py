@@ -252,11 +252,12 @@ def test_guard_of_an_event_never_plant_enabled_in_x_is_false():
 @pytest.mark.parametrize("fixpoint_order", FIXPOINT_ORDERS)
 @pytest.mark.parametrize("strategy", STRATEGIES)
 def test_supc_bookkeeping(monkeypatch, fixpoint_order, strategy):
-    """supC's phases in the order asked for, and its statistics with a clock that moves only inside the fixpoints
-    (phase p's calls take cost[p] s each): each phase's seconds are the sum of its calls; every loop phase ends in a forced budget check (node limit
-    and progress) that names the phase and the supC round, rounds 1..R with R the reported count; and the
-    image count is the images of the fixpoints, none added by those checks (under saturation each firing is one
-    image and one iteration; a chaining pass applies at least one cluster)."""
+    """supC's phases in the order asked for, and its statistics with a clock that moves only inside the
+    fixpoints (phase p's calls take cost[p] s each): each phase's seconds are the sum of its calls; every loop
+    phase ends in a forced budget check (node limit and progress) that names the phase and the supC round,
+    rounds 1..R with R the reported count; and the image count is the images of the fixpoints, none added by
+    those checks (under saturation each firing is one image and one iteration; a chaining pass applies at least
+    one cluster)."""
     ladder = Problem([Automaton.build("L", {"go": True, "to": True, "back": True, "u": False},
                                       [("0", "go", "y2"), ("y2", "to", "x2"), ("x2", "u", "y1"), ("x2", "back", "0"),
                                        ("y1", "to", "x1"), ("x1", "u", "d"), ("x1", "back", "0")], "0", ["0"])])
@@ -298,3 +299,89 @@ def test_supc_bookkeeping(monkeypatch, fixpoint_order, strategy):
         assert sup.stats["images"] == fixpoint_iterations
     else:
         assert sup.stats["images"] >= fixpoint_iterations
+
+
+class _Manager:
+    """A backend whose live-node count is set by the test and whose counting takes ``cost`` seconds of ``clock``."""
+
+    def __init__(self, clock: list[float], cost: float = 0.0) -> None:
+        self.clock, self.cost, self.live, self.counts = clock, cost, 0, 0
+
+    def live_nodes(self) -> int:
+        self.counts += 1
+        self.clock[0] += self.cost
+        return self.live
+
+
+def _budget(monkeypatch, max_nodes=None, time_limit=None, cost=0.0):
+    clock = [100.0]
+    monkeypatch.setattr(fixpoints, "time", type("Clock", (), {"perf_counter": staticmethod(lambda: clock[0])}))
+    lines: list[str] = []
+    m = _Manager(clock, cost)
+    return fixpoints.Budget(m, max_nodes, time_limit, lines.append), m, clock, lines
+
+
+def test_budget_counts_images_and_reports_progress(monkeypatch):
+    """Images: one per tick, ``images`` of them, none with image=False. Progress: a line at most every
+    REPORT_EVERY s (the first one REPORT_EVERY s after the start), naming phase, iteration, live nodes, images
+    and the elapsed time; the peak is the largest count seen."""
+    budget, m, clock, lines = _budget(monkeypatch)
+    m.live = 7
+    budget.tick("reach", 1)
+    budget.tick("reach", 2, images=3)
+    budget.tick("ctrl", 1, force=True, image=False)
+    assert budget.images == 4 and lines == [] and budget.peak == 7
+    clock[0] += fixpoints.Budget.REPORT_EVERY
+    m.live = 5
+    budget.tick("reach", 3)
+    assert lines == ["symbolic: reach: iteration 3, 5 live nodes, 5 images, 1.0 s"] and budget.peak == 7
+    clock[0] += fixpoints.Budget.REPORT_EVERY / 2
+    budget.tick("reach", 4, force=True)
+    assert len(lines) == 1  # a forced check counts nodes but reports only on the reporting schedule
+    clock[0] += fixpoints.Budget.REPORT_EVERY / 2
+    m.live = 9
+    budget.tick("nb", 2, force=True)
+    assert lines[1] == "symbolic: nb: iteration 2, 9 live nodes, 7 images, 2.0 s" and budget.peak == 9
+
+
+def test_budget_counts_nodes_on_a_schedule(monkeypatch):
+    """Live nodes are counted at the first tick, then not before CHECK_EVERY s have passed, or 50 times the
+    last count's duration where counting is slow; a forced tick always counts."""
+    every = fixpoints.Budget.CHECK_EVERY
+    budget, m, clock, _ = _budget(monkeypatch)
+    budget.tick("reach", 1)
+    budget.tick("reach", 2)
+    assert m.counts == 1 and budget.peak == 0
+    clock[0] += every * 0.9
+    budget.tick("reach", 3)
+    assert m.counts == 1
+    budget.tick("reach", 4, force=True)
+    assert m.counts == 2
+    clock[0] += every
+    budget.tick("reach", 5)
+    assert m.counts == 3
+    slow, m2, clock2, _ = _budget(monkeypatch, cost=0.1)  # a count of 0.1 s at 100: the next one at 105
+    slow.tick("reach", 1)
+    clock2[0] = 104.95
+    slow.tick("reach", 2)
+    assert m2.counts == 1
+    clock2[0] = 105.05
+    slow.tick("reach", 3)
+    assert m2.counts == 2
+
+
+def test_budget_limits_name_phase_iteration_and_size(monkeypatch):
+    budget, m, clock, _ = _budget(monkeypatch, max_nodes=10, time_limit=5.0)
+    m.live = 10
+    budget.tick("reach", 1)  # at the limits: no error
+    clock[0] += 5.0
+    budget.tick("reach", 2, force=True)
+    m.live = 11
+    with pytest.raises(BudgetExceeded) as nodes:
+        budget.tick("nonblocking", 3, force=True)
+    assert str(nodes.value) == "node limit of 10 live BDD nodes exceeded during nonblocking (11 live nodes, iteration 3)"
+    m.live = 0
+    clock[0] += 0.5
+    with pytest.raises(BudgetExceeded) as late:
+        budget.tick("controllability", 4, images=2)
+    assert str(late.value) == "time limit of 5 s exceeded during controllability (iteration 4, 5 images)"
