@@ -123,3 +123,56 @@ def test_reduced_state_map_marks_states_off_x_row_by_row():
     assert (q[:2] == -1).all() and (q[-3:] == -1).all()
     assert np.array_equal(q[2:-3, -1], red.cells) and len(set(red.cells.tolist())) > 1
     assert np.array_equal(q[2:-3, :-1], comps.des_states(inside))
+
+
+def test_reduced_tables_shapes_and_threshold():
+    """R is one more component, padded to the widest of the plant's components and |Y| (no wider), its tables
+    int32; the auto form's threshold is on the exact dense words (at it dense, one byte under it nodes)."""
+    from symsup.examples.textbook import small_factory
+    from jaxsim.des.compile import with_reduced
+    sup = synthesize(small_factory(), method="explicit")
+    red = reduce(sup)
+    comps = D.des_components(sup.model, sup)
+    events = [n for n, _ in sup.model.events]
+    assert len(events) > max(comps.next.shape[1], red.num_states)  # so a width by the event count would show
+    c = with_reduced(comps, events, red)
+    assert c.next.shape == (comps.next.shape[0] + 1, max(comps.next.shape[1], red.num_states), len(events))
+    assert c.next.dtype == c.initial.dtype == np.int32 and c.sizes.dtype == np.int64
+    tables = D.compile_supervisor(sup, reduced=red)
+    assert tables.next.dtype == jnp.int32 and tables.next.shape == c.next.shape
+    words = int(D.compile_supervisor(sup, form="dense", reduced=red).psi.words.nbytes)
+    assert isinstance(D.compile_supervisor(sup, reduced=red, dense_max_bytes=words).psi, D.DenseTable)
+    assert isinstance(D.compile_supervisor(sup, reduced=red, dense_max_bytes=words - 1).psi, D.NodeTable)
+
+
+SEVERAL_INITIAL = """controllable c, d; uncontrollable u;
+plant automaton p:
+  disc int[0..2] x in any;
+  location A: initial; marked; edge u when x = 1 do x := 2; edge c goto B;
+  location B: edge d goto A; edge c goto C;
+  location C: edge d goto B;
+end
+requirement invariant p.x != 2;
+requirement invariant not p.C;
+"""
+
+
+def test_reduced_of_a_model_with_several_initial_states(tmp_path):
+    """x ∈ {0, 1, 2} initially, supC keeps x = 0 only: compiled from the supervisor alone, R's tables start
+    where S does (the supervisor chooses x0), and R's Ψ allows what S's does there."""
+    from symsup.cif import load
+    src = tmp_path / "several.cif"
+    src.write_text(SEVERAL_INITIAL)
+    sup = synthesize(load(src), method="explicit")
+    assert sup.initial_count() == 1 and sup.controlled_states == 2
+    with pytest.raises(ValueError, match="initial states"):
+        D.des_components(sup.model)  # the model alone has three
+    red = reduce(sup)
+    small = D.compile_supervisor(sup, reduced=red)
+    full = D.compile_supervisor(sup)
+    comps = D.des_components(sup.model, sup)
+    x0 = comps.des_states(sup.state_tuples()[:1])[0]
+    assert np.array_equal(np.asarray(full.initial), x0)
+    assert np.array_equal(np.asarray(small.initial), np.append(x0, 0))
+    assert np.array_equal(np.asarray(_enabled(small, jnp.asarray(small.initial)[None])),
+                          np.asarray(_enabled(full, jnp.asarray(full.initial)[None])))
