@@ -385,3 +385,13 @@ def test_budget_limits_name_phase_iteration_and_size(monkeypatch):
     with pytest.raises(BudgetExceeded) as late:
         budget.tick("controllability", 4, images=2)
     assert str(late.value) == "time limit of 5 s exceeded during controllability (iteration 4, 5 images)"
+
+
+def test_unknown_fixpoint_order_and_strategy_name_the_choices():
+    with pytest.raises(ValueError, match=r"^unknown fixpoint order 'nope' \(choose from ctrl-nb-reach, "
+                                         r"nb-ctrl-reach, reach-ctrl-nb-reach, reach-nb-ctrl-reach, ctrl-nb, nb-ctrl\)$"):
+        fixpoints.parse_order("nope")
+    with pytest.raises(ValueError, match=r"^unknown strategy 'nope' \(choose from chaining, saturation\)$"):
+        fixpoints.Explorer(None, "nope", None)
+    assert fixpoints.parse_order("reach-nb-ctrl-reach") == (True, ("nb", "ctrl"), True)
+    assert fixpoints.parse_order("ctrl-nb") == (False, ("ctrl", "nb"), False)
