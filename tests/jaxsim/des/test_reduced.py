@@ -176,3 +176,52 @@ def test_reduced_of_a_model_with_several_initial_states(tmp_path):
     assert np.array_equal(np.asarray(small.initial), np.append(x0, 0))
     assert np.array_equal(np.asarray(_enabled(small, jnp.asarray(small.initial)[None])),
                           np.asarray(_enabled(full, jnp.asarray(full.initial)[None])))
+
+
+OFFSET = """controllable c, d; uncontrollable u;
+plant automaton p:
+  disc int[1..4] x = 2;
+  location A: initial; marked; edge c when x < 4 do x := x + 1; edge d when x > 1 do x := x - 1; edge u goto B;
+  location B: edge u goto A;
+end
+requirement invariant p.x >= 2 and p.x <= 3;
+"""
+
+
+@pytest.mark.parametrize("source", ["transfer_line_2", "offset_cif"])
+def test_with_reduced_appends_r_as_a_specification_component(source, tmp_path):
+    """R = (Y, Σ, κ, y0, Ym) appended last: its name and locations, size |Y|, κ over the model's events (−1 where
+    κ is undefined), marked Ym, not a plant, y0 = 0; the plant's components unchanged, padded with −1 and
+    unmarked; the index from model states to R's cells spans exactly the box of X's rows (x ∈ 2..3 here)."""
+    from jaxsim.des.compile import with_reduced
+    if source == "offset_cif":
+        from symsup.cif import load
+        (tmp_path / "offset.cif").write_text(OFFSET)
+        model = load(tmp_path / "offset.cif")
+    else:
+        model = MODELS[source]()
+    sup = synthesize(model, method="explicit")
+    red = reduce(sup)
+    r = red.automaton
+    comps = D.des_components(sup.model, sup)
+    events = [n for n, _ in sup.model.events]
+    c = with_reduced(comps, events, red)
+    assert c.names == comps.names + (r.name,) and c.locations == comps.locations + (tuple(r.states),)
+    assert c.sizes.tolist() == comps.sizes.tolist() + [r.num_states] and c.sizes.dtype == np.int64
+    assert c.plant.tolist() == comps.plant.tolist() + [False]
+    assert c.initial.tolist() == comps.initial.tolist() + [0] and r.initial == 0
+    w, ny = comps.next.shape[1], r.num_states
+    assert (c.next[:-1, :w] == comps.next).all() and (c.next[:-1, w:] == -1).all()
+    assert c.marked.dtype == bool and (c.marked[:-1, :w] == comps.marked).all() and not c.marked[:-1, w:].any()
+    own = r.table()
+    assert (own < 0).any() and set(events) == set(r.event_index)
+    assert np.array_equal(c.next[-1, :ny], own[:, [r.event_index[n] for n in events]])
+    assert (c.next[-1, ny:] == -1).all()
+    assert np.array_equal(c.marked[-1, :ny], r.marked_mask()) and not c.marked[-1, ny:].any()
+    coder = c.state_map.rows.coder
+    assert np.array_equal(coder.low, red.rows.min(axis=0))
+    assert np.array_equal(coder.size, red.rows.max(axis=0) - red.rows.min(axis=0) + 1)
+    if source == "offset_cif":
+        assert coder.low.tolist() == [0, 2] and coder.size.tolist() == [2, 2]
+    else:
+        assert 0 < r.marked_mask().sum() < ny  # Ym a proper subset: a marked row dropped would show

@@ -10,10 +10,26 @@ import pytest
 from jaxsim import des as D
 from symsup import synthesize
 from symsup.examples.textbook import (dining_philosophers, small_factory, small_factory_chain, transfer_line)
+from symsup.model.automaton import Automaton
+from symsup.model.problem import Problem
 from symsup.symbolic.export import export_nodes
 
+
+def many_events(n: int = 40) -> Problem:
+    """G cycles 0 → 1 → 2 → 0 on any of n controllable events (u: 0 → 1 uncontrollably), E allows e_i from
+    state s only where (i + s) mod 3 ≠ 0: Ψ over two 32-bit words per code, both words varying."""
+    events = {f"e{i}": True for i in range(n)}
+    step = [(s, i) for s in range(3) for i in range(n)]
+    g = Automaton.build("G", events | {"u": False}, [(str(s), f"e{i}", str((s + 1) % 3)) for s, i in step]
+                        + [("0", "u", "1")], "0", ["0"])
+    e = Automaton.build("E", events, [(str(s), f"e{i}", str((s + 1) % 3)) for s, i in step if (i + s) % 3],
+                        "0", ["0", "1", "2"])
+    return Problem([g], [e])
+
+
 SMALL = {"small_factory": small_factory, "transfer_line": transfer_line,
-         "factory_chain_4_2": lambda: small_factory_chain(4, 2), "philosophers_5": lambda: dining_philosophers(5)}
+         "factory_chain_4_2": lambda: small_factory_chain(4, 2), "philosophers_5": lambda: dining_philosophers(5),
+         "many_events_40": many_events}
 
 
 def explicit_synthesize(problem):
@@ -167,6 +183,23 @@ def test_auto_form_threshold():
         D.compile_supervisor(sup, form="sparse")
     with pytest.raises(ValueError):
         D.compile_supervisor(sup, care="some")
+
+
+def test_mixed_radix_strides_and_chunked_node_evaluation(des):
+    """Strides Π_{c' > c} |Q_c'| as int64 (codes past 2^31 stay exact); node tables evaluated in blocks of
+    ``chunk`` rows (the last one padded) give the rows of one pass, as booleans."""
+    from jaxsim.des.tables import mixed_radix_strides
+    strides = mixed_radix_strides(np.array([3, 5, 2], dtype=np.int32))
+    assert strides.tolist() == [10, 2, 1] and strides.dtype == np.int64
+    assert mixed_radix_strides(np.array([1 << 20, 1 << 20, 4])).tolist() == [1 << 22, 4, 1]
+    sup = explicit_synthesize(small_factory_chain(4, 2))
+    t = D.compile_supervisor(sup, form="nodes")
+    q = des.all_states(des.state_sizes(sup.problem))[::7][:23]
+    whole = D.evaluate_nodes(t.psi, q)
+    assert whole.dtype == bool and np.array_equal(whole, des.evaluate_nodes(t.psi, q))
+    assert whole.any() and not whole.all()
+    for chunk in (1, 4, 8, 64):
+        assert np.array_equal(D.evaluate_nodes(t.psi, q, chunk=chunk), whole), chunk
 
 
 def test_pad_nodes_keeps_the_function(des):
