@@ -130,6 +130,7 @@ def test_fuzz_short(datasynth, tmp_path_factory) -> None:
 @pytest.mark.slow
 def test_fuzz_long(datasynth, tmp_path_factory) -> None:
     tally = run(datasynth, tmp_path_factory, 100_000)
+    print(f"fuzz (CIF, datasynth models): {dict(tally)}")  # the slow run's figures (pytest -s)
     assert tally["loaded"] >= 12_000, tally
 
 
@@ -159,4 +160,5 @@ def test_fuzz_new_constructs_short(tmp_path_factory) -> None:
 @pytest.mark.slow
 def test_fuzz_new_constructs_long(tmp_path_factory) -> None:
     tally = run_new(tmp_path_factory, 20_000)
+    print(f"fuzz (CIF, construct models): {dict(tally)}")
     assert tally["loaded"] >= 1_500, tally

@@ -106,4 +106,5 @@ def test_fuzz_gen_short(tmp_path):
 @pytest.mark.slow
 def test_fuzz_gen_long(tmp_path):
     tally = run(100_000, tmp_path)
+    print(f"fuzz (.gen): {dict(tally)}")  # the slow run's figures (pytest -s)
     assert tally["read"] >= 25_000, tally
