@@ -225,3 +225,22 @@ def test_with_reduced_appends_r_as_a_specification_component(source, tmp_path):
         assert coder.low.tolist() == [0, 2] and coder.size.tolist() == [2, 2]
     else:
         assert 0 < r.marked_mask().sum() < ny  # Ym a proper subset: a marked row dropped would show
+
+
+def test_reduced_of_an_empty_supervisor():
+    """supC = ∅ (u leads out of E's language from x0): R has no states, the tables still compile, and every
+    model state maps to −1 (off X) through an index of one code per variable."""
+    from jaxsim.des.compile import with_reduced
+    from symsup.model.automaton import Automaton
+    from symsup.model.problem import Problem
+    g = Automaton.build("G", {"a": True, "u": False}, [("0", "u", "1"), ("1", "a", "0")], "0", ["0"])
+    sup = synthesize(Problem([g], [Automaton.build("E", {"u": False}, [], "0", ["0"])]), method="explicit")
+    red = reduce(sup)
+    assert sup.empty and red.num_states == 0 and red.rows.shape == (0, 2)
+    comps = D.des_components(sup.model, sup)
+    c = with_reduced(comps, [n for n, _ in sup.model.events], red)
+    coder = c.state_map.rows.coder
+    assert coder.low.tolist() == [0, 0] and coder.size.tolist() == [1, 1]
+    assert coder.low.dtype == coder.size.dtype == np.int64
+    assert (c.des_states(np.array([[0, 0], [1, 0]])) == -1).all()
+    assert D.compile_supervisor(sup, reduced=red).next.shape == (comps.next.shape[0] + 1, 2, 2)
