@@ -11,6 +11,7 @@ from symsup.errors import InputError
 
 Lookup = Callable[[ast.NameRef], Expr]
 
+INT_MIN, INT_MAX = -2 ** 31, 2 ** 31 - 1  # CIF's int
 _CMP = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge", "=": "eq", "!=": "ne"}
 _ARITH = {"+": "add", "-": "sub", "*": "mul", "div": "div", "mod": "mod"}
 _LOGIC = {"and": "and", "or": "or", "=>": "=>", "<=>": "<=>"}
@@ -119,12 +120,24 @@ class Typer:
         return int(c.value)  # type: ignore[arg-type]
 
     def expr(self, e: ast.Expr) -> Expr:
+        """The IR of ``e``; a constant integer outside CIF's int range (32-bit) is an overflow error, as in
+        ESCET (so the engines' 64-bit arithmetic never wraps)."""
+        ir = self._expr(e)
+        if isinstance(ir, Const) and isinstance(ir.type, IntT) and not INT_MIN <= ir.value <= INT_MAX:  # type: ignore
+            digits = len(str(abs(ir.value)))  # type: ignore[arg-type]
+            shown = str(ir.value) if digits <= 20 else f"an integer of {digits} digits"
+            raise error(f"integer overflow: {shown} is outside CIF's int range {INT_MIN}..{INT_MAX}", e.pos)
+        return ir
+
+    def _expr(self, e: ast.Expr) -> Expr:
         if isinstance(e, ast.BoolLit):
             return Const(int(e.value), BOOL)
         if isinstance(e, ast.IntLit):
             return Const(e.value, IntT(e.value, e.value))
         if isinstance(e, ast.NameRef):
             return self.lookup(e)
+        if isinstance(e, ast.Unary) and e.op == "-" and isinstance(e.arg, ast.IntLit):
+            return Const(-e.arg.value, IntT(-e.arg.value, -e.arg.value))  # −2147483648 is in range, its digits not
         if isinstance(e, ast.Unary):
             a = self.expr(e.arg)
             if e.op == "not":

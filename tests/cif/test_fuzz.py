@@ -128,6 +128,7 @@ def test_fuzz_short(datasynth, tmp_path_factory) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(4 * 3600)  # 10^5 inputs: far past the suite's 600 s per test
 def test_fuzz_long(datasynth, tmp_path_factory) -> None:
     tally = run(datasynth, tmp_path_factory, 100_000)
     print(f"fuzz (CIF, datasynth models): {dict(tally)}")  # the slow run's figures (pytest -s)
@@ -158,6 +159,7 @@ def test_fuzz_new_constructs_short(tmp_path_factory) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(4 * 3600)  # 10^5 inputs: far past the suite's 600 s per test
 def test_fuzz_new_constructs_long(tmp_path_factory) -> None:
     tally = run_new(tmp_path_factory, 20_000)
     print(f"fuzz (CIF, construct models): {dict(tally)}")

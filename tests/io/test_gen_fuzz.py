@@ -104,6 +104,7 @@ def test_fuzz_gen_short(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(4 * 3600)  # 10^5 inputs: far past the suite's 600 s per test
 def test_fuzz_gen_long(tmp_path):
     tally = run(100_000, tmp_path)
     print(f"fuzz (.gen): {dict(tally)}")  # the slow run's figures (pytest -s)
