@@ -15,9 +15,10 @@ from symsup.model.problem import Problem
 from symsup.symbolic.export import export_nodes
 
 
-def many_events(n: int = 40) -> Problem:
+def many_events(n: int = 32) -> Problem:
     """G cycles 0 → 1 → 2 → 0 on any of n controllable events (u: 0 → 1 uncontrollably), E allows e_i from
-    state s only where (i + s) mod 3 ≠ 0: Ψ over two 32-bit words per code, both words varying."""
+    state s only where (i + s) mod 3 ≠ 0: with u, 33 events, so Ψ takes two 32-bit words per code (u alone in
+    the second)."""
     events = {f"e{i}": True for i in range(n)}
     step = [(s, i) for s in range(3) for i in range(n)]
     g = Automaton.build("G", events | {"u": False}, [(str(s), f"e{i}", str((s + 1) % 3)) for s, i in step]
@@ -29,7 +30,7 @@ def many_events(n: int = 40) -> Problem:
 
 SMALL = {"small_factory": small_factory, "transfer_line": transfer_line,
          "factory_chain_4_2": lambda: small_factory_chain(4, 2), "philosophers_5": lambda: dining_philosophers(5),
-         "many_events_40": many_events}
+         "many_events_33": many_events}
 
 
 def explicit_synthesize(problem):
