@@ -18,14 +18,15 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from mutants_projects import projects  # noqa: E402
 
 
-def equivalent() -> dict[str, tuple[str, str]]:
-    """name -> (the mutated line, the reason) from scripts/mutants_equivalent.txt (``name | line | reason``)."""
-    path = ROOT / "scripts" / "mutants_equivalent.txt"
+def equivalent(path: Path = ROOT / "scripts" / "mutants_equivalent.txt") -> dict[str, tuple[str, str]]:
+    """name -> (the mutated line, the reason) from ``name | line | reason`` lines: the name ends at the first
+    `` | ``, the reason starts after the last one (a mutated line may hold `` | ``, a reason may not)."""
     out = {}
     for line in path.read_text().splitlines() if path.exists() else []:
         if line.strip() and not line.startswith("#"):
-            name, mutated, reason = (part.strip() for part in line.split(" | ", 2))
-            out[name] = (mutated, reason)
+            name, rest = line.split(" | ", 1)
+            mutated, reason = rest.rsplit(" | ", 1)
+            out[name.strip()] = (mutated.strip(), reason.strip())
     return out
 
 

@@ -38,6 +38,9 @@ def test_generated_pyproject_holds_the_merged_table_and_the_rest_unchanged():
 def test_equivalents_parse_and_a_renumbered_name_is_stale(tmp_path, monkeypatch):
     entries = mutants_report.equivalent()
     assert entries and all(line and reason for line, reason in entries.values())
+    f = tmp_path / "eq.txt"
+    f.write_text("# a comment | with | bars\n\nm.x__mutmut_1 | y = a | b | a bitwise or, kept whole\n")
+    assert mutants_report.equivalent(f) == {"m.x__mutmut_1": ("y = a | b", "a bitwise or, kept whole")}
     diff = "--- a.py\n+++ a.py\n@@\n-    x = 1\n+    x = 2\n"
     monkeypatch.setattr(mutants_report, "_diff", lambda p, name: diff)
     assert mutants_report._still_that_mutant(None, "m", "x = 2")
