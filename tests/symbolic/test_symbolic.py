@@ -379,7 +379,8 @@ def test_budget_limits_name_phase_iteration_and_size(monkeypatch):
     m.live = 11
     with pytest.raises(BudgetExceeded) as nodes:
         budget.tick("nonblocking", 3, force=True)
-    assert str(nodes.value) == "node limit of 10 live BDD nodes exceeded during nonblocking (11 live nodes, iteration 3)"
+    assert str(nodes.value) == ("node limit of 10 live BDD nodes exceeded during nonblocking "
+                                "(11 live nodes, iteration 3)")
     m.live = 0
     clock[0] += 0.5
     with pytest.raises(BudgetExceeded) as late:
@@ -388,8 +389,8 @@ def test_budget_limits_name_phase_iteration_and_size(monkeypatch):
 
 
 def test_unknown_fixpoint_order_and_strategy_name_the_choices():
-    with pytest.raises(ValueError, match=r"^unknown fixpoint order 'nope' \(choose from ctrl-nb-reach, "
-                                         r"nb-ctrl-reach, reach-ctrl-nb-reach, reach-nb-ctrl-reach, ctrl-nb, nb-ctrl\)$"):
+    orders = "ctrl-nb-reach, nb-ctrl-reach, reach-ctrl-nb-reach, reach-nb-ctrl-reach, ctrl-nb, nb-ctrl"
+    with pytest.raises(ValueError, match=rf"^unknown fixpoint order 'nope' \(choose from {orders}\)$"):
         fixpoints.parse_order("nope")
     with pytest.raises(ValueError, match=r"^unknown strategy 'nope' \(choose from chaining, saturation\)$"):
         fixpoints.Explorer(None, "nope", None)
