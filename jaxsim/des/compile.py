@@ -91,8 +91,9 @@ class ReducedMap(StateMap):
     def des_states(self, rows: np.ndarray) -> np.ndarray:
         q = self.base.des_states(rows)
         at = self.rows(rows)
+        inside = at >= 0
         y = np.full(at.shape, -1, dtype=np.int32)
-        y[at >= 0] = self.cells[at[at >= 0]]  # (no cell to read when X, and so Y, is empty)
+        y[inside] = self.cells[at[inside]]  # (no cell to read when X, and so Y, is empty)
         out = np.concatenate([q, y[:, None]], axis=1)
         out[(out < 0).any(axis=1)] = -1
         return out

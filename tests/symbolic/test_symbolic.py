@@ -221,12 +221,24 @@ def test_chaining_counts_its_passes():
     assert sup.stats["iterations"] == {"supc": 1, "reach(G||E)": 2, "nonblocking": 3, "reach(S)": 3}
 
 
+def _ladder() -> Problem:
+    """A ladder whose uncontrollable steps cut off one rung per supC round (several rounds)."""
+    return Problem([Automaton.build("L", {"go": True, "to": True, "back": True, "u": False},
+                                    [("0", "go", "y2"), ("y2", "to", "x2"), ("x2", "u", "y1"), ("x2", "back", "0"),
+                                     ("y1", "to", "x1"), ("x1", "u", "d"), ("x1", "back", "0")], "0", ["0"])])
+
+
+def _fake_clock(monkeypatch, start: float) -> list[float]:
+    """fixpoints' clock replaced by ``clock[0]``, which only the test moves."""
+    clock = [start]
+    monkeypatch.setattr(fixpoints, "time", type("Clock", (), {"perf_counter": staticmethod(lambda: clock[0])}))
+    return clock
+
+
 def test_chaining_counts_accumulate_over_rounds_and_the_budget_is_told_the_pass(monkeypatch):
     """Each nonblocking fixpoint takes at least two passes (one that adds, one that confirms), and the count
     is over all supC rounds; the budget (time, nodes, progress) is told the phase and the pass number."""
-    ladder = Problem([Automaton.build("L", {"go": True, "to": True, "back": True, "u": False},
-                                      [("0", "go", "y2"), ("y2", "to", "x2"), ("x2", "u", "y1"), ("x2", "back", "0"),
-                                       ("y1", "to", "x1"), ("x1", "u", "d"), ("x1", "back", "0")], "0", ["0"])])
+    ladder = _ladder()
     sup = synthesize(ladder, strategy="chaining")
     rounds = sup.stats["iterations"]["supc"]
     assert rounds >= 3 and sup.stats["iterations"]["nonblocking"] >= 2 * rounds
@@ -258,11 +270,8 @@ def test_supc_bookkeeping(monkeypatch, fixpoint_order, strategy):
     rounds 1..R with R the reported count; and the image count is the images of the fixpoints, none added by
     those checks (under saturation each firing is one image and one iteration; a chaining pass applies at least
     one cluster)."""
-    ladder = Problem([Automaton.build("L", {"go": True, "to": True, "back": True, "u": False},
-                                      [("0", "go", "y2"), ("y2", "to", "x2"), ("x2", "u", "y1"), ("x2", "back", "0"),
-                                       ("y1", "to", "x1"), ("x1", "u", "d"), ("x1", "back", "0")], "0", ["0"])])
-    now = [1e6]
-    monkeypatch.setattr(fixpoints, "time", type("Clock", (), {"perf_counter": staticmethod(lambda: now[0])}))
+    ladder = _ladder()
+    now = _fake_clock(monkeypatch, 1e6)
     cost = {"reach(G||E)": 1.0, "controllability": 10.0, "nonblocking": 100.0, "reach(S)": 1000.0}
     calls: list[str] = []
     forced: list[tuple[str, int]] = []
@@ -314,8 +323,7 @@ class _Manager:
 
 
 def _budget(monkeypatch, max_nodes=None, time_limit=None, cost=0.0):
-    clock = [100.0]
-    monkeypatch.setattr(fixpoints, "time", type("Clock", (), {"perf_counter": staticmethod(lambda: clock[0])}))
+    clock = _fake_clock(monkeypatch, 100.0)
     lines: list[str] = []
     m = _Manager(clock, cost)
     return fixpoints.Budget(m, max_nodes, time_limit, lines.append), m, clock, lines

@@ -15,9 +15,13 @@ import numpy as np
 import pytest
 
 from jaxsim import des as D
+from jaxsim.des.compile import with_reduced
 from symsup import reduce, synthesize
+from symsup.cif import load
 from symsup.examples.manipulation import manipulation_problem
-from symsup.examples.textbook import dining_philosophers, small_factory_chain, transfer_line_chain
+from symsup.examples.textbook import dining_philosophers, small_factory, small_factory_chain, transfer_line_chain
+from symsup.model.automaton import Automaton
+from symsup.model.problem import Problem
 
 WALKERS = 512
 MODELS = {"factory_chain_4_2": lambda: small_factory_chain(4, 2), "transfer_line_2": lambda: transfer_line_chain(2),
@@ -93,7 +97,6 @@ def test_reduced_state_map_and_mismatch():
     sup = synthesize(transfer_line_chain(2), method="explicit")
     red = reduce(sup)
     comps = D.des_components(sup.model, sup)
-    from jaxsim.des.compile import with_reduced
     c = with_reduced(comps, [n for n, _ in sup.model.events], red)
     q = c.des_states(sup.state_tuples())
     assert np.array_equal(q[:, -1], red.cells) and np.array_equal(c.model_states(q), sup.state_tuples())
@@ -109,7 +112,6 @@ def test_reduced_state_map_marks_states_off_x_row_by_row():
     sup = synthesize(dining_philosophers(4), method="explicit")
     red = reduce(sup)
     comps = D.des_components(sup.model, sup)
-    from jaxsim.des.compile import with_reduced
     c = with_reduced(comps, [n for n, _ in sup.model.events], red)
     inside = np.asarray(sup.state_tuples())
     sizes = [v.size for v in sup.model.variables]
@@ -128,8 +130,6 @@ def test_reduced_state_map_marks_states_off_x_row_by_row():
 def test_reduced_tables_shapes_and_threshold():
     """R is one more component, padded to the widest of the plant's components and |Y| (no wider), its tables
     int32; the auto form's threshold is on the exact dense words (at it dense, one byte under it nodes)."""
-    from symsup.examples.textbook import small_factory
-    from jaxsim.des.compile import with_reduced
     sup = synthesize(small_factory(), method="explicit")
     red = reduce(sup)
     comps = D.des_components(sup.model, sup)
@@ -143,6 +143,12 @@ def test_reduced_tables_shapes_and_threshold():
     words = int(D.compile_supervisor(sup, form="dense", reduced=red).psi.words.nbytes)
     assert isinstance(D.compile_supervisor(sup, reduced=red, dense_max_bytes=words).psi, D.DenseTable)
     assert isinstance(D.compile_supervisor(sup, reduced=red, dense_max_bytes=words - 1).psi, D.NodeTable)
+
+
+def _load_text(tmp_path, text: str):
+    src = tmp_path / "model.cif"
+    src.write_text(text)
+    return load(src)
 
 
 SEVERAL_INITIAL = """controllable c, d; uncontrollable u;
@@ -160,10 +166,7 @@ requirement invariant not p.C;
 def test_reduced_of_a_model_with_several_initial_states(tmp_path):
     """x ∈ {0, 1, 2} initially, supC keeps x = 0 only: compiled from the supervisor alone, R's tables start
     where S does (the supervisor chooses x0), and R's Ψ allows what S's does there."""
-    from symsup.cif import load
-    src = tmp_path / "several.cif"
-    src.write_text(SEVERAL_INITIAL)
-    sup = synthesize(load(src), method="explicit")
+    sup = synthesize(_load_text(tmp_path, SEVERAL_INITIAL), method="explicit")
     assert sup.initial_count() == 1 and sup.controlled_states == 2
     with pytest.raises(ValueError, match="initial states"):
         D.des_components(sup.model)  # the model alone has three
@@ -193,13 +196,7 @@ def test_with_reduced_appends_r_as_a_specification_component(source, tmp_path):
     """R = (Y, Σ, κ, y0, Ym) appended last: its name and locations, size |Y|, κ over the model's events (−1 where
     κ is undefined), marked Ym, not a plant, y0 = 0; the plant's components unchanged, padded with −1 and
     unmarked; the index from model states to R's cells spans exactly the box of X's rows (x ∈ 2..3 here)."""
-    from jaxsim.des.compile import with_reduced
-    if source == "offset_cif":
-        from symsup.cif import load
-        (tmp_path / "offset.cif").write_text(OFFSET)
-        model = load(tmp_path / "offset.cif")
-    else:
-        model = MODELS[source]()
+    model = _load_text(tmp_path, OFFSET) if source == "offset_cif" else MODELS[source]()
     sup = synthesize(model, method="explicit")
     red = reduce(sup)
     r = red.automaton
@@ -230,9 +227,6 @@ def test_with_reduced_appends_r_as_a_specification_component(source, tmp_path):
 def test_reduced_of_an_empty_supervisor():
     """supC = ∅ (u leads out of E's language from x0): R has no states, the tables still compile, and every
     model state maps to −1 (off X) through an index of one code per variable."""
-    from jaxsim.des.compile import with_reduced
-    from symsup.model.automaton import Automaton
-    from symsup.model.problem import Problem
     g = Automaton.build("G", {"a": True, "u": False}, [("0", "u", "1"), ("1", "a", "0")], "0", ["0"])
     sup = synthesize(Problem([g], [Automaton.build("E", {"u": False}, [], "0", ["0"])]), method="explicit")
     red = reduce(sup)
