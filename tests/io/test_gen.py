@@ -193,6 +193,8 @@ def test_xml_name_and_controllability():
     named = parse_gen(XML_PLAIN.format(name=' name="G1"', ftype=' ftype="System"'), "s.gen", {"a": True})
     assert named.name == "G1" and named.controllable == set()
     assert parse_gen(XML_PLAIN.format(name="", ftype=""), "p.gen").controllable == set()
+    undeclared = XML_PLAIN.format(name="", ftype="").split("\n", 1)[1]  # XML by its sections, no declaration
+    assert parse_gen(undeclared, "p.gen", {"a": True}).controllable == {"a"}
 
 
 @pytest.mark.parametrize("edit, message, line", [
@@ -360,6 +362,8 @@ TOKEN_BASE = ("<Generator>\n<Alphabet> a b </Alphabet>\n<States> x y </States>\n
     ("</Generator>\n", "</Generator>\nstray\n", "unexpected content after </Generator>: 'stray'", 11),
     ("<States> x y </States>", "<States> x y 2 <Consecutive> 1 3 </Consecutive> </States>",
      "state index 2 declared twice", 3),
+    ("<States> x y </States>", "<States> x y\n\n<Consecutive> 3 4 </Consecutive> <Consecutive>\n2 3 </Consecutive> </States>",
+     "state index 2 declared twice", 6),
 ])
 def test_token_structure_errors_name_cause_file_and_line(old, new, message, line):
     """The structural errors of the token format, each with its exact cause, the file and the line of the token
@@ -377,13 +381,14 @@ def test_default_file_name_in_errors():
 
 def test_token_format_skips_attribute_sections_and_flags():
     """Sections of other generator types (nested, with empty tags and words) are skipped, balanced, wherever
-    they stand; flags in <InitStates>/<MarkedStates> are skipped; a repeated identical transition is one
+    they stand; flags in <States>/<InitStates>/<MarkedStates> are skipped; a repeated identical transition is one
     transition (its line number is not mistaken for a target)."""
     plain = parse_gen(TOKEN_BASE, "p.gen")
     skipped = TOKEN_BASE.replace(
         "<States>", "<StateAttributes> <Attr> x <Flag/> </Attr> <Attr> 1 </Attr> </StateAttributes>\n<States>").replace(
         "</Generator>", "<Global> <Info> y </Info> </Global>\n</Generator>").replace(
-        "<InitStates> x", "<InitStates> x +I+").replace("<MarkedStates> y", "<MarkedStates> +M+ y")
+        "<InitStates> x", "<InitStates> x +I+").replace("<MarkedStates> y", "<MarkedStates> +M+ y").replace(
+        "<States> x y", "<States> +S+ x y +S+")
     a = parse_gen(skipped, "s.gen")
     assert (a.events, a.states, a.initial, a.marked, a.transitions) == (
         plain.events, plain.states, plain.initial, plain.marked, plain.transitions)
@@ -412,7 +417,7 @@ def test_xml_detected_by_declaration_or_by_its_sections():
                        (XML.split("\n", 1)[1].replace('id="5"', 'id="five"'), 9)]:  # no declaration: as written
         with pytest.raises(InputError) as info:
             parse_gen(text, "x.gen")
-        assert info.value.line == line, (info.value, text)
+        assert (info.value.file, info.value.line) == ("x.gen", line), (info.value, text)
 
 
 def test_xml_root_must_be_a_generator():

@@ -5,7 +5,9 @@ import itertools
 
 import pytest
 
+import symsup
 import symsup.explicit as explicit
+from symsup.cif import load as load_cif
 from symsup.errors import BudgetExceeded, SymsupError
 from symsup.examples.random_models import random_problem as shared_random_problem, varied_parameters
 from symsup.examples.textbook import small_factory, small_factory_chain
@@ -144,6 +146,40 @@ def test_no_reach_order_keeps_unreachable_states():
     exact = synthesize(p)
     assert not full.reachable and exact.reachable
     assert (exact.controlled_states, full.controlled_states) == (2, 3)
+
+
+def test_no_reach_order_is_empty_without_the_initial_state():
+    """Without a final reach supC keeps states it does not reach, but a supC without the initial state is still
+    empty: u (uncontrollable) leads from the initial 0 to the blocking 2, while 1 (marked, a loop) stays."""
+    p = Problem([Automaton.build("G", {"a": True, "u": False}, [("0", "u", "2"), ("1", "a", "1")], "0", ["1"],
+                                 states=["0", "1", "2"])])
+    for order in ("ctrl-nb", "nb-ctrl"):
+        sup = synthesize(p, fixpoint_order=order)
+        assert sup.empty and sup.controlled_states == 0
+
+
+SEVERAL_INITIAL = """
+controllable c;
+uncontrollable u;
+plant automaton p:
+  disc int[0..3] x in any;
+  location l: initial; marked;
+    edge c when x < 2 do x := x + 1;
+    edge u when x = 2 do x := 3;
+    edge u when x = 3;
+end
+requirement invariant p.x != 3;
+"""
+
+
+@pytest.mark.parametrize("strategy", STRATEGIES)
+def test_initial_states_outside_supc_are_not_reached(tmp_path, strategy):
+    """x starts anywhere in 0..3; x = 3 is bad and u (uncontrollable) leads there from 2, so supC is {0, 1} (c
+    disabled at 1): the initial states 2 and 3 lie outside it, and the final reach starts from those inside."""
+    path = tmp_path / "several_initial.cif"
+    path.write_text(SEVERAL_INITIAL)
+    sup = symsup.synthesize(load_cif(path), strategy=strategy)
+    assert (sup.controlled_states, sup.controlled_transitions) == (2, 1)
 
 
 def test_empty_supervisor():

@@ -203,6 +203,19 @@ def test_mixed_radix_strides_and_chunked_node_evaluation(des):
         assert np.array_equal(D.evaluate_nodes(t.psi, q, chunk=chunk), whole), chunk
 
 
+def test_pack_bits_over_any_leading_shape():
+    """bool[..., E] → uint32[..., ⌈E/32⌉]: bit e % 32 of word e // 32 is bits[..., e], for one row, a batch of
+    rows and a batch of batches."""
+    from jaxsim.des.tables import pack_bits
+    rng = np.random.default_rng(3)
+    for shape in [(33,), (4, 40), (2, 3, 70), (5, 1)]:
+        bits = rng.random(shape) < 0.5
+        words = pack_bits(bits)
+        assert words.dtype == np.uint32 and words.shape == shape[:-1] + (-(-shape[-1] // 32),)
+        e = np.arange(shape[-1])
+        assert np.array_equal((words[..., e // 32] >> (e % 32).astype(np.uint32)) & 1, bits.astype(np.uint32))
+
+
 def test_pad_nodes_keeps_the_function(des):
     sup = explicit_synthesize(small_factory_chain(4, 2))
     t = D.compile_supervisor(sup, form="nodes")
