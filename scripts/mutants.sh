@@ -11,6 +11,10 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 .venv/bin/python -c "import mutmut" 2>/dev/null || .venv/bin/pip install -q -e '.[sim,test,mutation]'
 export SYMSUP_CI=1  # the strict environment of CI: derandomised fuzzing, missing parts fail
+# every jaxsim mutant runs in a fresh process: JAX's persistent cache spares it the XLA compilations of the
+# clean tables (about a third of a mutant's time; a mutant that changes the traced program compiles its own)
+export JAX_COMPILATION_CACHE_DIR="$PWD/../symsup-mutants-jax-cache"
+export JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0 JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES=-1
 MUTMUT="$PWD/.venv/bin/mutmut"
 if [[ "${1:-}" != "--report" ]]; then
     only="${1:-}"
