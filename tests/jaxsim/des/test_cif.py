@@ -168,6 +168,35 @@ def test_plain_cif_components_are_plants_then_requirements(method, form, cif):
     check_closed_loop(sup, form, "controlled")
 
 
+@pytest.mark.parametrize("method", ["explicit", "symbolic"])
+@pytest.mark.parametrize("model, care", [("mutex", "controlled"), ("mutex", "all"), ("offset", "controlled"),
+                                         ("offset", "all")])
+def test_cif_psi_at_every_des_state(model, care, method, cif, des):
+    """Ψ as compiled, at every DES state, is sup.psi at its model state: on X, and with care="all" Σc disabled
+    off X, for both forms and both kinds of components. MUTEX's requirement comes first, so component c is
+    model variable ``variables[c]`` (plants first), not c; OFFSET runs as G and G‖E, whose 25 states hold 6
+    off X (the closed-loop walks above never visit them)."""
+    sup = synthesize(cif(model), method=method)
+    comps = D.des_components(sup.model, sup)
+    grid = np.stack(np.meshgrid(*[np.arange(s) for s in comps.sizes], indexing="ij"), -1)
+    grid = grid.reshape(-1, len(comps.sizes))
+    q = grid[(comps.des_states(comps.model_states(grid)) == grid).all(axis=1)]  # the DES states
+    rows = [tuple(int(v) for v in r) for r in comps.model_states(q)]
+    inside = np.array([sup.contains(r) for r in rows])
+    assert inside.any() and not inside.all()
+    names = [n for n, _ in sup.model.events]
+    controllable = np.array([c for _, c in sup.model.events])
+    expected = np.array([[sup.psi(n, r) for n in names] for r in rows])
+    check = inside[:, None] | np.zeros(len(names), bool)
+    if care == "all":
+        expected[~inside] = ~controllable
+        check[:] = True
+    assert (~expected[inside][:, controllable]).any()  # Ψ disables something on X
+    for form in ("dense", "nodes"):
+        got = des.jax_psi(D.compile_supervisor(sup, form=form, care=care), q)
+        assert np.array_equal(got[check], expected[check]), form
+
+
 @pytest.mark.parametrize("model", DATA)
 def test_cif_models_with_data_run_as_plant_and_system(model, cif):
     """Two components, the plant's and G‖E's reachable states; x ↔ q round trips on every state of G‖E, and
