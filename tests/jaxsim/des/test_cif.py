@@ -178,8 +178,7 @@ def test_cif_psi_at_every_des_state(model, care, method, cif, des):
     off X (the closed-loop walks above never visit them)."""
     sup = synthesize(cif(model), method=method)
     comps = D.des_components(sup.model, sup)
-    grid = np.stack(np.meshgrid(*[np.arange(s) for s in comps.sizes], indexing="ij"), -1)
-    grid = grid.reshape(-1, len(comps.sizes))
+    grid = des.all_states(comps.sizes)
     q = grid[(comps.des_states(comps.model_states(grid)) == grid).all(axis=1)]  # the DES states
     rows = [tuple(int(v) for v in r) for r in comps.model_states(q)]
     inside = np.array([sup.contains(r) for r in rows])
@@ -187,14 +186,14 @@ def test_cif_psi_at_every_des_state(model, care, method, cif, des):
     names = [n for n, _ in sup.model.events]
     controllable = np.array([c for _, c in sup.model.events])
     expected = np.array([[sup.psi(n, r) for n in names] for r in rows])
-    check = inside[:, None] | np.zeros(len(names), bool)
+    assert (~expected[inside][:, controllable]).any()  # Ψ disables something on X
+    checked = inside.copy()
     if care == "all":
         expected[~inside] = ~controllable
-        check[:] = True
-    assert (~expected[inside][:, controllable]).any()  # Ψ disables something on X
+        checked[:] = True
     for form in ("dense", "nodes"):
         got = des.jax_psi(D.compile_supervisor(sup, form=form, care=care), q)
-        assert np.array_equal(got[check], expected[check]), form
+        assert np.array_equal(got[checked], expected[checked]), form
 
 
 @pytest.mark.parametrize("model", DATA)
