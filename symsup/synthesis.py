@@ -6,6 +6,7 @@ EFA.  Bad option values raise :class:`~symsup.errors.InputError` (exit status 2 
 """
 from __future__ import annotations
 
+import math
 import numbers
 import time
 from pathlib import Path
@@ -27,8 +28,10 @@ def _choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
 
 def _positive(name: str, value: Any, integral: bool) -> None:
     kinds = numbers.Integral if integral else numbers.Real
-    if value is not None and (isinstance(value, bool) or not isinstance(value, kinds) or value <= 0):
-        raise InputError(f"{name}: expected a positive {'integer' if integral else 'number'}, got {value!r}")
+    if value is not None and (isinstance(value, bool) or not isinstance(value, kinds) or not value > 0
+                              or not math.isfinite(value)):
+        raise InputError(f"{name}: expected a positive {'integer' if integral else 'finite number'}, "
+                         f"got {value!r}")
 
 
 def _validate(method: str, options: dict[str, Any]) -> None:

@@ -658,9 +658,17 @@ def load_specification(path: Path) -> tuple[ast.Specification, list[ast.Specific
             text = p.read_text(encoding="utf-8", errors="strict")
         except (OSError, UnicodeDecodeError) as exc:
             if at is None:
-                raise InputError(f"cannot read {p}: {exc}", str(p)) from None
+                reason = (exc.strerror if isinstance(exc, OSError) else
+                          f"not UTF-8 text (byte {exc.start}: {exc.reason})")
+                raise InputError(f"cannot read: {reason}", str(p)) from None
             raise error(f"cannot import {str(p)!r}: {exc.__class__.__name__}", at) from None
-        spec = parse_specification(text, str(p))
+        try:
+            spec = parse_specification(text, str(p))
+        except InputError as exc:
+            if at is None and (p.suffix == ".gen" or text.lstrip().startswith("<")):
+                exc.message += (" (this looks like a libFAUDES .gen automaton, not a CIF model: give .gen files "
+                                "as --plant P.gen ... --spec E.gen ...)")
+            raise
         files.append(spec)
         return spec
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 from pathlib import Path
 
 from symsup.cif import ast
@@ -13,6 +12,7 @@ from symsup.model.efa import INFIX_TEXT, BoolT, Const, EnumT, Expr, Variable, Va
 from symsup.cif.model import CifModel
 from symsup.cif.parser import GRAMMAR
 from symsup.errors import InputError
+from symsup.io.atomic import write_text_atomic
 from symsup.supervisor import Cube, Supervisor
 
 _KEYWORDS = frozenset(re.findall(r'"([a-z]+)"', GRAMMAR.read_text()))
@@ -39,8 +39,8 @@ def check_namespace(namespace: str) -> None:
 
 def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path, sup_name: str | None = None,
                      namespace: str | None = None) -> str:
-    """Write ``model`` with ``supervisor`` added to ``path`` (temp file, then ``os.replace``); returns the
-    name the supervisor automaton got. ``sup_name`` (default ``sup``) is renamed ``NAME2``, ``NAME3``, ...
+    """Write ``model`` with ``supervisor`` added to ``path`` (atomically: :mod:`symsup.io.atomic`); returns
+    the name the supervisor automaton got. ``sup_name`` (default ``sup``) is renamed ``NAME2``, ``NAME3``, ...
     when it clashes with a top-level declaration (ESCET renames and warns); ``namespace`` (``a.b``) puts
     the whole result in groups ``a`` and ``b``."""
     path = Path(path)
@@ -56,15 +56,7 @@ def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path, 
         parts = namespace.split(".")
         head, rest = body[:model.files[0].body_start], body[model.files[0].body_start:]
         out = head + ("\n" if head else "") + "".join(f"group {_name(p)}:\n" for p in parts) + rest + "end\n" * len(parts)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)  # "." for a bare name
-    try:
-        with os.fdopen(fd, "w", encoding="ascii") as f:
-            f.write(out)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_text_atomic(path, out, encoding="ascii")
     return name
 
 

@@ -17,7 +17,7 @@ from symsup.errors import InputError
 from symsup.explain import Explainer, why_blocking
 from symsup.explain.render import explanation_text, minimal_text, trace_dot
 from symsup.explain.result import Trace
-from symsup.io.atomic import write_text_atomic
+from symsup.io.atomic import check_writable, write_text_atomic
 from symsup.io.gen import read_gen
 from symsup.model.problem import Problem
 from symsup.supervisor import Supervisor
@@ -66,10 +66,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "(CIF: no files; the model's minimal_* automata, or the automata NAME ...)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--dot", metavar="OUT.dot", help="draw the witness run through the components")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+
+
+def _progress(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
 
 
 def run(args: argparse.Namespace, load_problem, synthesize) -> int:
     """``symsup explain``; ``load_problem(plants, specs)`` and ``synthesize(problem, args)`` come from the CLI."""
+    if args.dot is not None:
+        check_writable(args.dot)  # before the work
     if args.model:
         if args.plant or args.spec:
             raise InputError("give either a CIF model or --plant/--spec files, not both")
@@ -110,7 +117,7 @@ def run_cif(args: argparse.Namespace) -> int:
         ex = why_blocking_cif(system)
         data, text, trace = ex.to_dict(), explanation_text(ex, system), ex.trace
     else:
-        sup = symsup.synthesize(model, method=args.method)
+        sup = symsup.synthesize(model, method=args.method, progress=None if args.quiet else _progress)
         explainer = CifExplainer(model, sup, system)
         if args.minimal is not None:
             res = explainer.check_minimal(automata)

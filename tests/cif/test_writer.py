@@ -91,7 +91,7 @@ def test_written_file_is_the_input_plus_the_supervisor(tmp_path: Path, monkeypat
     sup = synthesize(model)
     replaced = []
     real_replace = __import__("os").replace
-    monkeypatch.setattr("symsup.cif.writer.os.replace", lambda a, b: (replaced.append((a, b)), real_replace(a, b)))
+    monkeypatch.setattr("symsup.io.atomic.os.replace", lambda a, b: (replaced.append((a, b)), real_replace(a, b)))
     out = tmp_path / "out" / "small.ctrlsys.cif"
     out.parent.mkdir()
     write_controlled(model, sup, out)
@@ -116,8 +116,8 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path: Path, monkeypatch) -> No
 
     def fail(a, b):
         raise OSError("disk full")
-    monkeypatch.setattr("symsup.cif.writer.os.replace", fail)
-    with pytest.raises(OSError, match="disk full"):
+    monkeypatch.setattr("symsup.io.atomic.os.replace", fail)
+    with pytest.raises(InputError, match=f"{out}: cannot write: disk full"):
         write_controlled(model, sup, out)
     assert out.read_text() == "previous result" and sorted(p.name for p in tmp_path.iterdir()) == [
         "small.cif", "small.ctrlsys.cif"]
