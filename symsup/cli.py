@@ -3,7 +3,7 @@
   symsup synth --plant P.gen [...] --spec E.gen [...] [--method explicit|symbolic] [--json] [-o SUP.gen]
   symsup synth MODEL.cif [--json] [-o CONTROLLED.cif]
   symsup dot A.gen [-o A.dot]            symsup dot --plant ... --spec ... [-o S.dot]   (the supervisor, with Ψ)
-  symsup demo [--json OUT]
+  symsup demo [--json OUT]               symsup example [NAME [DIR]]   (write an example's files)
   symsup synth ... --minimal A.gen [...]      symsup explain --plant ... --spec ... --state q1.q2... --event e
   symsup synth MODEL.cif --minimal [NAME ...] symsup explain MODEL.cif --state p1=left,... --event e
 
@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from symsup.errors import InputError, SymsupError
-from symsup.io.atomic import write_text_atomic
+from symsup.io.atomic import check_writable, write_text_atomic
 from symsup.io.gen import read_gen, write_gen
 from symsup.model.problem import Problem
 from symsup.escet import (ESCET_FIXED_POINT_ORDERS, ESCET_STRATEGIES, check_edge_orders, escet_options,
@@ -70,6 +71,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
     elif args.output is None and args.model and (args.sup_name is not None or args.sup_namespace is not None):
         from symsup.cif.writer import default_output  # a supervisor name asks for the controlled system
         args.output = str(default_output(args.model))
+    check_synth_output(args)
     if args.model:
         if args.plant or args.spec:
             raise InputError("give either a CIF model or --plant/--spec files, not both")
@@ -91,8 +93,6 @@ def cmd_synth(args: argparse.Namespace) -> int:
                       else minimal_fields(model, sup, args.minimal))
     reduced = None
     if args.reduce:  # supervisor reduction (symsup.reduction, docs/reduction.md)
-        if args.output and not args.output.endswith(".gen"):
-            raise InputError(f"{args.output}: with --reduce, -o writes the reduced supervisor as .gen")
         from symsup.reduction import reduce
         from symsup.reduction.supreduce import DEFAULT_MAX_STATES
         if sup.method == "symbolic":  # the symbolic route: reduced guards (symsup.reduction.guards)
@@ -132,6 +132,47 @@ def cmd_synth(args: argparse.Namespace) -> int:
 DEFAULT_OUTPUT = "\0default"  # ``-o`` given without a path
 
 
+def check_synth_output(args: argparse.Namespace) -> None:
+    """Before any work: ``-o`` names a writable file whose suffix is the format ``synth`` writes there (the
+    reduced supervisor and the supervisor of a ``.gen`` problem: ``.gen``; the controlled system of a CIF
+    model: ``.cif``)."""
+    if args.output is None:
+        return
+    if not args.output:
+        raise InputError("-o: the output path is empty")
+    if args.reduce:
+        wanted, what = ".gen", "with --reduce, -o writes the reduced supervisor as .gen"
+    elif args.model:
+        wanted, what = ".cif", "for a CIF model, -o writes the controlled system as CIF (.cif)"
+    else:
+        wanted, what = ".gen", "for --plant/--spec, -o writes the supervisor as .gen"
+    check_writable(args.output)
+    if not args.output.endswith(wanted):
+        raise InputError(f"{args.output}: {what}")
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer > 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def positive_seconds(text: str) -> float:
+    """argparse type: a finite number of seconds > 0 (not nan, not inf)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive finite number of seconds, got {text!r}")
+    return value
+
+
 def _report(result: dict[str, Any], as_json: bool) -> None:
     if as_json:
         print(json.dumps(result, default=str))
@@ -143,6 +184,8 @@ def _report(result: dict[str, Any], as_json: bool) -> None:
 
 def cmd_dot(args: argparse.Namespace) -> int:
     from symsup.io.dot import automaton_to_dot, supervisor_to_dot
+    if args.output is not None:
+        check_writable(args.output)  # before the work
     if args.automaton:
         text = automaton_to_dot(read_gen(args.automaton))
     elif args.plant:
@@ -157,11 +200,25 @@ def cmd_dot(args: argparse.Namespace) -> int:
     return 0
 
 
+
 def cmd_explain(args: argparse.Namespace) -> int:
     from symsup.explain.command import run
     import symsup
     return run(args, load_problem,
-               lambda model, a: symsup.synthesize(model, method=a.method, **engine_options(a, None)))
+               lambda model, a: symsup.synthesize(model, method=a.method,
+                                                  **engine_options(a, None if a.quiet else _stderr)))
+
+
+def cmd_example(args: argparse.Namespace) -> int:
+    from symsup.examples.catalogue import EXAMPLES, write_example
+    if args.name is None:
+        width = max(map(len, EXAMPLES))
+        for name, (what, _) in EXAMPLES.items():
+            print(f"{name:<{width}}  {what}")
+        return 0
+    for path in write_example(args.name, args.directory):
+        print(path)
+    return 0
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -201,8 +258,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the supC phases (symbolic; without a trailing 'reach' the count is of every controllable "
                    "nonblocking state, reachable or not, as ESCET's default; docs/options.md)")
     s.add_argument("--reorder", action="store_true", help="enable CUDD's dynamic sifting")
-    s.add_argument("--max-nodes", type=int, help="live BDD node budget, none if not given (exit 3 when exceeded)")
-    s.add_argument("--time-limit", type=float, help="time budget in seconds, none if not given (exit 3 when "
+    s.add_argument("--max-nodes", type=positive_int, help="live BDD node budget, none if not given (exit 3 when exceeded)")
+    s.add_argument("--time-limit", type=positive_seconds, help="time budget in seconds, none if not given (exit 3 when "
                    "exceeded)")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("-o", "--output", nargs="?", const=DEFAULT_OUTPUT,
@@ -252,15 +309,16 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("-o", "--output", help="output .dot file (default: stdout)")
     d.set_defaults(func=cmd_dot)
 
+    from symsup.examples.catalogue import EXAMPLES
+    ex = sub.add_parser("example", help="write an example model's files (without NAME: list the examples)", **fmt)
+    ex.add_argument("name", nargs="?", choices=tuple(EXAMPLES), metavar="NAME",
+                    help=f"the example: {', '.join(EXAMPLES)}")
+    ex.add_argument("directory", nargs="?", default=".", help="where to write its files (created if missing)")
+    ex.set_defaults(func=cmd_example)
+
     m = sub.add_parser("demo", help="the seed's four-agent manipulation example, end to end", **fmt)
-    m.add_argument("--agents", type=int, default=4, help="manipulating agents (simulated: 4 only)")
-    m.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
-    m.add_argument("--json", metavar="OUT", help="also write the summary as JSON to OUT")
-    m.add_argument("--no-sim", action="store_true", help="synthesis only, no simulated rollouts")
-    m.add_argument("--envs", type=int, default=1024, help="simulated environments")
-    m.add_argument("--steps", type=int, default=400, help="physics steps (5 ms each) per rollout")
-    m.add_argument("--seed", type=int, default=0, help="random seed of the rollouts")
-    m.add_argument("--out-dir", default="demo_out", help="where plots are written")
+    from symsup.demo import add_arguments as add_demo_arguments
+    add_demo_arguments(m)
     m.set_defaults(func=cmd_demo)
     return p
 
