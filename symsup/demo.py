@@ -7,6 +7,11 @@
    :func:`jaxsim.manipulation.demo.run_demo` (present with the ``sim`` extra; symsup itself never imports
    jaxsim otherwise): unsupervised and supervised rollouts, sharded over one XLA device per CPU core
    (:func:`host_devices`), plots, an animated GIF and a JSON summary (``wall_seconds``: this whole command).
+
+Streams: the results (the supervisor's tables, the rollouts' table and throughput) go to stdout; progress, notes
+(a padded batch, a skipped simulation) and the paths written (plots, GIF, JSON) go to stderr. Options are checked
+before any work: numbers in the parser (exit status 2, argparse's message), the output paths in :func:`check_outputs`
+(:class:`~symsup.errors.InputError`, exit status 2).
 """
 from __future__ import annotations
 
@@ -14,13 +19,15 @@ import argparse
 import json
 import os
 import sys
+import tempfile
 import time
 from collections import Counter
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import symsup
-from symsup.errors import SymsupError
-from symsup.io.atomic import write_text_atomic
+from symsup.errors import InputError, SymsupError
+from symsup.io.atomic import check_writable, write_text_atomic
 from symsup.model.problem import Problem
 from symsup.supervisor import Supervisor
 
@@ -53,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
     except ImportError:
         raise SymsupError("symsup demo needs the 'sim' extra: pip install 'symsup[sim]'") from None
     start = time.perf_counter()
+    check_outputs(args)
     console = Console(stderr=True)
     out = Console()
     problem = load_problem(args.agents)
@@ -83,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     summary["wall_seconds"] = time.perf_counter() - start
     if args.json:
         write_text_atomic(args.json, json.dumps(summary, indent=2, default=str) + "\n")
-        console.print(f"summary written to {args.json}")
+        console.print(f"summary written to {args.json}", highlight=False, markup=False, soft_wrap=True)
     return 0
 
 
@@ -102,7 +110,86 @@ def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> 
     except ImportError as exc:
         console.print(f"[yellow]simulation skipped: {exc} (install the 'sim' extra)[/yellow]")
         return {"simulation": "unavailable"}
-    if args.agents != 4:
+    if args.agents != SIMULATED_AGENTS:
         console.print("[yellow]simulation skipped: the physics scene has four fingers[/yellow]")
         return {"simulation": "four agents only"}
     return run_demo(supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed, plot_dir=args.out_dir)
+
+
+def simulates(args: argparse.Namespace) -> bool:
+    """Whether this invocation runs the rollouts (and so writes to ``--out-dir``)."""
+    return not args.no_sim and args.agents == SIMULATED_AGENTS
+
+
+def _probe_writable(directory: Path) -> str | None:
+    """None if a file can be created in ``directory`` (tried, as the atomic write will), else the reason."""
+    try:
+        with tempfile.TemporaryFile(dir=directory):
+            return None
+    except OSError as exc:
+        return exc.strerror or str(exc)
+
+
+def check_output_dir(path: str, option: str = "--out-dir") -> None:
+    """Raise :class:`InputError` unless the directory ``path`` exists and takes new files, or can be created
+    (its nearest existing ancestor is a directory that takes new entries)."""
+    p = Path(path)
+    while not os.path.lexists(p) and p != p.parent:
+        p = p.parent
+    if not p.is_dir():
+        raise InputError(f"{option} {path}: {p} is not a directory")
+    reason = _probe_writable(p)
+    if reason:
+        raise InputError(f"{option} {path}: cannot {'write in' if p == Path(path) else 'create it in'} {p}: "
+                         f"{reason}")
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Check ``--json`` and (when simulating) ``--out-dir`` before any work, so that a bad path costs nothing."""
+    if args.json:
+        check_writable(args.json)
+    if simulates(args) and args.out_dir:
+        check_output_dir(args.out_dir)
+
+
+def _int_at_least(low: int, what: str, high: int | None = None) -> Any:
+    """An argparse ``type=``: an integer ≥ ``low`` (and < ``high``), else argparse's one-line error (exit 2)."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid integer: {text!r}") from None
+        if value < low or (high is not None and value >= high):
+            raise argparse.ArgumentTypeError(f"{what}, not {value}")
+        return value
+    parse.__name__ = "int"
+    return parse
+
+
+SIMULATED_AGENTS = 4
+"""The physics scene has four fingers: the only ``--agents`` that is simulated."""
+MIN_AGENTS = 3
+"""Force closure needs three contacts (:func:`symsup.examples.manipulation.manipulation_problem`)."""
+
+
+def add_arguments(m: argparse.ArgumentParser) -> None:
+    """The ``symsup demo`` options (numbers checked here: a bad value exits with status 2)."""
+    m.add_argument("--agents", type=_int_at_least(MIN_AGENTS, f"needs at least {MIN_AGENTS} agents (force closure "
+                                                  "needs 3 contacts)"), default=4, metavar="N",
+                   help=f"manipulating agents, N ≥ {MIN_AGENTS} (4: the bundled .gen files, others built); only "
+                        f"N = {SIMULATED_AGENTS} is simulated, other N are synthesis only")
+    m.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
+    m.add_argument("--json", metavar="OUT", help="also write the summary as JSON to OUT (atomically; OUT's "
+                   "directory must exist and be writable, checked before any work)")
+    m.add_argument("--no-sim", action="store_true", help="synthesis only, no simulated rollouts")
+    m.add_argument("--envs", type=_int_at_least(1, "needs at least 1 environment"), default=1024, metavar="N",
+                   help="simulated environments, N ≥ 1 (the batch is padded up to a multiple of the XLA device "
+                        "count, one per core, said on stderr; only the N requested count in the results)")
+    m.add_argument("--steps", type=_int_at_least(1, "needs at least 1 step"), default=400, metavar="N",
+                   help="physics steps (5 ms each) per rollout, N ≥ 1 (run in up to 8 equal segments: the largest "
+                        "divisor of N that is ≤ 8)")
+    m.add_argument("--seed", type=_int_at_least(-2 ** 63, "a seed fits in a signed 64-bit integer", 2 ** 63),
+                   default=0, help="random seed of the rollouts")
+    m.add_argument("--out-dir", default="demo_out", metavar="DIR",
+                   help="where the plots and the animated GIF are written (created if missing; checked before "
+                        "any work; the paths are listed on stderr)")

@@ -194,5 +194,7 @@ def test_json_keys_same_for_engines_and_inputs(capsys, factory_files, shared_dir
 
 def test_bad_engine_option_is_bad_input(capsys, factory_files):
     plants, specs = factory_files
-    code, _, err = run(capsys, "synth", "--plant", *plants, "--spec", *specs, "--max-nodes", "0")
-    assert code == 2 and "max_nodes" in err and "Traceback" not in err
+    with pytest.raises(SystemExit) as info:  # the parser refuses it (tests/test_cli_outputs.py: every budget)
+        run(capsys, "synth", "--plant", *plants, "--spec", *specs, "--max-nodes", "0")
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and "--max-nodes" in err and "Traceback" not in err

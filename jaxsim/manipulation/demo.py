@@ -7,14 +7,21 @@ with the symbolic engine. Stages: synthesis, the supervisor's lookup tables and 
 guide), compilation of one rollout program (supervision is a traced flag; XLA's persistent compilation cache and the
 guides kept in :func:`cache_dir` make later starts fast), then the rollouts of ``n_envs`` environments with the same
 seeds, unsupervised and supervised, in segments behind a progress bar. Returns a summary (also written to
-``json_path``); plots go to ``plot_dir``.
+``json_path``, atomically); plots go to ``plot_dir``.
+
+Streams: the results table and the throughput line go to stdout; the progress bar, notes (a padded batch) and the
+paths of the files written go to stderr (``quiet``: neither). ``mujoco.mjx``'s "Failed to import warp" lines,
+printed to stdout when it is imported without the optional ``warp`` package, are dropped (:func:`import_mujoco_mjx`).
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import os
 import platform
 import subprocess
+import sys
 import time
 from typing import Any
 
@@ -22,6 +29,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from symsup.io.atomic import write_text_atomic
 from symsup.supervisor import Supervisor
 
 CACHE_ENV = "SYMSUP_CACHE_DIR"
@@ -44,6 +52,44 @@ def enable_compilation_cache(path: str | None) -> None:
         os.makedirs(path, exist_ok=True)
         jax.config.update("jax_compilation_cache_dir", path)
         jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+
+
+def import_mujoco_mjx() -> None:
+    """Import ``mujoco.mjx`` (brax imports it) with its stdout caught: without the optional ``warp`` package it
+    prints "Failed to import warp: ..." and "Failed to import mujoco_warp: ..." to stdout, where the demo's
+    results go. Those two lines are dropped; anything else it prints is passed on to stderr."""
+    if "mujoco.mjx" in sys.modules:
+        return
+    buf = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(buf):
+            import mujoco.mjx  # noqa: F401
+    except ImportError:
+        pass
+    finally:
+        rest = [ln for ln in buf.getvalue().splitlines()
+                if ln.strip() and not ln.startswith(("Failed to import warp:", "Failed to import mujoco_warp:"))]
+        if rest:
+            print("\n".join(rest), file=sys.stderr)
+
+
+def padded_batch(n_envs: int, devices: int, chunk: int) -> int:
+    """The smallest batch ≥ ``n_envs`` that the rollout can shard: a multiple of ``devices`` whose per-device
+    share is at most ``chunk`` or a multiple of it (:func:`jaxsim.manipulation.rollout.compiled`)."""
+    per = -(-n_envs // devices)
+    if per > chunk:
+        per = -(-per // chunk) * chunk
+    return per * devices
+
+
+def segment_count(steps: int, most: int) -> int:
+    """The number of rollout segments: the largest divisor of ``steps`` that is at most ``most``."""
+    return max(d for d in range(1, max(1, min(most, steps)) + 1) if steps % d == 0)
+
+
+def write_json(path: str, summary: dict[str, Any]) -> None:
+    """Write ``summary`` to ``path`` atomically (readers see the old file or the whole new one)."""
+    write_text_atomic(path, json.dumps(summary, indent=2, default=str) + "\n")
 
 
 def machine() -> dict[str, Any]:
@@ -79,9 +125,22 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
 
     ``epsilon``: probability per step that the policy acts at random (among the commands it may issue) instead
     of following the task; the random part is what an unsupervised loop lets violate the specification.
-    ``segments``: rollout pieces between progress updates (a divisor of ``steps``). ``cache``: the cache
-    folder (None: :func:`cache_dir`; "": no cache).
+    ``n_envs``: environments counted in the results; the simulated batch is padded up to what the devices can
+    shard (:func:`padded_batch`, said on stderr, ``simulated_envs`` in the summary) and the padding is dropped
+    before anything is counted or drawn. ``segments``: at most this many rollout pieces between progress updates
+    (the largest divisor of ``steps`` not above it: :func:`segment_count`). ``cache``: the cache folder (None:
+    :func:`cache_dir`; "": no cache). Timings: ``synthesis_seconds`` only when it synthesized (no
+    ``supervisor``), ``tables_seconds`` for the lookup tables and the policy's guide.
     """
+    if n_envs < 1 or steps < 1 or segments < 1:
+        raise ValueError(f"n_envs ({n_envs}), steps ({steps}) and segments ({segments}) must be positive")
+    if json_path:
+        from symsup.io.atomic import check_writable
+        check_writable(json_path)
+    if plot_dir:
+        from symsup.demo import check_output_dir
+        check_output_dir(plot_dir, "plot_dir")
+    import_mujoco_mjx()
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
     from rich.table import Table
@@ -93,13 +152,18 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     from symsup.examples.bundled import load_manipulation4
 
     wall = time.perf_counter()
-    if steps % segments:
-        raise ValueError(f"segments ({segments}) must divide steps ({steps})")
+    segments = segment_count(steps, segments)
     cache = cache_dir() if cache is None else cache or None
     enable_compilation_cache(cache and os.path.join(cache, "jax"))
-    console = Console(quiet=quiet, stderr=True)
-    summary: dict[str, Any] = {"n_envs": n_envs, "steps": steps, "seed": seed, "epsilon": epsilon,
-                               "machine": machine()}
+    console = Console(quiet=quiet, stderr=True)               # progress and notes
+    out = Console(quiet=quiet)                                # results
+    n_devices = len(jax.devices())
+    n_sim = padded_batch(n_envs, n_devices, rollout.CHUNK)
+    if n_sim != n_envs:
+        console.print(f"note: simulating {n_sim} environments for the {n_envs} requested (the batch is sharded "
+                      f"over {n_devices} XLA devices); only the first {n_envs} count in the results")
+    summary: dict[str, Any] = {"n_envs": n_envs, "simulated_envs": n_sim, "steps": steps, "segments": segments,
+                               "seed": seed, "epsilon": epsilon, "machine": machine()}
     results = {}
     columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
@@ -107,20 +171,26 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         stage = prog.add_task("1/4 synthesizing supC (symbolic)" if supervisor is None else
                               "1/4 compiling the supervisor to tables", total=None)
         t0 = time.perf_counter()
-        sup = synthesize(load_manipulation4()) if supervisor is None else supervisor
+        if supervisor is None:
+            sup = synthesize(load_manipulation4())
+            summary["synthesis_seconds"] = time.perf_counter() - t0
+            prog.update(stage, description="1/4 compiling the supervisor to tables")
+        else:
+            sup = supervisor
+        t0 = time.perf_counter()
         comps = des_components(sup.model, sup)
         tables = compile_supervisor(sup, components=comps)
         prog.update(stage, description="2/4 closed-loop paths of the supervisor (the policy's guide)")
         bridge = rollout.make_bridge(comps, tables, cache_dir=cache and os.path.join(cache, "guides"))
-        summary.update(controlled_states=int(sup.controlled_states), synthesis_seconds=time.perf_counter() - t0,
+        summary.update(controlled_states=int(sup.controlled_states), tables_seconds=time.perf_counter() - t0,
                        table_bytes=table_bytes(tables), guide_bytes=table_bytes(bridge.guide),
                        table_form=type(tables.psi).__name__)
         env = ManipulationEnv()
-        keys = jax.random.split(jax.random.PRNGKey(seed), n_envs)
-        prog.update(stage, description=f"3/4 compiling the rollout ({n_envs} envs, both runs)")
+        keys = jax.random.split(jax.random.PRNGKey(seed), n_sim)
+        prog.update(stage, description=f"3/4 compiling the rollout ({n_sim} envs, both runs)")
         t0 = time.perf_counter()
         seg = steps // segments
-        f = rollout.compiled(env, n_envs, seg, epsilon=epsilon, trace=True)
+        f = rollout.compiled(env, n_sim, seg, epsilon=epsilon, trace=True)
         carry = rollout.start(env, tables, keys)
         exe = f.lower(tables, bridge, jnp.asarray(True), carry, jnp.int32(0)).compile()
         summary["compile_seconds"] = time.perf_counter() - t0
@@ -137,9 +207,10 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
                 jax.block_until_ready(carry)
                 prog.advance(bar)
             seconds = time.perf_counter() - t0
-            m = carry.metrics
-            tr = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(a) for a in x], axis=1), *traces)
-            results[label] = (jax.tree_util.tree_map(np.asarray, m), tr, seconds)
+            m = jax.tree_util.tree_map(lambda a: np.asarray(a)[:n_envs], carry.metrics)   # the padding dropped
+            tr = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(a)[:n_envs] for a in x], axis=1),
+                                        *traces)
+            results[label] = (m, tr, seconds)
             prog.remove_task(bar)
     summary["env_steps_per_second"] = n_envs * steps / results["supervised"][2]
     summary["unsupervised_env_steps_per_second"] = n_envs * steps / results["unsupervised"][2]
@@ -172,17 +243,19 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
                   f"{summary['unsupervised_success_rate']:.1%}")
     table.add_row("done (reached, released)", f"{summary['completed_rate']:.1%}",
                   f"{summary['unsupervised_completed_rate']:.1%}")
-    console.print(table)
-    console.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs; compile "
-                  f"{summary['compile_seconds']:.1f} s")
+    out.print(table)
+    out.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs; compile "
+              f"{summary['compile_seconds']:.1f} s")
     if plot_dir:
         summary["plots"] = _plots(plot_dir, comps.events, results, env.params.goal_angle, env.dt)
         if gif:
             summary["plots"].append(_gif(plot_dir, comps.events, results, env.params))
+        for path in summary["plots"]:
+            console.print(f"wrote {path}", highlight=False, markup=False, soft_wrap=True)
     summary["wall_seconds"] = time.perf_counter() - wall
     if json_path:
-        with open(json_path, "w") as f:
-            json.dump(summary, f, indent=2)
+        write_json(json_path, summary)
+        console.print(f"summary written to {json_path}", highlight=False, markup=False, soft_wrap=True)
     return summary
 
 
@@ -250,6 +323,7 @@ def _gif(plot_dir: str, names: tuple[str, ...], results, p, envs: int = 3, every
     from jaxsim.manipulation.detect import CHANNELS
 
     labels = ("supervised", "unsupervised")
+    envs = min(envs, results["supervised"][1].theta.shape[0])     # a batch smaller than the panels asked for
     scale = px / 0.56                                     # the panel shows ±0.28 m
     corners = p.half_size * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
     colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]

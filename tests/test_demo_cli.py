@@ -1,0 +1,189 @@
+"""``symsup demo`` as a user meets it: bad numbers are usage errors (exit 2, stated in --help), a batch or a step
+count the devices cannot split is adapted, bad output paths fail before any work, results go to stdout and
+everything else to stderr, and the JSON's timings are the printed ones.
+
+One real simulation (1 environment on 2 XLA devices, 12 steps: padded to 2, 6 segments; the GIF's panels, three
+by default, shrink to the one environment) is shared by the tests
+that need one (module-scoped fixture, one child process of the ``symsup`` script)."""
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from symsup.cli import main
+
+
+def _symsup() -> list[str]:
+    script = Path(sys.executable).with_name("symsup")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "symsup"]
+
+
+# --- 1. numbers: validated in the parser, constraints in --help, the rest adapted -------------------------------
+
+@pytest.mark.parametrize("argv, option", [
+    (["--envs", "0"], "--envs"), (["--envs", "-3"], "--envs"), (["--envs", "x"], "--envs"),
+    (["--steps", "0"], "--steps"), (["--agents", "0"], "--agents"), (["--agents", "2"], "--agents"),
+    (["--seed", str(2 ** 64)], "--seed"),
+])
+def test_bad_numbers_are_usage_errors(capsys, argv, option):
+    with pytest.raises(SystemExit) as exc:
+        main(["demo", "--no-sim", *argv])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2
+    assert err.strip().splitlines()[-1].startswith(f"symsup demo: error: argument {option}")
+    assert "Traceback" not in err
+
+
+def test_help_states_the_constraints(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["demo", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert exc.value.code == 0
+    assert "manipulating agents, N ≥ 3" in text and "only N = 4 is simulated" in text
+    assert "simulated environments, N ≥ 1" in text and "padded up to a multiple of the XLA device count" in text
+    assert "per rollout, N ≥ 1" in text and "largest divisor of N that is ≤ 8" in text
+
+
+def test_segments_and_padding_fit_any_steps_and_batch():
+    from jaxsim.manipulation.demo import padded_batch, segment_count
+    assert [segment_count(s, 8) for s in (400, 10, 12, 7, 13, 1, 3)] == [8, 5, 6, 7, 1, 1, 3]
+    assert padded_batch(3, 2, 1024) == 4 and padded_batch(1024, 2, 1024) == 1024
+    assert padded_batch(1, 16, 1024) == 16
+    assert padded_batch(3000, 2, 1024) == 4096       # per device: ≤ chunk or a multiple of it
+
+
+def test_other_agent_counts_synthesize(capsys):
+    assert main(["demo", "--no-sim", "--agents", "3"]) == 0
+    assert "supC for the 3-agent manipulation example" in " ".join(capsys.readouterr().out.split())
+
+
+# --- 2. output paths checked before any work; the JSON written atomically ---------------------------------------
+
+def _bad_paths(tmp_path: Path) -> dict[str, tuple[list[str], str]]:
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "adir").mkdir()
+    t = str(tmp_path)
+    return {"json_dir_missing": (["--json", f"{t}/missing/s.json"], f"{t}/missing/s.json"),
+            "json_is_a_dir": (["--json", f"{t}/adir"], f"{t}/adir"),
+            "json_under_a_file": (["--json", f"{t}/afile/s.json"], f"{t}/afile/s.json"),
+            "out_dir_is_a_file": (["--out-dir", f"{t}/afile"], f"{t}/afile"),
+            "out_dir_under_a_file": (["--out-dir", f"{t}/afile/sub/figs"], f"{t}/afile/sub/figs")}
+
+
+@pytest.mark.parametrize("case", ["json_dir_missing", "json_is_a_dir", "json_under_a_file", "out_dir_is_a_file",
+                                  "out_dir_under_a_file"])
+def test_bad_output_paths_fail_before_any_work(capsys, monkeypatch, tmp_path, case):
+    import symsup.demo
+
+    def boom(*a, **k):
+        raise AssertionError("synthesized before checking the outputs")
+    monkeypatch.setattr(symsup.demo, "synthesize", boom)
+    argv, path = _bad_paths(tmp_path)[case]
+    assert main(["demo", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and path in err[0], err
+
+
+@pytest.mark.parametrize("option, target", [("--json", "/proc/self/s.json"), ("--out-dir", "/proc/self/figs")])
+def test_unwritable_directory_fails_before_any_work(capsys, monkeypatch, option, target):
+    """/proc/self takes no new files, even for root (who writes through permission bits)."""
+    import symsup.demo
+    monkeypatch.setattr(symsup.demo, "synthesize", lambda *a, **k: pytest.fail("synthesized"))
+    assert main(["demo", option, target]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and target in err[0] and "cannot" in err[0]
+
+
+def test_out_dir_is_not_checked_without_a_simulation(capsys, tmp_path):
+    (tmp_path / "afile").write_text("x")
+    out_json = tmp_path / "s.json"
+    assert main(["demo", "--no-sim", "--out-dir", str(tmp_path / "afile"), "--json", str(out_json)]) == 0
+    assert json.loads(out_json.read_text())["controlled_states"] > 0
+
+
+def test_run_demo_checks_its_json_path_first(tmp_path):
+    from jaxsim.manipulation.demo import run_demo
+    from symsup.errors import InputError
+    with pytest.raises(InputError, match="is a directory"):
+        run_demo(n_envs=1, steps=1, json_path=str(tmp_path), plot_dir=None, quiet=True)
+
+
+def test_run_demo_json_is_written_atomically(tmp_path):
+    from jaxsim.manipulation.demo import write_json
+    path = tmp_path / "s.json"
+    path.write_text("old\n")
+    with pytest.raises(TypeError):                      # not serialisable: the old file stays whole
+        write_json(str(path), {("not", "a", "str", "key"): 1})
+    assert path.read_text() == "old\n" and os.listdir(tmp_path) == ["s.json"]
+    write_json(str(path), {"a": 1, "p": tmp_path})
+    assert json.loads(path.read_text()) == {"a": 1, "p": str(tmp_path)} and os.listdir(tmp_path) == ["s.json"]
+
+
+# --- 3. streams ---------------------------------------------------------------------------------------------------
+
+def test_mujoco_warp_import_noise_is_dropped():
+    code = ("from jaxsim.manipulation.demo import import_mujoco_mjx; import_mujoco_mjx(); "
+            "import jaxsim.manipulation.env")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout == ""
+
+
+# --- the shared simulated run -------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def simulated(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("demo")
+    env = dict(os.environ, SYMSUP_CACHE_DIR=str(tmp / "cache"),
+               XLA_FLAGS="--xla_force_host_platform_device_count=2")
+    out_json, out_dir = tmp / "s.json", tmp / "out" / "figs"     # out/figs: created by the demo
+    r = subprocess.run([*_symsup(), "demo", "--envs", "1", "--steps", "12", "--json", str(out_json),
+                        "--out-dir", str(out_dir)], capture_output=True, text=True, env=env, timeout=560)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return r, json.loads(out_json.read_text()), out_dir
+
+
+def test_simulation_pads_the_batch_and_splits_any_step_count(simulated):
+    r, s, _ = simulated
+    assert "simulating 2 environments for the 1 requested" in " ".join(r.stderr.split())
+    assert s["n_envs"] == 1 and s["simulated_envs"] == 2 and s["devices"] == 2
+    assert s["steps"] == 12 and s["segments"] == 6 and s["supervised_env_steps"] == 1 * 12
+    assert s["supervised_violations"] == 0
+
+
+def test_simulation_results_on_stdout_the_rest_on_stderr(simulated):
+    r, s, out_dir = simulated
+    assert "Failed to import" not in r.stdout
+    out, err = " ".join(r.stdout.split()), " ".join(r.stderr.split())
+    for title in ("supC for the 4-agent manipulation example", "supervised vs unsupervised",
+                  "supervised env-steps/s on 1 envs"):
+        assert title in out and title not in err, title
+    names = {"manipulation_orientation.png", "manipulation_rates.png", "manipulation.gif"}
+    assert {os.path.basename(p) for p in s["plots"]} == names
+    for p in s["plots"]:
+        assert Path(p).parent == out_dir and Path(p).is_file() and f"wrote {p}" in r.stderr.splitlines()
+    assert f"summary written to {out_dir.parent.parent / 's.json'}" in r.stderr.splitlines()
+
+
+def test_simulation_json_timings_are_the_printed_ones(simulated):
+    r, s, _ = simulated
+    printed = re.search(r"synthesis_seconds\s*│\s*([0-9.]+)", r.stdout)
+    assert printed and float(printed.group(1)) == s["synthesis_seconds"]
+    assert s["tables_seconds"] > 0 and s["compile_seconds"] > 0
+    for key in ("agents", "controlled_states", "controlled_transitions", "n_envs", "steps", "seed", "epsilon",
+                "machine", "table_bytes", "guide_bytes", "table_form", "env_steps_per_second",
+                "unsupervised_env_steps_per_second", "supervised_violations", "unsupervised_violations",
+                "supervised_envs_violating", "unsupervised_envs_violating", "success_rate",
+                "unsupervised_success_rate", "model_mismatches", "unsupervised_model_mismatches", "detections",
+                "unsupervised_detections", "mismatch_rate", "unsupervised_mismatch_rate", "resynchronised",
+                "unsupervised_resynchronised", "guided_commands", "supervised_env_steps", "blocked",
+                "unsupervised_blocked", "completed_rate", "unsupervised_completed_rate", "device", "devices",
+                "plots", "wall_seconds"):
+        assert key in s, key
+    assert s["wall_seconds"] >= s["compile_seconds"]
