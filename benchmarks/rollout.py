@@ -1,8 +1,9 @@
 """Closed-loop rollout throughput: env-steps/s of the manipulation demo, supervised vs unsupervised.
 
 One *env-step* is one environment advancing one physics step (MJX, ``timestep`` 5 ms) with its controllers,
-detections, supervisor mask (supervised only) and DES update. Both rollouts run the same compiled program
-(supervision is a traced flag) with the same seeds, batch and policy; it is compiled ahead of time (timed as
+detections, supervisor mask and DES update: one step of the closed loop :func:`jaxsim.rollout.run` over
+``jaxsim.make("fingers")`` wrapped by :class:`jaxsim.shield.SupervisorWrapper`. Both rollouts run the same
+compiled program (the wrapper's shielded flag is a traced leaf) with the same seeds, batch and policy; it is compiled ahead of time (timed as
 ``compile_seconds``), then each figure is the best of ``--repeats`` runs, the two interleaved. The overhead is
 1 − (supervised rate / unsupervised rate): the programs are the same, so it measures the machine's noise. Each run also records its outcome (orientation reached, violations,
 model mismatches per detection, penetration), so solver settings can be compared on quality and speed:
@@ -13,7 +14,7 @@ model mismatches per detection, penetration), so solver settings can be compared
 
 ``--devices N`` splits the host into N XLA devices (``--xla_force_host_platform_device_count``) and shards the
 batch over them; ``--chunk`` bounds the environments per vmapped chunk (see
-:func:`jaxsim.manipulation.rollout.run`); a watchdog (``--timeout``) dumps every thread's stack and exits should
+:func:`jaxsim.rollout.compiled`); a watchdog (``--timeout``) dumps every thread's stack and exits should
 XLA ever hang. The last line of ``--json`` output is one JSON object.
 """
 from __future__ import annotations
@@ -50,42 +51,39 @@ def main() -> None:
     sys.path[:0] = [here, os.path.join(here, os.pardir)]
     import jax
     import jax.numpy as jnp
-    import numpy as np
 
-    from jaxsim.des import compile_supervisor, des_components
-    from jaxsim.manipulation import rollout
-    from jaxsim.manipulation.env import ManipulationEnv
+    from jaxsim import make, rollout
+    from jaxsim.manipulation.brax_env import Outcome
     from jaxsim.manipulation.model import Params
+    from jaxsim.shield import SupervisorWrapper
     from runner import machine_info
-    from symsup import synthesize
-    from symsup.examples.bundled import load_manipulation4
 
     machine = machine_info(("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax", "numpy"))
-    sup = synthesize(load_manipulation4())
-    comps = des_components(sup.model, sup)
-    tables = compile_supervisor(sup, components=comps)
-    bridge = rollout.make_bridge(comps, tables)
     keys = jax.random.split(jax.random.PRNGKey(0), args.envs)
     settings = []
     default = f"{Params().solver_iterations}:{Params().ls_iterations}"
     for setting in args.solver or [default]:
         it, ls = (int(x) for x in setting.split(":"))
-        env = ManipulationEnv(dataclasses.replace(Params(), solver_iterations=it, ls_iterations=ls))
-        f = rollout.compiled(env, args.envs, args.steps, epsilon=0.3, chunk=args.chunk)
+        env = make("fingers", params=dataclasses.replace(Params(), solver_iterations=it, ls_iterations=ls))
+        policy = env.policy(epsilon=0.3)
+        arms = {supervised: SupervisorWrapper(env, env.tables, shielded=supervised) for supervised in (False, True)}
+        f = rollout.compiled(args.envs, args.steps, chunk=args.chunk)
         t0 = time.perf_counter()
-        carry = rollout.start(env, tables, keys)
-        exe = f.lower(tables, bridge, jnp.asarray(True), carry, jnp.int32(0)).compile()
+        carry = rollout.start(arms[True], policy, keys)
+        exe = f.lower(arms[True], policy, carry, jnp.int32(0)).compile()
         compile_s = time.perf_counter() - t0
-        res, times, metrics = {}, {False: [], True: []}, {}
+        res, times, totals = {}, {False: [], True: []}, {}
         for _ in range(args.repeats):            # interleaved, so both see the same machine load
             for supervised in (False, True):
+                start = rollout.start(arms[supervised], policy, keys)
+                jax.block_until_ready(start)
                 t0 = time.perf_counter()
-                end, _ = exe(tables, bridge, jnp.asarray(supervised), carry, jnp.int32(0))
-                metrics[supervised] = jax.block_until_ready(end.metrics)
+                end, _ = exe(arms[supervised], policy, start, jnp.int32(0))
+                totals[supervised] = jax.block_until_ready(end.totals)
                 times[supervised].append(time.perf_counter() - t0)
         for supervised in (False, True):
             label = "supervised" if supervised else "unsupervised"
-            m = jax.tree_util.tree_map(np.asarray, metrics[supervised])
+            m = Outcome.of(totals[supervised])
             res[label] = {"env_steps_per_second": args.envs * args.steps / min(times[supervised]),
                           "seconds": min(times[supervised]), "all_seconds": times[supervised],
                           "env_steps": args.envs * args.steps,
@@ -107,8 +105,8 @@ def main() -> None:
                                           "supervision_overhead")}}
     if args.out:
         os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
-        with open(args.out, "w") as f:
-            json.dump(out, f, indent=2)
+        from symsup.io.atomic import write_text_atomic
+        write_text_atomic(args.out, json.dumps(out, indent=2) + "\n")
     print(json.dumps(out))
 
 

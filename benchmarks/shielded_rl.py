@@ -9,7 +9,7 @@ Two tasks, each trained twice with the same seed, network, hyper-parameters and 
   the optimum is the best expected episode return, computed exactly by backward induction over the closed
   loop's reachable graph (:func:`jaxsim.des.env.optimal_return`), with the best long-run rate (products/step);
 - ``manipulation``: :class:`jaxsim.manipulation.brax_env.Env` (four fingers, MJX physics); the reference is the
-  scripted policy's supervised success rate (:func:`jaxsim.manipulation.rollout.run`, ε = 0) at the same
+  scripted policy's supervised success rate (:func:`jaxsim.rollout.run`, ε = 0) at the same
   horizon.
 
 Every env-step of training is counted on the host (:class:`jaxsim.shield.CountingWrapper`: violations summed
@@ -198,20 +198,16 @@ def overhead(env, tables, n_envs: int, steps: int, repeats: int) -> dict[str, An
 
 # -- the scripted reference --------------------------------------------------------------------------------------
 def scripted_success(n_envs: int, steps: int, seed: int) -> dict[str, Any]:
-    from jaxsim.des import compile_supervisor, des_components
-    from jaxsim.manipulation import rollout
-    from jaxsim.manipulation.env import ManipulationEnv
-    from symsup import synthesize
-    from symsup.examples.manipulation import manipulation_problem
+    from jaxsim import make, rollout
+    from jaxsim.manipulation.brax_env import Outcome
+    from jaxsim.shield import SupervisorWrapper
 
-    sup = synthesize(manipulation_problem(4))
-    comps = des_components(sup.model, sup)
-    tables = compile_supervisor(sup, components=comps)
-    bridge = rollout.make_bridge(comps, tables)
+    env = make("fingers")
     t = time.perf_counter()
-    m, _ = rollout.run(ManipulationEnv(), tables, bridge, jax.random.split(jax.random.PRNGKey(seed), n_envs), steps,
-                       supervised=True, epsilon=0.0, chunk=min(n_envs, 256))
-    return {"success_rate": float(np.mean(np.asarray(m.reached))), "violations": int(np.asarray(m.violations).sum()),
+    carry, _ = rollout.run(SupervisorWrapper(env, env.tables), env.policy(epsilon=0.0),
+                           jax.random.split(jax.random.PRNGKey(seed), n_envs), steps, chunk=min(n_envs, 256))
+    m = Outcome.of(carry.totals)
+    return {"success_rate": float(np.mean(m.reached)), "violations": int(m.violations.sum()),
             "n_envs": n_envs, "steps": steps, "epsilon": 0.0, "seconds": round(time.perf_counter() - t, 1)}
 
 

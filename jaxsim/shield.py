@@ -24,76 +24,18 @@ reuses the compiled code. Everything is pure (no Python state), jittable and vma
 """
 from __future__ import annotations
 
-import abc
 from typing import Any
 
 import jax
 import jax.numpy as jnp
+import jaxsim._quiet  # noqa: F401  (mujoco.mjx's warp notice kept off stdout)
 from brax.envs.base import Env as BraxEnv, State, Wrapper
 
-from jaxsim import des
-from jaxsim.des import DESTables
+from jaxsim.des import runtime
+from jaxsim.des.tables import DESTables
+from jaxsim.scenarios.base import EventEnv, is_fresh, select_event
 
 __all__ = ["EventEnv", "SupervisorWrapper", "select_event", "is_fresh", "Tally", "CountingWrapper", "brax_ppo_train"]
-
-
-def select_event(scores: jax.Array, allowed: jax.Array, events: jax.Array, idle: bool) -> jax.Array:
-    """e = events[argmax_{i : allowed[i]} scores[i]], or −1 when nothing is allowed or (``idle``) the last score,
-    the idle score, is at least every allowed one. ``scores``: float[n_c (+1)], ``allowed``: bool[n_c]."""
-    n = events.shape[0]
-    masked = jnp.where(allowed, scores[:n], -jnp.inf)
-    best = jnp.argmax(masked)
-    fire = jnp.any(allowed)
-    if idle:
-        fire = fire & (masked[best] > scores[n])
-    return jnp.where(fire, events[best], des.NO_EVENT).astype(jnp.int32)
-
-
-def is_fresh(pipeline_time: jax.Array) -> jax.Array:
-    """An episode starts where the pipeline's clock is 0: after ``reset`` and after Brax's ``AutoResetWrapper``
-    restored the first pipeline state (it does not touch ``state.info``)."""
-    return pipeline_time == 0
-
-
-class EventEnv(BraxEnv, abc.ABC):
-    """A Brax environment driven by DES events, with the DES state in ``state.info["des"]``.
-
-    Subclasses set ``tables`` (the default :class:`~jaxsim.des.DESTables`), ``action_events`` (int32[n_c]: the
-    controllable events the action scores, in order) and ``idle`` and implement :meth:`begin` and
-    :meth:`step_event`. The observation ends with the n_c-entry mask of the allowed events at the new state
-    (here: plant-enabled; :class:`SupervisorWrapper` writes its own mask there).
-    """
-
-    tables: DESTables
-    action_events: jax.Array
-    idle: bool
-
-    @abc.abstractmethod
-    def begin(self, state: State, tables: DESTables) -> State:
-        """``state`` with its episode-local info (the DES state among it) re-initialised where the episode has
-        just started (:func:`is_fresh`), unchanged otherwise. Idempotent."""
-
-    @abc.abstractmethod
-    def step_event(self, state: State, event: jax.Array, tables: DESTables | None = None) -> State:
-        """One env-step firing controllable event ``event`` (−1: none) under ``tables`` (default: the env's)."""
-
-    def plant_mask(self, tables: DESTables, q: jax.Array) -> jax.Array:
-        """bool[n_c]: δ_G(σ, q) defined for the action's events."""
-        return des.plant_enabled(tables, q)[self.action_events]
-
-    def step(self, state: State, action: jax.Array) -> State:
-        """Brax step without a shield: fire the best-scoring plant-enabled event (:func:`select_event`)."""
-        state = self.begin(state, self.tables)
-        mask = self.plant_mask(self.tables, state.info["des"].q)
-        return self.step_event(state, select_event(action, mask, self.action_events, self.idle), self.tables)
-
-    @property
-    def action_size(self) -> int:
-        return int(self.action_events.shape[0]) + int(self.idle)
-
-    @property
-    def num_action_events(self) -> int:
-        return int(self.action_events.shape[0])
 
 
 @jax.tree_util.register_pytree_node_class
@@ -103,25 +45,32 @@ class SupervisorWrapper(Wrapper):
     ``tables`` holds Ψ (and the automata the DES state advances by; they replace the wrapped env's, which must
     have the same components). ``violation_penalty`` is subtracted from the reward per violation.
     Metrics added: ``violations`` (this step), ``violated`` (1 at the episode's first violation: its episode
-    sum says whether the episode had one; the DES counters restart with each episode) and ``interventions`` (1
-    where Ψ disabled the event the action scored highest among the plant-enabled ones); ``info["event"]`` is the
-    controllable event fired (−1: none).
+    sum says whether the episode had one; the DES counters restart with each episode), ``interventions`` (1
+    where Ψ disabled the event the action scored highest among the plant-enabled ones) and ``blocked`` (1 where
+    nothing is allowed in a state that is not marked); ``info["event"]`` is the controllable event fired (−1:
+    none). This is the one place where the closed loop's allowed set is computed (:meth:`allowed`).
+
+    ``shielded`` is a leaf of the pytree as well as the tables: one compiled program serves both arms.
     """
 
-    def __init__(self, env: EventEnv, tables: DESTables, shielded: bool = True, violation_penalty: float = 0.0):
+    def __init__(self, env: EventEnv, tables: DESTables, shielded: bool | jax.Array = True,
+                 violation_penalty: float = 0.0):
         super().__init__(env)
         self.tables = tables
-        self.shielded = bool(shielded)
+        self.shielded = jnp.asarray(shielded, bool)
         self.violation_penalty = float(violation_penalty)
 
-    # pytree: tables are the leaves, so a new supervisor of the same shapes reuses compiled code
-    def tree_flatten(self) -> tuple[tuple[DESTables], tuple[Any, bool, float]]:
-        return (self.tables,), (self.env, self.shielded, self.violation_penalty)
+    # pytree: tables and the shielded flag are the leaves, so a new supervisor of the same shapes, and the other
+    # arm, reuse compiled code
+    def tree_flatten(self) -> tuple[tuple[DESTables, jax.Array], tuple[Any, float]]:
+        return (self.tables, self.shielded), (self.env, self.violation_penalty)
 
     @classmethod
-    def tree_unflatten(cls, aux: tuple[Any, bool, float], leaves: tuple[DESTables]) -> "SupervisorWrapper":
-        env, shielded, penalty = aux
-        return cls(env, leaves[0], shielded, penalty)
+    def tree_unflatten(cls, aux: tuple[Any, float], leaves: tuple[DESTables, jax.Array]) -> "SupervisorWrapper":
+        w = object.__new__(cls)
+        w.env, w.violation_penalty = aux
+        w.tables, w.shielded = leaves
+        return w
 
     @property
     def unwrapped(self) -> "SupervisorWrapper":
@@ -140,17 +89,20 @@ class SupervisorWrapper(Wrapper):
 
     def allowed(self, q: jax.Array) -> jax.Array:
         """A(q) as bool[n_c] over ``env.action_events``."""
-        plant = self.env.plant_mask(self.tables, q)
-        return plant & self._psi(q) if self.shielded else plant
+        return self.closed_loop(q)[1][self.env.action_events]
+
+    def closed_loop(self, q: jax.Array) -> tuple[jax.Array, jax.Array]:
+        """bool[|Σ|] twice: plant-enabled, and what the loop allows (plant-enabled ∧ Ψ; Ψ ≡ 1 unshielded)."""
+        plant = runtime.plant_enabled(self.tables, q)
+        return plant, plant & (runtime.psi(self.tables, q) | ~self.shielded)
 
     def _psi(self, q: jax.Array) -> jax.Array:
-        return des.psi(self.tables, q)[self.env.action_events]
+        """Ψ(·, q) over the action's events; all True unshielded."""
+        return runtime.psi(self.tables, q)[self.env.action_events] | ~self.shielded
 
     def _observe(self, state: State) -> State:
-        """The env wrote the plant-enabled mask at the end of the observation; shielded, it becomes A(q) by one
-        Ψ lookup (no second evaluation of the plant)."""
-        if not self.shielded:
-            return state
+        """The env wrote the plant-enabled mask at the end of the observation; it becomes A(q) by one Ψ lookup
+        (no second evaluation of the plant)."""
         n = self.env.num_action_events
         tail = state.obs[..., state.obs.shape[-1] - n:]
         mask = tail * self._psi(state.info["des"].q).astype(state.obs.dtype)
@@ -161,23 +113,25 @@ class SupervisorWrapper(Wrapper):
         state = self.env.begin(state, self.tables)
         zero = jnp.zeros(())
         state.info["violations_total"] = jnp.zeros((), jnp.int32)
-        state.info["event"] = jnp.int32(des.NO_EVENT)
-        state.metrics.update(violations=zero, violated=zero, interventions=zero)
+        state.info["event"] = jnp.int32(runtime.NO_EVENT)
+        state.metrics.update(violations=zero, violated=zero, interventions=zero, blocked=zero)
         return self._observe(state)
 
     def step(self, state: State, action: jax.Array) -> State:
         state = self.env.begin(state, self.tables)
         before = state.info["des"]
-        plant = self.env.plant_mask(self.tables, before.q)
-        allowed = plant & self._psi(before.q) if self.shielded else plant
+        plant_all, allowed_all = self.closed_loop(before.q)
+        plant, allowed = plant_all[self.env.action_events], allowed_all[self.env.action_events]
         event = select_event(action, allowed, self.env.action_events, self.env.idle)
-        plant_choice = select_event(action, plant, self.env.action_events, self.env.idle) if self.shielded else event
+        plant_choice = select_event(action, plant, self.env.action_events, self.env.idle)
+        blocked = ~jnp.any(allowed_all) & ~runtime.is_marked(self.tables, before)
         nstate = self.env.step_event(state, event, self.tables)
         dv = nstate.info["des"].violations - before.violations
         info = dict(nstate.info, violations_total=state.info["violations_total"] + dv, event=event)
         violated = (before.violations == 0) & (nstate.info["des"].violations > 0)
         metrics = dict(nstate.metrics, violations=dv.astype(jnp.float32), violated=violated.astype(jnp.float32),
-                       interventions=(plant_choice != event).astype(jnp.float32))
+                       interventions=(plant_choice != event).astype(jnp.float32),
+                       blocked=blocked.astype(jnp.float32))
         reward = nstate.reward - self.violation_penalty * dv.astype(nstate.reward.dtype)
         return self._observe(nstate.replace(reward=reward, info=info, metrics=metrics))
 

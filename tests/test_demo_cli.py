@@ -51,7 +51,8 @@ def test_help_states_the_constraints(capsys):
 
 
 def test_segments_and_padding_fit_any_steps_and_batch():
-    from jaxsim.manipulation.demo import padded_batch, segment_count
+    from jaxsim.manipulation.demo import segment_count
+    from jaxsim.rollout import padded_batch
     assert [segment_count(s, 8) for s in (400, 10, 12, 7, 13, 1, 3)] == [8, 5, 6, 7, 1, 1, 3]
     assert padded_batch(3, 2, 1024) == 4 and padded_batch(1024, 2, 1024) == 1024
     assert padded_batch(1, 16, 1024) == 16
@@ -127,10 +128,11 @@ def test_run_demo_json_is_written_atomically(tmp_path):
 
 # --- 3. streams ---------------------------------------------------------------------------------------------------
 
-def test_mujoco_warp_import_noise_is_dropped():
-    code = ("from jaxsim.manipulation.demo import import_mujoco_mjx; import_mujoco_mjx(); "
-            "import jaxsim.manipulation.env")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+@pytest.mark.parametrize("module", ["jaxsim.rollout", "jaxsim.shield", "jaxsim.des.env",
+                                    "jaxsim.manipulation.brax_env"])
+def test_mujoco_warp_import_noise_is_dropped(module):
+    """Importing a module that imports Brax (and so mujoco.mjx) first prints nothing on stdout."""
+    r = subprocess.run([sys.executable, "-c", f"import {module}"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stdout == ""
 

@@ -11,7 +11,7 @@ from q with action event e (σ_e ∈ Σc, or −1: none):
    :func:`event_reward` (products finished in a Small Factory: R = [σ = b2]).
 
 ``state.pipeline_state`` is a :class:`Clock` (env-steps since reset: 0 marks an episode start, see
-:func:`jaxsim.shield.is_fresh`); ``state.info["des"]`` the DES state. Observation: one-hot q_c per component
+:func:`jaxsim.scenarios.base.is_fresh`); ``state.info["des"]`` the DES state. Observation: one-hot q_c per component
 (Σ_c |Q_c| entries), then the n_c-entry mask of the allowed action events (plant-enabled here;
 :class:`jaxsim.shield.SupervisorWrapper` writes plant ∧ Ψ). Metrics: ``violations``, ``mismatches`` (this step),
 ``fired`` (events applied this step). ``done`` is always 0 (truncate with Brax's ``EpisodeWrapper``).
@@ -28,13 +28,14 @@ from collections.abc import Callable, Mapping
 import jax
 import jax.numpy as jnp
 import numpy as np
+import jaxsim._quiet  # noqa: F401  (mujoco.mjx's warp notice kept off stdout)
 from brax.envs.base import State
 
 from jaxsim.des import runtime
 from jaxsim.des.compile import compile_supervisor
 from jaxsim.des.components import Components, des_components
 from jaxsim.des.tables import DESTables
-from jaxsim.shield import EventEnv, is_fresh
+from jaxsim.scenarios.base import EventEnv, is_fresh
 from symsup.supervisor import Supervisor
 
 RewardFn = Callable[[jax.Array, jax.Array, jax.Array], jax.Array]

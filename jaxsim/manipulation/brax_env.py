@@ -4,7 +4,7 @@
 pipeline state in ``pipeline_state``, so Brax's wrappers (``EpisodeWrapper``, ``AutoResetWrapper``,
 ``VmapWrapper``, domain randomisation) and trainers apply unchanged. The action is one score per controllable
 event with a physics command (:data:`jaxsim.manipulation.control.COMMANDS`) and one idle score
-(:func:`jaxsim.shield.select_event`); :class:`jaxsim.shield.SupervisorWrapper` shields it with Ψ.
+(:func:`jaxsim.scenarios.base.select_event`); :class:`jaxsim.shield.SupervisorWrapper` shields it with Ψ.
 
 One env-step with event e (σ_e ∈ Σc or −1): the DES fires e, the physics runs e's controller one step, the
 detected events (:data:`jaxsim.manipulation.detect.CHANNELS`, all in Σu) are applied in channel order, a detection
@@ -16,11 +16,13 @@ the plant forbids being a model mismatch counted once (as in :mod:`jaxsim.manipu
 - **Reward**: r = ``progress_scale`` · (|θ_t − θ*| − |θ_{t+1} − θ*|) + ``bonus`` · [reoriented detected],
   θ* the goal angle; the episode ends (``done`` = 1) when ``reoriented`` is detected.
 - **Metrics** (this step): ``violations``, ``mismatches``, ``reoriented``, ``fired`` (events applied: the
-  command and the accepted detections).
+  command and the accepted detections), ``commanded`` (a controllable event was fired), ``detections`` (of model
+  events), ``resynchronised`` (echoes of refused detections dropped), ``reached`` (the orientation goal level),
+  ``completed`` (reached and the DES marked), ``penetration`` (the deepest finger-object penetration, m).
 
 The controller, detection levels, pending refusals and DES state are kept in ``state.info``; they are
 re-initialised at the start of every episode, recognised by the pipeline's clock being 0
-(:func:`jaxsim.shield.is_fresh`: Brax's ``AutoResetWrapper`` restores only the pipeline state and observation).
+(:func:`jaxsim.scenarios.base.is_fresh`: Brax's ``AutoResetWrapper`` restores only the pipeline state and observation).
 """
 from __future__ import annotations
 
@@ -29,6 +31,7 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 import numpy as np
+import jaxsim._quiet  # noqa: F401  (mujoco.mjx's warp notice kept off stdout)
 from brax.envs.base import State
 
 from jaxsim import des
@@ -37,19 +40,18 @@ from jaxsim.manipulation import contacts, control, detect
 from jaxsim.manipulation.detect import CHANNELS
 from jaxsim.manipulation.env import ManipulationEnv, State as SimState
 from jaxsim.manipulation.model import Params
-from jaxsim.manipulation.rollout import _detect, _partners
-from jaxsim.shield import EventEnv, is_fresh
+from jaxsim.scenarios.base import EventEnv, EventMap, apply_detections, is_fresh
 
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
-class EventMap:
-    """DES event ↔ physics: ``command[e]`` (0: none), ``event[k]`` for channel k (−1: not a model event),
-    ``partner[k]``: the channel that undoes channel k (−1: none)."""
-
-    command: jax.Array
-    event: jax.Array
-    partner: jax.Array
+def channel_partners() -> np.ndarray:
+    """partner[k]: the detection channel that undoes channel k (contact made ↔ broken, closure ↔ its loss), −1
+    for none."""
+    pairs = [(f"contact_made_{i}", f"contact_break_{i}") for i in range(1, control.N_AGENTS + 1)]
+    pairs.append(("force_closure", "no_force_closure"))
+    out = np.full(len(CHANNELS), -1, np.int32)
+    for a, b in pairs:
+        out[CHANNELS.index(a)], out[CHANNELS.index(b)] = CHANNELS.index(b), CHANNELS.index(a)
+    return out
 
 
 def event_map(comps: Components) -> EventMap:
@@ -57,7 +59,12 @@ def event_map(comps: Components) -> EventMap:
     names = list(comps.events)
     command = np.array([control.CMD.get(n, 0) for n in names], np.int32)
     event = np.array([names.index(c) if c in names else -1 for c in CHANNELS], np.int32)
-    return EventMap(command=jnp.asarray(command), event=jnp.asarray(event), partner=jnp.asarray(_partners()))
+    return EventMap(command=jnp.asarray(command), event=jnp.asarray(event), partner=jnp.asarray(channel_partners()))
+
+
+METRICS = ("violations", "mismatches", "reoriented", "fired", "commanded", "detections", "resynchronised",
+           "reached", "completed", "penetration")
+"""Per-step metrics (module docstring)."""
 
 
 class Env(EventEnv):
@@ -108,7 +115,8 @@ class Env(EventEnv):
 
     def _episode_info(self, ps, tables: DESTables) -> dict:
         return {"ctrl": control.init(ps.q[2]), "levels": detect.init_levels(), "contact": contacts.decode(ps),
-                "pending": jnp.zeros(len(CHANNELS), bool), "des": des.init(tables)}
+                "pending": jnp.zeros(len(CHANNELS), bool), "des": des.init(tables),
+                "detected": jnp.zeros(len(CHANNELS), bool)}
 
     def reset(self, rng: jax.Array) -> State:
         s = self.sim.reset(rng)
@@ -116,7 +124,7 @@ class Env(EventEnv):
         z = jnp.zeros(())
         return State(pipeline_state=s.pipeline_state,
                      obs=self.observe(self.tables, s.pipeline_state, info["contact"], info["des"].q), reward=z,
-                     done=z, metrics={"violations": z, "mismatches": z, "reoriented": z, "fired": z}, info=info)
+                     done=z, metrics={k: z for k in METRICS}, info=info)
 
     def begin(self, state: State, tables: DESTables) -> State:
         fresh = is_fresh(state.pipeline_state.time)
@@ -137,26 +145,79 @@ class Env(EventEnv):
                        detected=jnp.zeros(len(CHANNELS), bool), contact=info["contact"])
         s = self.sim.step(sim, cmd)
         det = s.detected & (self.events.event >= 0)
-        d, pending, resynced = _detect(t, self.events, d1, det, info["pending"])
+        d, pending, resynced = apply_detections(t, self.events, d1, det, info["pending"])
         goal = self.params.goal_angle
         before, after = state.pipeline_state.q[2], s.pipeline_state.q[2]
         reoriented = s.detected[self._reoriented].astype(jnp.float32)
         reward = self.progress_scale * (jnp.abs(before - goal) - jnp.abs(after - goal)) + self.bonus * reoriented
         fired = accepted.astype(jnp.int32) + jnp.sum(det) - (d.mismatches - d1.mismatches) - resynced
-        metrics = {"violations": (d.violations - d0.violations).astype(jnp.float32),
-                   "mismatches": (d.mismatches - d0.mismatches).astype(jnp.float32), "reoriented": reoriented,
-                   "fired": fired.astype(jnp.float32)}
-        info = dict(info, ctrl=s.ctrl, levels=s.levels, contact=s.contact, pending=pending, des=d)
+        metrics = {"violations": d.violations - d0.violations, "mismatches": d.mismatches - d0.mismatches,
+                   "reoriented": reoriented, "fired": fired, "commanded": event >= 0, "detections": jnp.sum(det),
+                   "resynchronised": resynced, "reached": s.levels.goal,
+                   "completed": s.levels.goal & des.is_marked(t, d),
+                   "penetration": jnp.maximum(-jnp.min(s.contact.dist), 0.0)}
+        metrics = {k: jnp.asarray(v, jnp.float32) for k, v in metrics.items()}
+        info = dict(info, ctrl=s.ctrl, levels=s.levels, contact=s.contact, pending=pending, des=d,
+                    detected=s.detected)
         return state.replace(pipeline_state=s.pipeline_state, obs=self.observe(t, s.pipeline_state, s.contact, d.q),
                              reward=reward.astype(jnp.float32), done=reoriented, metrics=dict(state.metrics, **metrics), info=info)
 
 
-def make_env(**kwargs) -> tuple[Env, DESTables]:
-    """The environment of the bundled four-agent problem under its symbolic supervisor (and the tables)."""
-    from symsup import synthesize
-    from symsup.examples.manipulation import manipulation_problem
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Trace:
+    """One step of a rollout: orientation θ, the DES event fired (−1: none), the detected channels (packed bits),
+    the joint positions (object x, y, θ, then the fingers' x, y) and the fingers' normal contact forces."""
 
-    sup = synthesize(manipulation_problem(4))
-    comps = des.des_components(sup.model, sup)
-    tables = des.compile_supervisor(sup, components=comps)
-    return Env(comps, tables, **kwargs), tables
+    theta: jax.Array
+    event: jax.Array
+    detected: jax.Array
+    q: jax.Array
+    f_n: jax.Array
+
+
+def trace(state: State) -> Trace:
+    """The :class:`Trace` of a wrapped state (``info["event"]`` is the shield's)."""
+    ps = state.pipeline_state
+    return Trace(theta=ps.q[2], event=state.info["event"], detected=jnp.packbits(state.info["detected"],
+                                                                                 bitorder="little"),
+                 q=ps.q[:3 + 2 * control.N_AGENTS], f_n=state.info["contact"].f_n)
+
+
+@dataclasses.dataclass(frozen=True)
+class Outcome:
+    """Per environment of a rollout (numpy, from :class:`jaxsim.rollout.Totals`): task reached (orientation),
+    violations, model mismatches (each disagreement with the physics once), detections (of model events),
+    resynchronised detections (dropped echoes of refused ones), blocked (ever: nothing the loop allows in a state
+    that is not marked), steps until done (reached and marked; −1: never), commands issued and how many followed
+    the supervisor's paths (``guided``), the deepest finger-object penetration (m)."""
+
+    reached: np.ndarray
+    violations: np.ndarray
+    mismatches: np.ndarray
+    detections: np.ndarray
+    resynced: np.ndarray
+    blocked: np.ndarray
+    steps: np.ndarray
+    commands: np.ndarray
+    guided: np.ndarray
+    penetration: np.ndarray
+
+    @classmethod
+    def of(cls, totals, n: int | None = None) -> "Outcome":
+        """The outcome of the first ``n`` environments (all: None) of a rollout's totals."""
+        t = jax.tree_util.tree_map(lambda a: np.asarray(a)[:n], totals)
+        count = lambda k: t.sums[k].astype(np.int64)  # noqa: E731
+        return cls(reached=t.maxes["reached"] > 0, violations=count("violations"), mismatches=count("mismatches"),
+                   detections=count("detections"), resynced=count("resynchronised"), blocked=t.maxes["blocked"] > 0,
+                   steps=t.firsts["completed"], commands=count("commanded"), guided=count("guided"),
+                   penetration=t.maxes["penetration"])
+
+
+def make_env(**kwargs) -> tuple[Env, DESTables]:
+    """The four-finger environment under its symbolic supervisor, and the tables: ``jaxsim.make("fingers",
+    **kwargs)`` (the supervisor cached in the user cache)."""
+    from jaxsim.manipulation.scenario import fingers
+
+    env = fingers(**kwargs)
+    return env, env.tables

@@ -4,19 +4,18 @@
 :class:`~symsup.supervisor.Supervisor`: either engine, from the ``.gen`` problem or the CIF model; its DES
 components (:func:`jaxsim.des.des_components`) are the model's automata — or synthesizes one for the bundled problem
 with the symbolic engine. Stages: synthesis, the supervisor's lookup tables and closed-loop paths (the policy's
-guide), compilation of one rollout program (supervision is a traced flag; XLA's persistent compilation cache and the
-guides kept in :func:`cache_dir` make later starts fast), then the rollouts of ``n_envs`` environments with the same
+guide), compilation of one rollout program of :mod:`jaxsim.rollout` over :class:`jaxsim.shield.SupervisorWrapper`
+(the shielded flag is a leaf of the wrapper; XLA's persistent compilation cache and the guides kept in
+:func:`jaxsim.cache.cache_dir` make later starts fast), then the rollouts of ``n_envs`` environments with the same
 seeds, unsupervised and supervised, in segments behind a progress bar. Returns a summary (also written to
 ``json_path``, atomically); plots go to ``plot_dir``.
 
 Streams: the results table and the throughput line go to stdout; the progress bar, notes (a padded batch) and the
 paths of the files written go to stderr (``quiet``: neither). ``mujoco.mjx``'s "Failed to import warp" lines,
-printed to stdout when it is imported without the optional ``warp`` package, are dropped (:func:`import_mujoco_mjx`).
+printed to stdout when it is imported without the optional ``warp`` package, are dropped (:mod:`jaxsim._quiet`).
 """
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import os
 import platform
@@ -29,57 +28,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from jaxsim.cache import cache_dir, enable_compilation_cache
 from symsup.io.atomic import write_text_atomic
 from symsup.supervisor import Supervisor
-
-CACHE_ENV = "SYMSUP_CACHE_DIR"
-"""Environment variable naming the demo's cache folder (empty: no caching)."""
-
-
-def cache_dir() -> str | None:
-    """The demo's cache folder: ``$SYMSUP_CACHE_DIR`` if set (empty disables caching), else
-    ``$XDG_CACHE_HOME/symsup`` (default ``~/.cache/symsup``). XLA's persistent compilation cache lives in its
-    ``jax/``, the policy's closed-loop guides in its ``guides/``."""
-    if CACHE_ENV in os.environ:
-        return os.environ[CACHE_ENV] or None
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(base, "symsup")
-
-
-def enable_compilation_cache(path: str | None) -> None:
-    """Use XLA's persistent compilation cache in ``path`` (nothing when None)."""
-    if path:
-        os.makedirs(path, exist_ok=True)
-        jax.config.update("jax_compilation_cache_dir", path)
-        jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
-
-
-def import_mujoco_mjx() -> None:
-    """Import ``mujoco.mjx`` (brax imports it) with its stdout caught: without the optional ``warp`` package it
-    prints "Failed to import warp: ..." and "Failed to import mujoco_warp: ..." to stdout, where the demo's
-    results go. Those two lines are dropped; anything else it prints is passed on to stderr."""
-    if "mujoco.mjx" in sys.modules:
-        return
-    buf = io.StringIO()
-    try:
-        with contextlib.redirect_stdout(buf):
-            import mujoco.mjx  # noqa: F401
-    except ImportError:
-        pass
-    finally:
-        rest = [ln for ln in buf.getvalue().splitlines()
-                if ln.strip() and not ln.startswith(("Failed to import warp:", "Failed to import mujoco_warp:"))]
-        if rest:
-            print("\n".join(rest), file=sys.stderr)
-
-
-def padded_batch(n_envs: int, devices: int, chunk: int) -> int:
-    """The smallest batch ≥ ``n_envs`` that the rollout can shard: a multiple of ``devices`` whose per-device
-    share is at most ``chunk`` or a multiple of it (:func:`jaxsim.manipulation.rollout.compiled`)."""
-    per = -(-n_envs // devices)
-    if per > chunk:
-        per = -(-per // chunk) * chunk
-    return per * devices
 
 
 def segment_count(steps: int, most: int) -> int:
@@ -126,10 +77,10 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     ``epsilon``: probability per step that the policy acts at random (among the commands it may issue) instead
     of following the task; the random part is what an unsupervised loop lets violate the specification.
     ``n_envs``: environments counted in the results; the simulated batch is padded up to what the devices can
-    shard (:func:`padded_batch`, said on stderr, ``simulated_envs`` in the summary) and the padding is dropped
+    shard (:func:`jaxsim.rollout.padded_batch`, said on stderr, ``simulated_envs`` in the summary) and the padding is dropped
     before anything is counted or drawn. ``segments``: at most this many rollout pieces between progress updates
     (the largest divisor of ``steps`` not above it: :func:`segment_count`). ``cache``: the cache folder (None:
-    :func:`cache_dir`; "": no cache). Timings: ``synthesis_seconds`` only when it synthesized (no
+    :func:`jaxsim.cache.cache_dir`; "": no cache). Timings: ``synthesis_seconds`` only when it synthesized (no
     ``supervisor``), ``tables_seconds`` for the lookup tables and the policy's guide.
     """
     if n_envs < 1 or steps < 1 or segments < 1:
@@ -140,16 +91,18 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     if plot_dir:
         from symsup.demo import check_output_dir
         check_output_dir(plot_dir, "plot_dir")
+    from jaxsim._quiet import import_mujoco_mjx
     import_mujoco_mjx()
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
     from rich.table import Table
 
-    from jaxsim.des import compile_supervisor, des_components, table_bytes
-    from jaxsim.manipulation import rollout
-    from jaxsim.manipulation.env import ManipulationEnv
+    from jaxsim import rollout
+    from jaxsim.des import table_bytes
+    from jaxsim.manipulation.brax_env import Outcome
+    from jaxsim.manipulation.scenario import Fingers, compile_tables, fingers_problem
+    from jaxsim.shield import SupervisorWrapper
     from symsup import synthesize
-    from symsup.examples.bundled import load_manipulation4
 
     wall = time.perf_counter()
     segments = segment_count(steps, segments)
@@ -158,7 +111,7 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     console = Console(quiet=quiet, stderr=True)               # progress and notes
     out = Console(quiet=quiet)                                # results
     n_devices = len(jax.devices())
-    n_sim = padded_batch(n_envs, n_devices, rollout.CHUNK)
+    n_sim = rollout.padded_batch(n_envs, n_devices)
     if n_sim != n_envs:
         console.print(f"note: simulating {n_sim} environments for the {n_envs} requested (the batch is sharded "
                       f"over {n_devices} XLA devices); only the first {n_envs} count in the results")
@@ -171,43 +124,44 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         stage = prog.add_task("1/4 synthesizing supC (symbolic)" if supervisor is None else
                               "1/4 compiling the supervisor to tables", total=None)
         t0 = time.perf_counter()
+        problem = fingers_problem(4)
         if supervisor is None:
-            sup = synthesize(load_manipulation4())
+            sup = synthesize(problem)
             summary["synthesis_seconds"] = time.perf_counter() - t0
             prog.update(stage, description="1/4 compiling the supervisor to tables")
         else:
             sup = supervisor
         t0 = time.perf_counter()
-        comps = des_components(sup.model, sup)
-        tables = compile_supervisor(sup, components=comps)
+        env = Fingers(problem, *compile_tables(sup))
         prog.update(stage, description="2/4 closed-loop paths of the supervisor (the policy's guide)")
-        bridge = rollout.make_bridge(comps, tables, cache_dir=cache and os.path.join(cache, "guides"))
+        policy = env.policy(epsilon=epsilon, cache_dir=cache and os.path.join(cache, "guides"))
+        comps, tables = env.components, env.tables
         summary.update(controlled_states=int(sup.controlled_states), tables_seconds=time.perf_counter() - t0,
-                       table_bytes=table_bytes(tables), guide_bytes=table_bytes(bridge.guide),
+                       table_bytes=table_bytes(tables), guide_bytes=table_bytes(policy.guide),
                        table_form=type(tables.psi).__name__)
-        env = ManipulationEnv()
         keys = jax.random.split(jax.random.PRNGKey(seed), n_sim)
         prog.update(stage, description=f"3/4 compiling the rollout ({n_sim} envs, both runs)")
         t0 = time.perf_counter()
         seg = steps // segments
-        f = rollout.compiled(env, n_sim, seg, epsilon=epsilon, trace=True)
-        carry = rollout.start(env, tables, keys)
-        exe = f.lower(tables, bridge, jnp.asarray(True), carry, jnp.int32(0)).compile()
+        arms = {label: SupervisorWrapper(env, tables, shielded=label == "supervised")
+                for label in ("unsupervised", "supervised")}
+        f = rollout.compiled(n_sim, seg, trace_fn=env.trace)
+        carry = rollout.start(arms["supervised"], policy, keys)
+        exe = f.lower(arms["supervised"], policy, carry, jnp.int32(0)).compile()
         summary["compile_seconds"] = time.perf_counter() - t0
         prog.remove_task(stage)
-        for supervised in (False, True):
-            label = "supervised" if supervised else "unsupervised"
+        for label, wrapped in arms.items():
             bar = prog.add_task(f"4/4 rolling out, {label}", total=segments)
             t0 = time.perf_counter()
-            carry = rollout.start(env, tables, keys)
+            carry = rollout.start(wrapped, policy, keys)
             traces = []
             for k in range(segments):
-                carry, tr = exe(tables, bridge, jnp.asarray(supervised), carry, jnp.int32(k * seg))
+                carry, tr = exe(wrapped, policy, carry, jnp.int32(k * seg))
                 traces.append(tr)
                 jax.block_until_ready(carry)
                 prog.advance(bar)
             seconds = time.perf_counter() - t0
-            m = jax.tree_util.tree_map(lambda a: np.asarray(a)[:n_envs], carry.metrics)   # the padding dropped
+            m = Outcome.of(carry.totals, n_envs)                                         # the padding dropped
             tr = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(a)[:n_envs] for a in x], axis=1),
                                         *traces)
             results[label] = (m, tr, seconds)

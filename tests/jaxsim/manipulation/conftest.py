@@ -10,14 +10,12 @@ def env():
 
 @pytest.fixture(scope="session")
 def loop():
-    """The bundled four-agent problem, its supervisor's tables and the bridge (with the closed-loop guide)."""
-    from jaxsim.des import compile_supervisor, des_components
-    from jaxsim.manipulation import rollout
+    """The bundled four-agent problem, the fingers scenario under its supervisor (tables compiled afresh, not
+    from the user cache) and the scripted policy (with the closed-loop guide)."""
+    from jaxsim.manipulation.scenario import Fingers, compile_tables
     from symsup import synthesize
     from symsup.examples.bundled import load_manipulation4
 
     problem = load_manipulation4()
-    sup = synthesize(problem)
-    comps = des_components(sup.model, sup)
-    tables = compile_supervisor(sup, components=comps)
-    return problem, tables, rollout.make_bridge(comps, tables)
+    fingers = Fingers(problem, *compile_tables(synthesize(problem)))
+    return problem, fingers, fingers.policy()

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from jaxsim import des
-from jaxsim.manipulation import rollout
 from jaxsim.manipulation.detect import CHANNELS
+from jaxsim.scenarios.base import apply_detections
 
 
 def _state(tables, names, events):
@@ -24,61 +24,65 @@ def _state(tables, names, events):
 GRASPED = [f"approach_{i}" for i in range(1, 5)] + [f"contact_made_{i}" for i in range(1, 5)] + ["force_closure"]
 
 
-def _choose(tables, bridge, q, supervised: bool):
+def _choose(tables, policy, q, supervised: bool):
     plant = des.plant_enabled(tables, q)
     allowed = plant & (des.psi(tables, q) | (not supervised))
-    ctrl = tables.controllable & (bridge.command > 0)
-    return jax.jit(rollout._policy, static_argnums=(7, 8))(jax.random.PRNGKey(0), allowed & ctrl, plant & ctrl,
-                                                          bridge, tables, q, jnp.array(False), 0.0, 0.1)
+    ctrl = policy.commandable
+    return jax.jit(type(policy).choose)(policy, jax.random.PRNGKey(0), allowed & ctrl, plant & ctrl, tables, q,
+                                        jnp.array(False))
 
 
 @pytest.mark.timeout(240)
 def test_policy_follows_the_supervisor_when_the_wanted_event_is_held_back(loop):
-    problem, tables, bridge = loop
+    problem, fingers, policy = loop
+    tables = fingers.tables
     names = [e.name for e in problem.events]
     # agent 4 retracted: (i) now wants agents 1-3 to approach again before approach_4 is allowed
     d = _state(tables, names, GRASPED + ["retract_4", "contact_break_4", "no_force_closure"])
     a4 = names.index("approach_4")
     assert bool(des.plant_enabled(tables, d.q)[a4]) and not bool(des.psi(tables, d.q)[a4])
-    e, guided = _choose(tables, bridge, d.q, supervised=True)
+    e, guided = _choose(tables, policy, d.q, supervised=True)
     assert names[int(e)] == "retract_1" and bool(guided)      # first step of a shortest path, by priority
-    e, guided = _choose(tables, bridge, d.q, supervised=False)
+    e, guided = _choose(tables, policy, d.q, supervised=False)
     assert names[int(e)] == "approach_4" and not bool(guided)  # no Ψ: the wanted event itself
     # following the path: after retract_1 and its contact break, the scripted part re-approaches agent 1
     d = _state(tables, names, GRASPED + ["retract_4", "contact_break_4", "no_force_closure", "retract_1",
                                          "contact_break_1"])
-    e, guided = _choose(tables, bridge, d.q, supervised=True)
+    e, guided = _choose(tables, policy, d.q, supervised=True)
     assert names[int(e)] == "approach_1" and not bool(guided)
 
 
 @pytest.mark.timeout(240)
 def test_policy_waits_for_the_physics_when_no_command_shortens_the_path(loop):
-    problem, tables, bridge = loop
+    problem, fingers, policy = loop
+    tables = fingers.tables
     names = [e.name for e in problem.events]
     d = _state(tables, names, [f"approach_{i}" for i in range(1, 5)])   # every finger on its way
-    e, guided = _choose(tables, bridge, d.q, supervised=True)
+    e, guided = _choose(tables, policy, d.q, supervised=True)
     assert int(e) == -1 and not bool(guided)
     # approach_4 held back and agents 1-3 leaving: the path goes on with their contact breaks (detections)
     d = _state(tables, names, GRASPED + ["retract_4", "contact_break_4", "no_force_closure"]
                + [f"retract_{i}" for i in range(1, 4)])
     a4 = names.index("approach_4")
     assert bool(des.plant_enabled(tables, d.q)[a4]) and not bool(des.psi(tables, d.q)[a4])
-    e, guided = _choose(tables, bridge, d.q, supervised=True)
+    e, guided = _choose(tables, policy, d.q, supervised=True)
     assert int(e) == -1 and not bool(guided)
 
 
 @pytest.mark.timeout(240)
 def test_echo_of_a_refused_detection_is_resynchronised_not_counted(loop):
-    problem, tables, bridge = loop
+    problem, fingers, policy = loop
+    tables = fingers.tables
     names = [e.name for e in problem.events]
     d = _state(tables, names, ["approach_1", "contact_made_1"])           # one contact: closure is impossible
     det = lambda *chs: jnp.asarray([c in chs for c in CHANNELS])  # noqa: E731
     pending = jnp.zeros(len(CHANNELS), bool)
-    run = jax.jit(rollout._detect)
-    d1, pending, resynced = run(tables, bridge, d, det("force_closure"), pending)
+    run = jax.jit(apply_detections)
+    events = fingers.events
+    d1, pending, resynced = run(tables, events, d, det("force_closure"), pending)
     assert int(d1.mismatches) == 1 and int(resynced) == 0 and bool(pending[CHANNELS.index("force_closure")])
-    d2, pending, resynced = run(tables, bridge, d1, det("no_force_closure"), pending)
+    d2, pending, resynced = run(tables, events, d1, det("no_force_closure"), pending)
     assert int(d2.mismatches) == 1 and int(resynced) == 1 and not bool(np.asarray(pending).any())
     assert np.array_equal(np.asarray(d2.q), np.asarray(d.q))
-    d3, _, resynced = run(tables, bridge, d2, det("no_force_closure"), pending)   # no refusal pending now
+    d3, _, resynced = run(tables, events, d2, det("no_force_closure"), pending)   # no refusal pending now
     assert int(d3.mismatches) == 2 and int(resynced) == 0

@@ -1,0 +1,80 @@
+"""The ``fingers`` scenario (``jaxsim.make("fingers", agents=4)``): the seed's multi-finger manipulation task.
+
+The DES model is :func:`symsup.examples.manipulation.manipulation_problem` for the given number of agents
+(plants: agents, contact counter, grasp, task; specifications (i)–(iv) of the seed); its supervisor is
+synthesized on first use and cached (:func:`jaxsim.cache.cached`, keyed by the model's CIF text, the engine and
+the sources of symsup and jaxsim.des), or given (any :class:`~symsup.supervisor.Supervisor` of the model: either
+engine, from the ``.gen`` problem or from CIF). The environment is :class:`jaxsim.manipulation.brax_env.Env`.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import jax
+import numpy as np
+
+from jaxsim import des
+from jaxsim.cache import cached, source_digest
+from jaxsim.manipulation import brax_env, control
+from jaxsim.manipulation.policy import ScriptedPolicy, scripted_policy
+from symsup.model.problem import Problem
+from symsup.supervisor import Supervisor
+
+
+def fingers_problem(agents: int = 4) -> Problem:
+    """The DES model for ``agents`` fingers (the bundled files for four)."""
+    if agents == 4:
+        from symsup.examples.bundled import load_manipulation4
+        return load_manipulation4()
+    from symsup.examples.manipulation import manipulation_problem
+    return manipulation_problem(agents)
+
+
+def compile_tables(sup: Supervisor) -> tuple[des.Components, des.DESTables, dict[str, Any]]:
+    """The supervisor's DES components, lookup tables (numpy leaves) and summary."""
+    comps = des.des_components(sup.model, sup)
+    tables = jax.tree_util.tree_map(np.asarray, des.compile_supervisor(sup, components=comps))
+    return comps, tables, sup.summary()
+
+
+def _synthesized(problem: Problem, method: str) -> tuple[des.Components, des.DESTables, dict[str, Any]]:
+    import symsup
+    from symsup.cif.problem import problem_cif
+
+    key = f"fingers|{source_digest('symsup', 'jaxsim.des')}|{method}|{problem_cif(problem)}"
+    return cached("supervisors", key, lambda: compile_tables(symsup.synthesize(problem, method=method)))
+
+
+class Fingers(brax_env.Env):
+    """The fingers task with its model: ``problem``, ``cif()``, ``components``, ``tables``, ``synthesis``
+    (the supervisor's summary), ``policy(epsilon, rate)`` and ``trace``."""
+
+    trace = staticmethod(brax_env.trace)
+
+    def __init__(self, problem: Problem, comps: des.Components, tables: des.DESTables, synthesis: dict[str, Any],
+                 **env_kwargs: Any):
+        super().__init__(comps, jax.tree_util.tree_map(jax.numpy.asarray, tables), **env_kwargs)
+        self.problem = problem
+        self.components = comps
+        self.synthesis = synthesis
+
+    def cif(self) -> str:
+        """The DES model as CIF text."""
+        from symsup.cif.problem import problem_cif
+        return problem_cif(self.problem, f"The seed's {control.N_AGENTS}-finger manipulation model (jaxsim fingers).")
+
+    def policy(self, epsilon: float = 0.0, rate: float = 0.1, cache_dir: str | None = None) -> ScriptedPolicy:
+        """The scripted task policy (:mod:`jaxsim.manipulation.policy`) over this supervisor's closed loop."""
+        return scripted_policy(self.components, self.tables, cache_dir=cache_dir, epsilon=epsilon, rate=rate)
+
+
+def fingers(agents: int = 4, supervisor: Supervisor | None = None, method: str = "symbolic",
+            **env_kwargs: Any) -> Fingers:
+    """The fingers environment (module docstring); ``env_kwargs`` go to :class:`brax_env.Env` (``params``,
+    ``n_frames``, reward scales)."""
+    if agents != control.N_AGENTS:
+        raise ValueError(f"the fingers scene simulates {control.N_AGENTS} fingers, not {agents}")
+    problem = fingers_problem(agents)
+    comps, tables, synthesis = (compile_tables(supervisor) if supervisor is not None
+                                else _synthesized(problem, method))
+    return Fingers(problem, comps, tables, synthesis, **env_kwargs)
