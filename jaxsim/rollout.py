@@ -7,7 +7,8 @@ step t of each environment::
     action, policy_metrics = policy(env, key_t, state)
     state = env.step(state, action)
 
-and every per-step metric m (the env's, the wrapper's and the policy's, scalars) is accumulated three ways:
+and every per-step metric m (the env's, the wrapper's and the policy's; scalars or arrays, elementwise) is
+accumulated three ways:
 ``sums[m]`` (over the steps), ``maxes[m]`` and ``firsts[m]`` (the number of steps after which m was first
 non-zero, −1: never). With ``trace_fn`` the loop also returns ``trace_fn(state)`` of every step.
 
@@ -65,10 +66,11 @@ def _metric_shapes(env, policy: Policy, state: State, key: jax.Array) -> dict[st
 def _start_one(env, policy: Policy, key: jax.Array) -> Carry:
     k_reset, k_run = jax.random.split(key)
     state = env.reset(k_reset)
-    names = _metric_shapes(env, policy, state, k_run)
-    zeros = {k: jnp.zeros((), jnp.float32) for k in names}
+    shapes = _metric_shapes(env, policy, state, k_run)
+    zeros = {k: jnp.zeros(jnp.shape(v), jnp.float32) for k, v in shapes.items()}
     return Carry(state=state, totals=Totals(sums=zeros, maxes=dict(zeros),
-                                            firsts={k: jnp.int32(-1) for k in names}), key=k_run)
+                                            firsts={k: jnp.full(jnp.shape(v), -1, jnp.int32)
+                                                    for k, v in shapes.items()}), key=k_run)
 
 
 _starter = jax.jit(jax.vmap(_start_one, in_axes=(None, None, 0)))

@@ -6,14 +6,14 @@ tables and their evaluation), :mod:`jaxsim.des.compile` (``compile_supervisor``)
 from jaxsim.des.compile import compile_supervisor
 from jaxsim.des.components import Components, des_components
 from jaxsim.des.runtime import (NO_EVENT, DESState, apply, enabled, init, is_marked, plant_enabled, psi,
-                                sample_event, step, successors)
+                                sample_event, step, successors, violated)
 from jaxsim.des.tables import (DENSE_MAX_BYTES, DenseTable, DESTables, NodeTable, dense_bytes, dense_from_nodes,
                                evaluate_nodes, node_table, pad_nodes, psi_dense, psi_nodes, read_sizes, table_bytes)
 
-__all__ = ["NO_EVENT", "DESState", "apply", "enabled", "init", "is_marked", "plant_enabled", "psi",
-           "sample_event", "step", "successors", "DENSE_MAX_BYTES", "Components", "DenseTable", "DESTables",
-           "NodeTable", "compile_supervisor", "des_components", "dense_bytes", "dense_from_nodes", "evaluate_nodes",
-           "node_table", "pad_nodes", "psi_dense", "psi_nodes", "read_sizes", "table_bytes"]
+__all__ = ["NO_EVENT", "DESState", "apply", "enabled", "init", "is_marked", "plant_enabled", "psi", "sample_event",
+           "step", "successors", "violated", "DENSE_MAX_BYTES", "Components", "DenseTable", "DESTables", "NodeTable",
+           "compile_supervisor", "des_components", "dense_bytes", "dense_from_nodes", "evaluate_nodes", "node_table",
+           "pad_nodes", "psi_dense", "psi_nodes", "read_sizes", "table_bytes"]
 
 
 def __getattr__(name: str):

@@ -75,6 +75,15 @@ def apply(tables: DESTables, state: DESState, event: jax.Array) -> DESState:
                     violations=state.violations + (move & ~spec_ok).astype(jnp.int32))
 
 
+def violated(tables: DESTables, state: DESState, event: jax.Array) -> jax.Array:
+    """bool[C]: the specifications that σ_event violates at q (the plant takes it, δ_c(σ, q_c) is undefined for
+    specification c); all False for −1 and for a model mismatch. ``apply`` counts one violation where any is."""
+    target = tables.next[jnp.arange(state.q.shape[0]), state.q, jnp.maximum(event, 0)]
+    defined = target >= 0
+    move = (event >= 0) & jnp.all(defined | ~tables.plant)
+    return move & ~defined & ~tables.plant
+
+
 def step(tables: DESTables, state: DESState, events: jax.Array) -> DESState:
     """Apply a fixed-size batch of events int32[K] serially in index order (−1 entries are skipped)."""
     return jax.lax.fori_loop(0, events.shape[0], lambda k, s: apply(tables, s, events[k]), state)

@@ -60,6 +60,25 @@ def test_apply_moves_components_and_counts_mismatch_and_violation():
     assert all((np.asarray(a) == np.asarray(b)).all() for a, b in zip(jax.tree.leaves(s), jax.tree.leaves(s2)))
 
 
+def test_violated_names_the_specifications_apply_counts():
+    """violated(q, σ) is the specifications that refuse a plant-enabled σ: BUF for a2 on the empty buffer, none
+    for a mismatch or −1; apply counts one violation exactly where any is (random states and events)."""
+    p = small_factory()  # components M1, M2, BUF, BR
+    t = D.compile_supervisor(explicit_synthesize(p))
+    names = lambda v: [c for c, x in zip(("M1", "M2", "BUF", "BR"), np.asarray(v)) if x]  # noqa: E731
+    s = D.init(t)
+    assert names(D.violated(t, s, jnp.int32(_ev(p, "a2")))) == ["BUF"]
+    assert names(D.violated(t, s, jnp.int32(_ev(p, "a1")))) == []
+    assert names(D.violated(t, s, jnp.int32(_ev(p, "b1")))) == []           # a mismatch: M1 is idle
+    assert names(D.violated(t, s, jnp.int32(D.NO_EVENT))) == []
+    rng = np.random.default_rng(0)
+    sizes = np.asarray([3, 3, 2, 2])
+    for _ in range(200):
+        q = _state(rng.integers(0, sizes))
+        e = jnp.int32(rng.integers(-1, len(p.events)))
+        assert bool(D.violated(t, q, e).any()) == (int(D.apply(t, q, e).violations) == 1)
+
+
 def test_step_applies_a_batch_serially_in_order():
     p = small_factory()
     t = D.compile_supervisor(explicit_synthesize(p))
