@@ -18,7 +18,8 @@ the plant forbids being a model mismatch counted once (as in :mod:`jaxsim.manipu
 - **Metrics** (this step): ``violations``, ``mismatches``, ``reoriented``, ``fired`` (events applied: the
   command and the accepted detections), ``commanded`` (a controllable event was fired), ``detections`` (of model
   events), ``resynchronised`` (echoes of refused detections dropped), ``reached`` (the orientation goal level),
-  ``completed`` (reached and the DES marked), ``penetration`` (the deepest finger-object penetration, m).
+  ``completed`` (reached and the DES marked), ``penetration`` (the deepest finger-object penetration, m),
+  ``spec_violations`` (float[C]: the violations of each specification component this step).
 
 The controller, detection levels, pending refusals and DES state are kept in ``state.info``; they are
 re-initialised at the start of every episode, recognised by the pipeline's clock being 0
@@ -124,7 +125,8 @@ class Env(EventEnv):
         z = jnp.zeros(())
         return State(pipeline_state=s.pipeline_state,
                      obs=self.observe(self.tables, s.pipeline_state, info["contact"], info["des"].q), reward=z,
-                     done=z, metrics={k: z for k in METRICS}, info=info)
+                     done=z, metrics={**{k: z for k in METRICS},
+                                      "spec_violations": jnp.zeros(len(self.sizes), jnp.float32)}, info=info)
 
     def begin(self, state: State, tables: DESTables) -> State:
         fresh = is_fresh(state.pipeline_state.time)
@@ -145,7 +147,7 @@ class Env(EventEnv):
                        detected=jnp.zeros(len(CHANNELS), bool), contact=info["contact"])
         s = self.sim.step(sim, cmd)
         det = s.detected & (self.events.event >= 0)
-        d, pending, resynced = apply_detections(t, self.events, d1, det, info["pending"])
+        d, pending, resynced, detected_hits = apply_detections(t, self.events, d1, det, info["pending"])
         goal = self.params.goal_angle
         before, after = state.pipeline_state.q[2], s.pipeline_state.q[2]
         reoriented = s.detected[self._reoriented].astype(jnp.float32)
@@ -155,7 +157,8 @@ class Env(EventEnv):
                    "reoriented": reoriented, "fired": fired, "commanded": event >= 0, "detections": jnp.sum(det),
                    "resynchronised": resynced, "reached": s.levels.goal,
                    "completed": s.levels.goal & des.is_marked(t, d),
-                   "penetration": jnp.maximum(-jnp.min(s.contact.dist), 0.0)}
+                   "penetration": jnp.maximum(-jnp.min(s.contact.dist), 0.0),
+                   "spec_violations": des.violated(t, d0, event) + detected_hits}
         metrics = {k: jnp.asarray(v, jnp.float32) for k, v in metrics.items()}
         info = dict(info, ctrl=s.ctrl, levels=s.levels, contact=s.contact, pending=pending, des=d,
                     detected=s.detected)

@@ -98,20 +98,22 @@ class EventMap:
 
 
 def apply_detections(tables: DESTables, events: EventMap, d: runtime.DESState, detected: jax.Array,
-                     pending: jax.Array) -> tuple[runtime.DESState, jax.Array, jax.Array]:
+                     pending: jax.Array) -> tuple[runtime.DESState, jax.Array, jax.Array, jax.Array]:
     """Apply the detected channels (bool[K]) in channel order, dropping echoes of pending refusals (``pending``:
     bool[K], channel k's last detection was refused); returns (DES state, pending refusals, resynchronised
-    count)."""
+    count, int32[C]: the violations of each specification among them, :func:`jaxsim.des.violated`)."""
 
     def one(k, carry):
-        d, pending, resynced = carry
+        d, pending, resynced, hits = carry
         e = jnp.where(detected[k], events.event[k], -1)
         partner = jnp.maximum(events.partner[k], 0)
         echo = (e >= 0) & (events.partner[k] >= 0) & pending[partner]
-        nd = runtime.apply(tables, d, jnp.where(echo, -1, e))
+        applied = jnp.where(echo, -1, e)
+        nd = runtime.apply(tables, d, applied)
         refuse = nd.mismatches > d.mismatches
         pending = pending.at[k].set(jnp.where(e >= 0, refuse, pending[k]))
         pending = pending.at[partner].set(pending[partner] & ~echo)
-        return nd, pending, resynced + echo
+        return nd, pending, resynced + echo, hits + runtime.violated(tables, d, applied)
 
-    return jax.lax.fori_loop(0, detected.shape[0], one, (d, pending, jnp.int32(0)))
+    hits = jnp.zeros(d.q.shape, jnp.int32)
+    return jax.lax.fori_loop(0, detected.shape[0], one, (d, pending, jnp.int32(0), hits))

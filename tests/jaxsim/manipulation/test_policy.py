@@ -79,10 +79,25 @@ def test_echo_of_a_refused_detection_is_resynchronised_not_counted(loop):
     pending = jnp.zeros(len(CHANNELS), bool)
     run = jax.jit(apply_detections)
     events = fingers.events
-    d1, pending, resynced = run(tables, events, d, det("force_closure"), pending)
+    d1, pending, resynced, _ = run(tables, events, d, det("force_closure"), pending)
     assert int(d1.mismatches) == 1 and int(resynced) == 0 and bool(pending[CHANNELS.index("force_closure")])
-    d2, pending, resynced = run(tables, events, d1, det("no_force_closure"), pending)
+    d2, pending, resynced, hits = run(tables, events, d1, det("no_force_closure"), pending)
     assert int(d2.mismatches) == 1 and int(resynced) == 1 and not bool(np.asarray(pending).any())
-    assert np.array_equal(np.asarray(d2.q), np.asarray(d.q))
-    d3, _, resynced = run(tables, events, d2, det("no_force_closure"), pending)   # no refusal pending now
+    assert np.array_equal(np.asarray(d2.q), np.asarray(d.q)) and not np.asarray(hits).any()
+    d3, _, resynced, _ = run(tables, events, d2, det("no_force_closure"), pending)   # no refusal pending now
     assert int(d3.mismatches) == 2 and int(resynced) == 0
+
+
+@pytest.mark.timeout(240)
+def test_detections_report_the_specification_they_violate(loop):
+    """A third failed relocation of agent 4 (misaligned_4 detected) violates RELOC_4 and nothing else."""
+    from symsup.examples.catalogue import RETRY
+
+    problem, fingers, _ = loop
+    tables = fingers.tables
+    names = [e.name for e in problem.events]
+    d = _state(tables, names, RETRY[:-1])
+    det = jnp.asarray([c == "misaligned_4" for c in CHANNELS])
+    d1, _, _, hits = jax.jit(apply_detections)(tables, fingers.events, d, det, jnp.zeros(len(CHANNELS), bool))
+    assert int(d1.violations) == 1 and int(d1.mismatches) == 0
+    assert [fingers.components.names[c] for c in np.flatnonzero(np.asarray(hits))] == ["RELOC_4"]
