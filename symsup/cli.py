@@ -20,12 +20,15 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from symsup.errors import InputError, SymsupError
+from symsup.errors import BudgetExceeded, InputError, SymsupError
 from symsup.io.atomic import check_writable, write_text_atomic
 from symsup.io.gen import read_gen, write_gen
 from symsup.model.problem import Problem
 from symsup.escet import (ESCET_FIXED_POINT_ORDERS, ESCET_STRATEGIES, check_edge_orders, escet_options,
                           escet_statistics)
+
+
+_clock = time.perf_counter  # the command's own clock (the engines keep theirs)
 
 
 def _stderr(msg: str) -> None:
@@ -61,7 +64,7 @@ def engine_options(args: argparse.Namespace, progress: Callable[[str], None] | N
 def cmd_synth(args: argparse.Namespace) -> int:
     import symsup
     progress = None if args.quiet else _stderr
-    t0 = time.perf_counter()
+    t0 = _clock()
     escet = escet_options(args)
     if args.output == DEFAULT_OUTPUT:
         if not args.model:
@@ -85,8 +88,10 @@ def cmd_synth(args: argparse.Namespace) -> int:
     options = engine_options(args, progress)
     sup = symsup.synthesize(model, method=args.method, **options)
     budgets = {k: v for k, v in options.items() if k in ("max_nodes", "time_limit")}
+    if "time_limit" in budgets:  # the whole command within --time-limit: later work gets what is left
+        budgets["time_limit"] = time_left(budgets["time_limit"], t0)
     result: dict[str, Any] = {"plant_states": symsup.synthesis.plant_states(model, **budgets),
-                              **sup.summary(), "seconds": round(time.perf_counter() - t0, 6)}
+                              **sup.summary(), "seconds": round(_clock() - t0, 6)}
     if args.minimal is not None:  # A ⊆ L(S/G)? (symsup.explain)
         from symsup.explain.command import cif_minimal_fields, minimal_fields
         result.update(cif_minimal_fields(args.model, model, sup, args.minimal) if args.model
@@ -105,7 +110,8 @@ def cmd_synth(args: argparse.Namespace) -> int:
                                  "in guard_nodes")
             result.update({"reduced_states": None, "reduced_transitions": None, "reduce_seconds": None})
         else:
-            reduced = reduce(sup, progress=progress, time_limit=budgets.get("time_limit"),
+            limit = options.get("time_limit")
+            reduced = reduce(sup, progress=progress, time_limit=None if limit is None else time_left(limit, t0),
                              name=Path(args.output).stem if args.output else "R")
             result.update(reduced.summary())
     if reduced is not None and args.output:
@@ -124,7 +130,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
     if escet:
         result["escet"] = escet
         if escet.get("stats"):
-            result["escet_stats"] = escet_statistics(sup, escet["stats"], time.perf_counter() - t0)
+            result["escet_stats"] = escet_statistics(sup, escet["stats"], _clock() - t0)
     _report(result, args.json)
     return 0
 
@@ -149,6 +155,14 @@ def check_synth_output(args: argparse.Namespace) -> None:
     check_writable(args.output)
     if not args.output.endswith(wanted):
         raise InputError(f"{args.output}: {what}")
+
+
+def time_left(limit: float, t0: float) -> float:
+    """Seconds left of ``limit`` since ``t0``; :class:`BudgetExceeded` when none are."""
+    left = limit - (_clock() - t0)
+    if left <= 0:
+        raise BudgetExceeded(f"time limit of {limit:g} s exceeded")
+    return left
 
 
 def positive_int(text: str) -> int:

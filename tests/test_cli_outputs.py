@@ -175,3 +175,35 @@ def test_example_refuses_a_file_as_directory(capsys, tmp_path) -> None:
     (tmp_path / "f").write_text("")
     code, _, err = run(capsys, "example", "small-factory", str(tmp_path / "f"))
     assert code == 2 and err.strip() == f"{tmp_path / 'f'}: not a directory"
+
+
+class _Clock:
+    """A clock for symsup.cli: ``step`` seconds later at every reading."""
+
+    def __init__(self, step: float):
+        self.now, self.step = 1000.0, step
+
+    def __call__(self) -> float:
+        self.now += self.step
+        return self.now
+
+
+def test_work_after_synthesis_gets_the_time_left(capsys, factory, monkeypatch) -> None:
+    """--time-limit bounds the whole command: counting the plant's states and reduction get what is left, and
+    nothing left is exit status 3."""
+    import symsup.synthesis
+    import symsup.reduction
+    seen = {}
+    real_count, real_reduce = symsup.synthesis.plant_states, symsup.reduction.reduce
+    monkeypatch.setattr(symsup.synthesis, "plant_states",
+                        lambda m, **kw: (seen.setdefault("count", kw.get("time_limit")), real_count(m, **kw))[1])
+    monkeypatch.setattr(symsup.reduction, "reduce",
+                        lambda sup, **kw: (seen.setdefault("reduce", kw.get("time_limit")), real_reduce(sup, **kw))[1])
+    monkeypatch.setattr("symsup.cli._clock", _Clock(2.0))
+    problem = ["--plant", *factory["plant"], "--spec", *factory["spec"]]
+    code, out, err = run(capsys, "synth", *problem, "--time-limit", "9", "--reduce", "--json", "-q")
+    assert code == 0, err
+    assert seen["count"] == pytest.approx(7.0) and seen["reduce"] == pytest.approx(3.0)
+    monkeypatch.setattr("symsup.cli._clock", _Clock(5.0))
+    code, out, err = run(capsys, "synth", *problem, "--time-limit", "4", "--json", "-q")
+    assert code == 3 and err.strip() == "symsup: time limit of 4 s exceeded" and not out

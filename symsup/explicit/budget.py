@@ -4,6 +4,9 @@ The engine refuses a model only when its reachable part does not fit: the estima
 ``states · bytes_per_state + transitions · EDGE_BYTES + fixed`` (rows, index, fixpoint working arrays) must stay
 within ``max_bytes`` (default: half the physical memory), the number of states within ``max_states`` when it
 is given, and the wall time within ``time_limit``. Each limit raises :class:`~symsup.errors.BudgetExceeded`.
+The time is checked before every step that grows with the model (a block of initial candidates or of the
+enumeration, an event of the general path, each linear-time step of a fixpoint pass, a block of the
+supervisor's transitions), so the limit is overshot by one such step at most.
 """
 from __future__ import annotations
 

@@ -11,6 +11,7 @@ the components' tables only.
 from __future__ import annotations
 
 import time
+from functools import partial
 from typing import Callable
 
 import numpy as np
@@ -25,8 +26,19 @@ from symsup.model.efa import Efa, conjuncts, support
 from symsup.model.semantics import Option
 
 CHUNK = 1 << 16  # states expanded per vectorised step, at most
-BLOCK_CELLS = 1 << 23  # ... and at most this many (table event, state) cells per step
+BLOCK_CELLS = 1 << 24  # ... and about this many cells of work per step (see block_size)
+MIN_BLOCK = 1 << 10  # the first step's states
 PROGRESS_SECONDS = 1.0  # at most one progress message per this many seconds
+
+
+def block_size(table_events: int, width: int, done: int, edges: int) -> int:
+    """States to expand in the next step, after ``done`` states gave ``edges`` transitions: about
+    :data:`BLOCK_CELLS` cells, a state costing a cell per table event and ``width`` (its row) per transition it
+    gave so far on average (at least one); at most :data:`CHUNK` and at most ``max(MIN_BLOCK, done)``, so that
+    one step is never much larger than what the estimate was measured on. Deterministic: the state numbering
+    does not depend on the machine."""
+    per_state = table_events + width * max(1.0, edges / max(done, 1))
+    return int(max(1, min(CHUNK, max(MIN_BLOCK, done), BLOCK_CELLS // per_state)))
 
 
 class StateSpace:
@@ -46,8 +58,6 @@ class StateSpace:
         self.evaluator = Evaluator(efa.variables)
         self.stepper = Stepper(efa, self.evaluator, self.coder)
         self._explore(progress)
-        self.marked = self.evaluator.holds_all(efa.marked, self.states)
-        self.bad |= ~self.evaluator.holds_all(efa.requirement_invariants, self.states)
 
     @property
     def event_options(self) -> list[list[list[Option]]]:
@@ -83,15 +93,19 @@ class StateSpace:
         if combinations * max(nv, 1) * 8 > self.budget.max_bytes:
             raise BudgetExceeded(f"explicit: {combinations:.3e} candidate initial states, more than the memory "
                                  "budget holds (use --method symbolic)")
-        grid = np.empty((combinations, nv), dtype=np.int64)  # every combination, the last variable fastest
-        inner = combinations
-        for v, c in enumerate(candidates):
-            inner //= max(len(c), 1)
-            grid[:, v] = np.tile(np.repeat(c, inner), combinations // max(inner * len(c), 1))
-        return grid[ev.holds_all(rest, grid)].astype(self.dtype)
+        found = [np.zeros((0, nv), dtype=self.dtype)]
+        for lo in range(0, combinations, CHUNK):  # every combination, the last variable fastest
+            self.budget.check_time("the initial states")
+            code = np.arange(lo, min(lo + CHUNK, combinations), dtype=np.int64)
+            grid = np.empty((len(code), nv), dtype=np.int64)
+            for v in reversed(range(nv)):
+                code, digit = np.divmod(code, len(candidates[v]))
+                grid[:, v] = candidates[v][digit]
+            found.append(grid[ev.holds_all(rest, grid)].astype(self.dtype))
+        return np.concatenate(found)
 
     def _explore(self, progress: Callable[[str], None] | None) -> None:
-        coder, stepper, budget = self.coder, self.stepper, self.budget
+        efa, coder, stepper, budget, evaluator = self.efa, self.coder, self.stepper, self.budget, self.evaluator
         index = make_index(coder, budget.max_bytes)
         fixed = 4 * coder.space if index.bytes_per_state == 0 else 0  # the dense index
         per_state = self.dtype.itemsize * len(self.low) + index.bytes_per_state
@@ -100,23 +114,32 @@ class StateSpace:
         init = init[fresh]  # rows in index order
         budget.check_size(index.count, 0, per_state, fixed)
         levels = [init]
-        srcs, evs, dsts, bads = [], [], [], []
-        chunk = max(1, min(CHUNK, BLOCK_CELLS // max(1, len(stepper.table_events))))
+        srcs, evs, dsts, bads, marks = [], [], [], [], []
         frontier, start, edges, level, last = init, 0, 0, 0, time.monotonic()
+        check = partial(budget.check_time, "the enumeration")
         while len(frontier):
             found = []
-            for lo in range(0, len(frontier), chunk):
-                budget.check_time("the enumeration")
-                block = frontier[lo:lo + chunk]
-                s, e, codes, bad = stepper.expand(block, coder.encode(block))
+            lo = 0
+            while lo < len(frontier):
+                check()
+                block = frontier[lo:lo + block_size(len(stepper.table_events), len(self.low), start + lo, edges)]
+                s, e, codes, bad = stepper.expand(block, coder.encode(block), check)
                 d, fresh = index.insert(codes)
                 if len(fresh):
                     found.append(coder.decode(codes[fresh], self.dtype))
+                if stepper.may_repeat and len(s):  # distinct transitions; sorted as (source, event, target)
+                    order = np.lexsort((d, e, s))
+                    s, e, d = s[order], e[order], d[order]
+                    first = np.ones(len(s), dtype=bool)
+                    first[1:] = (s[1:] != s[:-1]) | (e[1:] != e[:-1]) | (d[1:] != d[:-1])
+                    s, e, d = s[first], e[first], d[first]
                 srcs.append(start + lo + s)
                 evs.append(e.astype(np.int32))
                 dsts.append(d)
-                bads.append(bad)
+                bads.append(bad | ~evaluator.holds_all(efa.requirement_invariants, block))
+                marks.append(evaluator.holds_all(efa.marked, block))
                 edges += len(s)
+                lo += len(block)
                 budget.check_size(index.count, edges, per_state, fixed)
             start += len(frontier)
             frontier = np.concatenate(found) if found else np.zeros((0, len(self.low)), dtype=self.dtype)
@@ -125,21 +148,19 @@ class StateSpace:
             if progress and time.monotonic() - last >= PROGRESS_SECONDS:
                 progress(f"explicit enumeration: level {level}, {index.count} states, {edges} transitions")
                 last = time.monotonic()
-        self.states = np.concatenate(levels)
-        cat = (lambda xs, dt: np.concatenate(xs).astype(dt, copy=False) if xs else np.zeros(0, dtype=dt))
-        self.src, self.event, self.dst = cat(srcs, np.int64), cat(evs, np.int32), cat(dsts, np.int64)
-        self.bad = cat(bads, bool)
-        if stepper.may_repeat and len(self.src):
-            order = np.lexsort((self.dst, self.event, self.src))
-            s, e, d = self.src[order], self.event[order], self.dst[order]
-            first = np.ones(len(s), dtype=bool)
-            first[1:] = (s[1:] != s[:-1]) | (e[1:] != e[:-1]) | (d[1:] != d[:-1])
-            self.src, self.event, self.dst = s[first], e[first], d[first]
+
+        def joined(parts: list[np.ndarray], dtype: type) -> np.ndarray:
+            check()
+            return np.concatenate(parts).astype(dtype, copy=False) if parts else np.zeros(0, dtype=dtype)
+        self.states = joined(levels, self.dtype)
+        self.src, self.event, self.dst = joined(srcs, np.int64), joined(evs, np.int32), joined(dsts, np.int64)
+        self.bad, self.marked = joined(bads, bool), joined(marks, bool)
 
     def graph(self, root: bool = True) -> ProductGraph:
         """The supC fixpoint's input. ``root``: plus a virtual root, state ``num_states``, with a controllable
         edge (event ``|Σ|``) to every initial state, so that supC may restrict initialisation; else the single
         initial state is x0."""
+        self.budget.check_time("the product graph")
         n = self.num_states
         controllable = np.array([c for _, c in self.efa.events], dtype=bool)
         if not root:

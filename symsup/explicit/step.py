@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import Iterator
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -209,9 +209,10 @@ class Stepper:
             yield pos, tgt, exists, allowed
 
     # -- what the enumeration and the supervisor ask -----------------------------------------------------------
-    def expand(self, rows: np.ndarray, codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def expand(self, rows: np.ndarray, codes: np.ndarray, check: Callable[[], None] = lambda: None
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The allowed transitions from ``rows`` (codes ``codes``) as (source position, event, target code), and
-        ``bad``: ``bool[len(rows)]``."""
+        ``bad``: ``bool[len(rows)]``; ``check`` (the time limit) is called before each event of the general path."""
         srcs, evs, tgts = [], [], []
         bad = np.zeros(len(rows), dtype=bool)
         if len(self.table_events):
@@ -222,6 +223,7 @@ class Stepper:
             evs.append(self.table_events[j])
             tgts.append(tgt)
         for g in self.general:
+            check()
             uncontrollable = self.uncontrollable[g.event]
             for pos, tgt, exists, allowed in self._choices(g, rows, plant_only=False):
                 if uncontrollable:

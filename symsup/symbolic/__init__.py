@@ -43,15 +43,20 @@ def _freeing(run: Callable[[], T]) -> T:
 
 def _setup(model: Efa, backend: str, order: str, reorder: bool, max_nodes: int | None,
            time_limit: float | None, progress: Progress | None) -> tuple[Encoding, Relations, Budget]:
-    """Manager, encoding, relations and budget of one run."""
+    """Manager, encoding, relations and budget of one run; the budget's time counts from the variable order on
+    and is checked while the relations are built."""
+    start = time.perf_counter()
     enc = Encoding(model, variable_order(model, order))
     b = make_backend(backend, enc.variables)
-    enc.bind(b)
-    budget = Budget(b, max_nodes, time_limit, progress)
+    budget = Budget(b, max_nodes, time_limit, progress, start)
+
+    def check() -> None:
+        budget.tick("encoding", 0, image=False)
+    enc.bind(b, check)
     if reorder:
         b.keep_adjacent(zip(enc.current_vars, enc.next_vars))  # saturation walks each bit with its next copy
         b.configure_reordering(True)
-    return enc, Relations(model, enc, b), budget
+    return enc, Relations(model, enc, b, check), budget
 
 
 def synthesize(model: Problem | Efa, *, backend: str = "cudd", order: str = DEFAULT_ORDER,

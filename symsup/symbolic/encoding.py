@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 from symsup.model.efa import Const, Efa, Expr, VarRef, trunc_div, trunc_mod
 from symsup.symbolic.backend import Backend, Node
@@ -81,12 +81,14 @@ class Encoding:
         self.current_vars: tuple[str, ...] = tuple(n for i in self.order for n in self.components[i].current)
         self.next_vars: tuple[str, ...] = tuple(n for i in self.order for n in self.components[i].next)
         self.backend: Backend | None = None
+        self._check: Callable[[], None] = lambda: None
         self._codes: dict[tuple[int, int, bool], Node] = {}
         self._parts: dict[int, dict[int, Node]] = {}
 
-    def bind(self, backend: Backend) -> None:
-        """Attach the manager whose variables were declared from :attr:`variables`."""
-        self.backend = backend
+    def bind(self, backend: Backend, check: Callable[[], None] = lambda: None) -> None:
+        """Attach the manager whose variables were declared from :attr:`variables`; ``check`` (the budget) is
+        called between the value pairs of a binary operator in :meth:`partition`."""
+        self.backend, self._check = backend, check
         self._codes.clear()
         self._parts.clear()
 
@@ -198,12 +200,14 @@ class Encoding:
             f = _CMP[op]
             r = b.false
             for va, ua in parts[0].items():
+                self._check()
                 for vb, ub in parts[1].items():
                     if f(va, vb):
                         r = r | (ua & ub)
             return _bool(b, r)
         f = _ARITH[op]
         for va, ua in parts[0].items():
+            self._check()
             for vb, ub in parts[1].items():
                 both = ua & ub
                 if both != b.false:

@@ -35,15 +35,17 @@ FIXPOINT_ORDERS = ("ctrl-nb-reach", "nb-ctrl-reach", "reach-ctrl-nb-reach", "rea
 
 
 class Budget:
-    """Node and time limits checked between images; also the progress reporter and the statistics."""
+    """Node and time limits checked between images (and between the steps of building the relations); also the
+    progress reporter and the statistics.  The time counts from ``start`` (a ``time.perf_counter()`` reading,
+    default now)."""
 
     CHECK_EVERY = 0.05  # seconds between (table-scanning) node counts
     REPORT_EVERY = 1.0
 
     def __init__(self, b: Backend, max_nodes: int | None, time_limit: float | None,
-                 progress: Callable[[str], None] | None) -> None:
+                 progress: Callable[[str], None] | None, start: float | None = None) -> None:
         self.b, self.max_nodes, self.time_limit, self.progress = b, max_nodes, time_limit, progress
-        self.start = time.perf_counter()
+        self.start = time.perf_counter() if start is None else start
         self._next_check = self.start
         self._next_report = self.start + self.REPORT_EVERY
         self.images = 0

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from dataclasses import dataclass
+from typing import Callable
 
 from symsup.errors import InputError
 from symsup.model.efa import Efa, EfaAutomaton, conjuncts, support
@@ -73,22 +74,24 @@ class _Move:
 
 
 class Relations:
-    """T_σ per event, the clusters, and the initial, marked and bad-state BDDs of a model."""
+    """T_σ per event, the clusters, and the initial, marked and bad-state BDDs of a model; ``check`` (the
+    budget) is called between the steps of building them."""
 
-    def __init__(self, model: Efa, enc: Encoding, b: Backend) -> None:
+    def __init__(self, model: Efa, enc: Encoding, b: Backend, check: Callable[[], None] = lambda: None) -> None:
         self.model, self.enc, self.b = model, enc, b
-        check_determinism(model, enc, b)
+        check_determinism(model, enc, b, check)
         self.plant_invariants = [(support(c), enc.pred(c)) for c in conjuncts(model.plant_invariants)]
         self.events: dict[str, EventRelation] = {}
         for e, (name, controllable) in enumerate(model.events):
+            check()
             self.events[name] = self._event(e, name, controllable)
         self.valid = enc.valid()
         self.initial = self.valid & balanced(b, [enc.pred(c) for c in conjuncts(model.initial)
-                                                 + conjuncts(model.plant_invariants)], "and")
-        self.marked = balanced(b, [enc.pred(c) for c in conjuncts(model.marked)], "and")
-        bad = [~enc.pred(c) for c in conjuncts(model.requirement_invariants)]
-        self.bad = balanced(b, bad + [r.bad for r in self.events.values()], "or") & self.valid
-        self.clusters = self._cluster()
+                                                 + conjuncts(model.plant_invariants)], "and", check)
+        self.marked = balanced(b, [enc.pred(c) for c in conjuncts(model.marked)], "and", check)
+        bad = [~enc.pred(c) for c in conjuncts(model.requirement_invariants)] + [r.bad for r in self.events.values()]
+        self.bad = balanced(b, [u & self.valid for u in bad], "or", check)  # part by part: no pass over the union
+        self.clusters = self._cluster(check)
 
     # -- one event ---------------------------------------------------------------------------------------------
     def _event(self, e: int, name: str, controllable: bool) -> EventRelation:
@@ -211,7 +214,7 @@ class Relations:
         return u
 
     # -- clusters ------------------------------------------------------------------------------------------------
-    def _cluster(self) -> list[Cluster]:
+    def _cluster(self, check: Callable[[], None]) -> list[Cluster]:
         enc, b = self.enc, self.b
         groups: dict[tuple, list[EventRelation]] = defaultdict(list)
         for r in self.events.values():
@@ -219,9 +222,7 @@ class Relations:
                 groups[(r.written, r.support, r.controllable)].append(r)
         out = []
         for (written, supp, ctrl), rels in groups.items():
-            rel = b.false
-            for r in rels:
-                rel = rel | r.rel
+            rel = balanced(b, [r.rel for r in rels], "or", check)
             qcur = [n for i in written for n in enc.components[i].current]
             qnext = [n for i in written for n in enc.components[i].next]
             levels = [b.level(v) for i in supp for v in enc.components[i].current + enc.components[i].next] or [0]
@@ -230,15 +231,17 @@ class Relations:
         return out
 
 
-def balanced(b: Backend, nodes: list[Node], op: str) -> Node:
+def balanced(b: Backend, nodes: list[Node], op: str, check: Callable[[], None] = lambda: None) -> Node:
     """∧ (``op="and"``) or ∨ of ``nodes`` as a balanced tree: many local BDDs combine in O(total · log n)
-    instead of the O(n · total) of a left fold."""
+    instead of the O(n · total) of a left fold; ``check`` is called before each operation."""
     nodes = list(nodes)
     if not nodes:
         return b.true if op == "and" else b.false
     while len(nodes) > 1:
-        pairs = [(nodes[i] & nodes[i + 1]) if op == "and" else (nodes[i] | nodes[i + 1])
-                 for i in range(0, len(nodes) - 1, 2)]
+        pairs = []
+        for i in range(0, len(nodes) - 1, 2):
+            check()
+            pairs.append((nodes[i] & nodes[i + 1]) if op == "and" else (nodes[i] | nodes[i + 1]))
         nodes = pairs + ([nodes[-1]] if len(nodes) % 2 else [])
     return nodes[0]
 
@@ -249,9 +252,9 @@ def _owned(aut: EfaAutomaton) -> set[int]:
     return own | {e.havoc for e in aut.edges if e.havoc is not None}
 
 
-def check_determinism(model: Efa, enc: Encoding, b: Backend) -> None:
+def check_determinism(model: Efa, enc: Encoding, b: Backend, check: Callable[[], None] = lambda: None) -> None:
     """Reject automata with overlapping guards on edges for one controllable event from one location (data-based
-    synthesis does not support that nondeterminism)."""
+    synthesis does not support that nondeterminism); ``check`` is called before each pair of guards."""
     valid = None
     for aut in model.automata:
         by_key: dict[tuple[int, int], list] = defaultdict(list)
@@ -265,6 +268,7 @@ def check_determinism(model: Efa, enc: Encoding, b: Backend) -> None:
             guards = [enc.pred(e.guard) for e in edges]
             for i in range(len(guards)):
                 for j in range(i + 1, len(guards)):
+                    check()
                     if (guards[i] & guards[j] & valid) != b.false:
                         where = f", location {aut.locations[loc]!r}" if aut.locations[loc] else ""
                         raise InputError(f"unsupported: nondeterministic controllable event {model.events[ev][0]!r} "

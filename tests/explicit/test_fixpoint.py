@@ -74,10 +74,12 @@ class _CountingBudget(Budget):
         self.checks.append(during)
 
 
-def test_time_is_checked_once_per_pass_and_names_the_fixpoint():
+def test_time_is_checked_in_every_pass_and_names_the_phase():
     budget = _CountingBudget()
     supremal(_ladder(), budget=budget)
-    assert budget.checks == ["the supC fixpoint"] * 3
+    assert budget.checks.count("the supC fixpoint") == 3 and set(budget.checks) == {
+        "the supC fixpoint", "the supC fixpoint (nonblocking)", "the supC fixpoint (controllability)",
+        "the final reachability"}
     spent = Budget(time_limit=2.5)
     spent.deadline = time.monotonic() - 1.0
     with pytest.raises(BudgetExceeded) as info:
