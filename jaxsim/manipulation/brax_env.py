@@ -8,7 +8,7 @@ event with a physics command (:data:`jaxsim.manipulation.control.COMMANDS`) and 
 
 One env-step with event e (σ_e ∈ Σc or −1): the DES fires e, the physics runs e's controller one step, the
 detected events (:data:`jaxsim.manipulation.detect.CHANNELS`, all in Σu) are applied in channel order, a detection
-the plant forbids being a model mismatch counted once (as in :mod:`jaxsim.manipulation.rollout`).
+the plant forbids being a model mismatch counted once (:func:`jaxsim.scenarios.base.apply_detections`).
 
 - **Observation** (float32): object pose (x, y, θ − θ*) and velocity, finger positions and velocities (4 × 2
   each), contact normal and tangential forces f_n, f_t (4 each), one-hot q_c per DES component, then the
@@ -19,7 +19,7 @@ the plant forbids being a model mismatch counted once (as in :mod:`jaxsim.manipu
   command and the accepted detections), ``commanded`` (a controllable event was fired), ``detections`` (of model
   events), ``resynchronised`` (echoes of refused detections dropped), ``reached`` (the orientation goal level),
   ``completed`` (reached and the DES marked), ``penetration`` (the deepest finger-object penetration, m),
-  ``spec_violations`` (float[C]: the violations of each specification component this step).
+  ``violations:NAME`` for each specification component NAME (its violations this step).
 
 The controller, detection levels, pending refusals and DES state are kept in ``state.info``; they are
 re-initialised at the start of every episode, recognised by the pipeline's clock being 0
@@ -66,6 +66,8 @@ def event_map(comps: Components) -> EventMap:
 METRICS = ("violations", "mismatches", "reoriented", "fired", "commanded", "detections", "resynchronised",
            "reached", "completed", "penetration")
 """Per-step metrics (module docstring)."""
+SPEC_METRIC = "violations:"
+"""Prefix of the per-specification violation metrics (``violations:RELOC_4``): Brax's wrappers take scalars."""
 
 
 class Env(EventEnv):
@@ -81,6 +83,8 @@ class Env(EventEnv):
         self.action_events = jnp.asarray(np.flatnonzero(ctrl), jnp.int32)
         self.idle = True
         self.event_names = tuple(comps.events)
+        self.component_names = tuple(comps.names)
+        self._specs = tuple(int(c) for c in np.flatnonzero(~np.asarray(comps.plant)))
         self.sizes = np.asarray(comps.sizes, np.int64)
         self._offsets = jnp.asarray(np.concatenate([[0], np.cumsum(self.sizes)[:-1]]), jnp.int32)
         self.progress_scale = float(progress_scale)
@@ -115,7 +119,8 @@ class Env(EventEnv):
                                 self.plant_mask(tables, q).astype(jnp.float32)]).astype(jnp.float32)
 
     def _episode_info(self, ps, tables: DESTables) -> dict:
-        return {"ctrl": control.init(ps.q[2]), "levels": detect.init_levels(), "contact": contacts.decode(ps),
+        return {"ctrl": control.init(ps.q[2]), "levels": detect.init_levels(ps.q[2]),
+                "contact": contacts.decode(ps, self.params),
                 "pending": jnp.zeros(len(CHANNELS), bool), "des": des.init(tables),
                 "detected": jnp.zeros(len(CHANNELS), bool)}
 
@@ -126,7 +131,8 @@ class Env(EventEnv):
         return State(pipeline_state=s.pipeline_state,
                      obs=self.observe(self.tables, s.pipeline_state, info["contact"], info["des"].q), reward=z,
                      done=z, metrics={**{k: z for k in METRICS},
-                                      "spec_violations": jnp.zeros(len(self.sizes), jnp.float32)}, info=info)
+                                      **{f"{SPEC_METRIC}{self.component_names[c]}": z for c in self._specs}},
+                     info=info)
 
     def begin(self, state: State, tables: DESTables) -> State:
         fresh = is_fresh(state.pipeline_state.time)
@@ -157,8 +163,9 @@ class Env(EventEnv):
                    "reoriented": reoriented, "fired": fired, "commanded": event >= 0, "detections": jnp.sum(det),
                    "resynchronised": resynced, "reached": s.levels.goal,
                    "completed": s.levels.goal & des.is_marked(t, d),
-                   "penetration": jnp.maximum(-jnp.min(s.contact.dist), 0.0),
-                   "spec_violations": des.violated(t, d0, event) + detected_hits}
+                   "penetration": jnp.maximum(-jnp.min(s.contact.dist), 0.0)}
+        per_spec = des.violated(t, d0, event) + detected_hits
+        metrics.update({f"{SPEC_METRIC}{self.component_names[c]}": per_spec[c] for c in self._specs})
         metrics = {k: jnp.asarray(v, jnp.float32) for k, v in metrics.items()}
         info = dict(info, ctrl=s.ctrl, levels=s.levels, contact=s.contact, pending=pending, des=d,
                     detected=s.detected)
@@ -193,7 +200,8 @@ class Outcome:
     violations, model mismatches (each disagreement with the physics once), detections (of model events),
     resynchronised detections (dropped echoes of refused ones), blocked (ever: nothing the loop allows in a state
     that is not marked), steps until done (reached and marked; −1: never), commands issued and how many followed
-    the supervisor's paths (``guided``), the deepest finger-object penetration (m)."""
+    the supervisor's paths (``guided``), the deepest finger-object penetration (m), the violations of each
+    specification (name → int[n])."""
 
     reached: np.ndarray
     violations: np.ndarray
@@ -205,6 +213,7 @@ class Outcome:
     commands: np.ndarray
     guided: np.ndarray
     penetration: np.ndarray
+    spec_violations: dict[str, np.ndarray]
 
     @classmethod
     def of(cls, totals, n: int | None = None) -> "Outcome":
@@ -214,7 +223,8 @@ class Outcome:
         return cls(reached=t.maxes["reached"] > 0, violations=count("violations"), mismatches=count("mismatches"),
                    detections=count("detections"), resynced=count("resynchronised"), blocked=t.maxes["blocked"] > 0,
                    steps=t.firsts["completed"], commands=count("commanded"), guided=count("guided"),
-                   penetration=t.maxes["penetration"])
+                   penetration=t.maxes["penetration"],
+                   spec_violations={k[len(SPEC_METRIC):]: count(k) for k in t.sums if k.startswith(SPEC_METRIC)})
 
 
 def make_env(**kwargs) -> tuple[Env, DESTables]:

@@ -5,7 +5,14 @@ pyramidal friction: condim 3 gives 4 rows of ``efc_force`` at ``efc_address`` (p
 Decoded in the contact frame (rows of ``frame``: normal from geom1 to geom2, tangents t1, t2):
 f_n = Σ p, f_t1 = (p0 − p1) μ, f_t2 = (p2 − p3) μ. The in-plane tangential force is the projection of
 f_t1 t1 + f_t2 t2 onto ẑ × n (the tangent frame rows are not always ordered the same way). Slots with
-``dist > 0`` are not in contact and report zero force.
+MJX ``dist > 0`` are not in contact and report zero force.
+
+The distance is not MJX's: its sphere-box collider reports ``dist = 1.0`` (a sentinel) whenever the finger is
+off the surface, so a gap of 1 mm and one of 10 cm look the same. :func:`surface` computes the true signed
+finger-box distance from the poses instead (the sphere centre against the box's rectangle in the object frame,
+minus the finger radius: exact for the box, equal to MJX's ``dist`` in contact), so the contact-break hysteresis
+(``Params.break_dist``) sees the real gap. ``v_t`` is the finger's sliding velocity over the object's surface
+(the finger's velocity less that of the surface point under it, along ẑ × n): the slip detector's motion test.
 """
 from __future__ import annotations
 
@@ -14,21 +21,47 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
+from jaxsim.manipulation.model import N_AGENTS, Params
+
 
 @jax.tree_util.register_dataclass
 @dataclasses.dataclass(frozen=True)
 class Contacts:
-    """Per finger: dist, position (xy), inward normal on the object (xy, unit), f_n ≥ 0 and signed in-plane f_t."""
+    """Per finger: signed surface distance (geometric, :func:`surface`), contact position (xy), inward normal on
+    the object (xy, unit), f_n ≥ 0, signed in-plane f_t and the finger's sliding velocity v_t over the surface."""
 
-    dist: jax.Array      # float[4]
+    dist: jax.Array      # float[4]: m, < 0 penetrating
     pos: jax.Array       # float[4, 2]
     normal: jax.Array    # float[4, 2]
     f_n: jax.Array       # float[4]
     f_t: jax.Array       # float[4]: along ẑ × normal
+    v_t: jax.Array = dataclasses.field(default_factory=lambda: jnp.zeros(N_AGENTS, jnp.float32))  # m/s, ẑ × n
 
 
-def decode(pipeline_state) -> Contacts:
-    """Contact geometry and forces of the four finger-object slots."""
+def surface(obj: jax.Array, fingers: jax.Array, p: Params):
+    """Signed distance of each finger sphere to the box (float[4], m), the closest surface point (float[4, 2],
+    world) and the box's outward normal there (float[4, 2], unit); object pose ``obj`` = (x, y, θ), finger
+    centres ``fingers`` float[4, 2]. Exact for the box: the centre's signed distance to the rectangle
+    [−a, a]² in the object frame (outside: to the nearest point of its boundary, corners included; inside:
+    minus the depth below the nearest face) less the finger radius."""
+    c, s = jnp.cos(obj[2]), jnp.sin(obj[2])
+    d = fingers - obj[:2]
+    local = jnp.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)   # R(−θ) d
+    q = jnp.abs(local) - p.half_size
+    qp = jnp.maximum(q, 0.0)
+    out = jnp.sqrt(jnp.maximum(jnp.sum(qp ** 2, axis=1), 1e-30))
+    outside = jnp.any(q > 0, axis=1)
+    sdf = jnp.where(outside, out, jnp.max(q, axis=1))
+    sign = jnp.where(local >= 0, 1.0, -1.0)
+    face = jnp.where((q[:, 0] >= q[:, 1])[:, None], jnp.array([1.0, 0.0]), jnp.array([0.0, 1.0]))
+    n_local = jnp.where(outside[:, None], qp / out[:, None], face) * sign
+    point_local = local - n_local * sdf[:, None]
+    rot = jnp.array([[c, -s], [s, c]])
+    return sdf - p.finger_radius, obj[:2] + point_local @ rot.T, n_local @ rot.T
+
+
+def decode(pipeline_state, p: Params = Params()) -> Contacts:
+    """Contact geometry, forces and sliding velocities of the four finger-object slots."""
     data = pipeline_state._impl if hasattr(pipeline_state, "_impl") else pipeline_state
     con = data.contact
     frame = con.frame.reshape(-1, 3, 3)
@@ -43,5 +76,11 @@ def decode(pipeline_state) -> Contacts:
     t = jnp.stack([-n[:, 1], n[:, 0]], axis=1)
     touching = con.dist <= 0
     f_t = jnp.sum(f_tan[:, :2] * t, axis=1)
-    return Contacts(dist=con.dist, pos=con.pos[:, :2], normal=n,
-                    f_n=jnp.where(touching, f_n, 0.0), f_t=jnp.where(touching, f_t, 0.0))
+    qpos, qvel = pipeline_state.qpos, pipeline_state.qvel
+    obj, fingers = qpos[:3], qpos[3:3 + 2 * N_AGENTS].reshape(-1, 2)
+    dist, point, _ = surface(obj, fingers, p)
+    r = point - obj[:2]
+    v_surface = qvel[:2] + qvel[2] * jnp.stack([-r[:, 1], r[:, 0]], axis=1)      # v_o + ω ẑ × r
+    v_t = jnp.sum((qvel[3:3 + 2 * N_AGENTS].reshape(-1, 2) - v_surface) * t, axis=1)
+    return Contacts(dist=dist, pos=con.pos[:, :2], normal=n,
+                    f_n=jnp.where(touching, f_n, 0.0), f_t=jnp.where(touching, f_t, 0.0), v_t=v_t)

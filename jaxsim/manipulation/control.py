@@ -10,8 +10,9 @@ again, or retract_i).
 
 Holding fingers grip their slots on the object posed at the reference orientation θ_ref (so the grasp resists
 turning away from it); ``rotate`` ramps θ_ref at ``rotate_rate`` (at most ``max_lead`` ahead of the object: the
-fingers carry it round) until the object reaches the goal, a holding finger hits its workspace limit or force
-closure is lost;
+fingers carry it round) up to the goal orientation (the reference stops there, so the object comes to rest at the
+goal instead of overshooting it: ``reoriented`` needs it at rest), until the object reaches the goal, a holding
+finger hits its workspace limit or force closure is lost;
 ``adjust_grasp`` stops rotating, resets θ_ref to the object's orientation (no tangential load) and squeezes 1.5×
 for ``adjust_steps`` so the contact forces come back inside the friction cones. Set-points are clipped to each
 agent's workspace ring.
@@ -118,8 +119,8 @@ def setpoints(c: Controller, obj: jax.Array, p: Params):
 def advance(c: Controller, touching: jax.Array, misaligned: jax.Array, closure: jax.Array, fingers: jax.Array,
             target: jax.Array, clipped: jax.Array, theta: jax.Array, p: Params):
     """Mode changes after a physics step (legs end at their set-points ``target``; a misaligned approach or
-    return blocks), θ_ref ramp (rotation stops at the goal, at a workspace limit and when force closure is
-    lost); also which agents just finished a relocation (bool[4])."""
+    return blocks), θ_ref ramp (at most to the goal angle; rotation stops at the goal, at a workspace limit and
+    when force closure is lost); also which agents just finished a relocation (bool[4])."""
     m = c.mode
     near = jnp.linalg.norm(fingers - target, axis=1) < 0.005
     relocated = (m == RETURN) & touching & ~misaligned
@@ -128,7 +129,7 @@ def advance(c: Controller, touching: jax.Array, misaligned: jax.Array, closure: 
                       [BLOCKED, HOLD, HOLD, APPROACH, HOME, MOVE, RETURN], m)
     slot = jnp.where((m == LEAVE) & (mode == MOVE), 1 - c.slot, c.slot)
     rotating = c.rotating & closure & ~jnp.any(clipped & (mode == HOLD)) & (theta < p.goal_angle)
-    ramp = jnp.minimum(c.theta_ref + p.rotate_rate * p.timestep, theta + p.max_lead)
+    ramp = jnp.minimum(jnp.minimum(c.theta_ref + p.rotate_rate * p.timestep, theta + p.max_lead), p.goal_angle)
     return Controller(mode=mode.astype(jnp.int32), slot=slot.astype(jnp.int32),
                       theta_ref=jnp.where(rotating, jnp.maximum(ramp, c.theta_ref), c.theta_ref),
                       rotating=rotating, adjust=jnp.maximum(c.adjust - 1, 0)), relocated

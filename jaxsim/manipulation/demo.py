@@ -33,6 +33,17 @@ from symsup.io.atomic import write_text_atomic
 from symsup.supervisor import Supervisor
 
 
+def per_spec(supervised, unsupervised, order: tuple[str, ...]) -> dict[str, dict[str, int]]:
+    """Per specification (in the model's ``order``): its violations and the environments violating it, in both
+    runs."""
+    out = {}
+    for name in (n for n in order if n in supervised.spec_violations):
+        su, un = supervised.spec_violations[name], unsupervised.spec_violations[name]
+        out[name] = {"supervised_violations": int(su.sum()), "supervised_envs_violating": int((su > 0).sum()),
+                     "unsupervised_violations": int(un.sum()), "unsupervised_envs_violating": int((un > 0).sum())}
+    return out
+
+
 def segment_count(steps: int, most: int) -> int:
     """The number of rollout segments: the largest divisor of ``steps`` that is at most ``most``."""
     return max(d for d in range(1, max(1, min(most, steps)) + 1) if steps % d == 0)
@@ -182,7 +193,8 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         guided_commands=int(ms.guided.sum()), supervised_env_steps=n_envs * steps,
         blocked=int(ms.blocked.sum()), unsupervised_blocked=int(mu.blocked.sum()),
         completed_rate=float((ms.steps > 0).mean()), unsupervised_completed_rate=float((mu.steps > 0).mean()),
-        device=str(jax.devices()[0].platform), devices=len(jax.devices()))
+        device=str(jax.devices()[0].platform), devices=len(jax.devices()),
+        per_spec=per_spec(ms, mu, comps.names))
     table = Table(title="manipulation demo: supervised vs unsupervised (same seeds, same policy)")
     for col in ("", "supervised", "unsupervised"):
         table.add_column(col)
@@ -198,6 +210,13 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     table.add_row("done (reached, released)", f"{summary['completed_rate']:.1%}",
                   f"{summary['unsupervised_completed_rate']:.1%}")
     out.print(table)
+    spec_table = Table(title="violations per specification (unsupervised; supervised: always 0)")
+    for col in ("specification", "violations", "envs", "supervised"):
+        spec_table.add_column(col, justify="left" if col == "specification" else "right")
+    for name, row in summary["per_spec"].items():
+        spec_table.add_row(name, str(row["unsupervised_violations"]), str(row["unsupervised_envs_violating"]),
+                           str(row["supervised_violations"]))
+    out.print(spec_table)
     out.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs; compile "
               f"{summary['compile_seconds']:.1f} s")
     if plot_dir:

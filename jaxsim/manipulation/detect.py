@@ -1,14 +1,25 @@
 """Uncontrollable events detected from the physics each step, as rising edges of boolean levels.
 
-Levels (:class:`Levels`): touching(i) (hysteresis: on when dist ≤ 0 and f_n > ``touch_force``, off when dist >
-``break_dist``; a retracting finger only loses contact: a touch while it turns back, e.g. when retract races the
-contact in one step, is part of the commanded retraction), force closure of the touching contacts
-(:func:`jaxsim.manipulation.grasp.force_closure` with the model's μ) over the contacts the plant model counts
-(:func:`grasping`: not those of a relocating, blocked or free finger), unstable contact (some touching contact has
-f_t² > μ² f_n² for ``slip_steps`` steps in a row: impacts are transient), workspace(i) (agent i's desired set-point
-lies outside its ring while holding; latched while it holds, so the limit is reported once per grasp), misaligned(i)
-(before contact, the angle between agent i's push direction b_i → slot and the inward surface normal exceeds
-``misalign_angle``), goal (orientation within ``goal_tol`` of the target, in force closure; latched: reported once).
+Levels (:class:`Levels`): touching(i) (hysteresis on the true finger-box surface distance
+:func:`jaxsim.manipulation.contacts.surface`, not MJX's ``dist``, which is a 1.0 sentinel off the surface: on
+when dist ≤ 0 and f_n > ``touch_force``, off when dist > ``break_dist``; a retracting finger only loses contact:
+a touch while it turns back, e.g. when retract races the contact in one step, is part of the commanded
+retraction; so does a blocked one: a finger found misaligned just before it touches may still hit the surface
+while it backs off to its stand-off, and the plant model has no contact_made_i in Misaligned), force closure of
+the touching contacts (:func:`jaxsim.manipulation.grasp.force_closure` with the model's μ ``mu_model``) over the
+contacts the plant model counts (:func:`grasping`: not those of a relocating, blocked or free finger), unstable
+contact (a contact of a finger that holds, mode HOLD and still touching, slides: its force is at the edge of the
+physical friction cone, f_t² ≥ (``slip_ratio`` · ``friction``)² f_n², and the finger moves over the surface
+faster than ``slip_speed``, for ``slip_steps`` steps in a row; impacts are transient, retracting and relocating
+fingers slide by command, and a ratio inside the physical cone does not slip whatever the model's μ),
+workspace(i) (agent i's desired set-point lies outside its ring while it holds, judged after this step's contact
+update: a finger that loses contact in this step does not report it; latched while it holds, so the limit is
+reported once per grasp), misaligned(i) (before contact, the angle between agent i's push direction b_i → slot
+and the inward surface normal exceeds ``misalign_angle``), goal (orientation within ``goal_tol`` of the target,
+in force closure and at rest: |ω| < ``rest_omega`` for ``rest_steps`` steps in a row, so it does not fire while
+the object still turns; ω is the orientation's change over the step divided by ``timestep``, which is MJX's
+hinge velocity exactly under its semi-implicit Euler step with one physics step per environment step, as the
+environment runs; latched: reported once).
 Detected events (:data:`CHANNELS`) are the rising edges of these levels (contact_break_i and no_force_closure:
 falling edges of touching(i) and closure), restricted to where the controllers' abstraction defines them: contact
 edges of an agent that is relocating are part of the commanded relocation (its end is relocated_i), misalignment is
@@ -46,33 +57,41 @@ class Levels:
     workspace: jax.Array    # bool[4]
     misaligned: jax.Array   # bool[4]
     goal: jax.Array         # bool
+    theta: jax.Array = dataclasses.field(default_factory=lambda: jnp.float32(0))  # last step's orientation
+    rest_steps: jax.Array = dataclasses.field(default_factory=lambda: jnp.int32(0))  # consecutive steps at rest
 
 
-def init_levels() -> Levels:
+def init_levels(theta: jax.Array | float = 0.0) -> Levels:
+    """All levels low, the object at orientation ``theta`` (at rest)."""
     f4 = jnp.zeros(N_AGENTS, bool)
     return Levels(touching=f4, closure=jnp.array(False), unstable=jnp.array(False),
-                  slip_steps=jnp.array(0, jnp.int32), workspace=f4,
-                  misaligned=f4, goal=jnp.array(False))
+                  slip_steps=jnp.array(0, jnp.int32), workspace=f4, misaligned=f4, goal=jnp.array(False),
+                  theta=jnp.asarray(theta, jnp.float32), rest_steps=jnp.int32(0))
 
 
 def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller,
            clipped: jax.Array, p: Params) -> Levels:
     """The detection levels after a physics step."""
-    rise = (con.dist <= 0) & (con.f_n > p.touch_force) & (ctrl.mode != control.RETRACT)
-    touching = jnp.where(prev.touching, con.dist <= p.break_dist, rise)
-    outside = jnp.any(touching & (con.f_t ** 2 > p.mu_model ** 2 * con.f_n ** 2) & (con.f_n > p.touch_force))
-    slip_steps = jnp.where(outside, prev.slip_steps + 1, 0).astype(jnp.int32)
     mode = ctrl.mode
+    rise = (con.dist <= 0) & (con.f_n > p.touch_force) & (mode != control.RETRACT) & (mode != control.BLOCKED)
+    touching = jnp.where(prev.touching, con.dist <= p.break_dist, rise)
+    holding = (mode == control.HOLD) & touching     # holds after this step (control.advance: HOLD & ~touching
+    #                                                 → APPROACH); not approaching, retracting or relocating
+    at_edge = con.f_t ** 2 >= (p.slip_ratio * p.friction) ** 2 * con.f_n ** 2
+    sliding = jnp.abs(con.v_t) > p.slip_speed
+    slipping = jnp.any(holding & (con.f_n > p.touch_force) & at_edge & sliding)
+    slip_steps = jnp.where(slipping, prev.slip_steps + 1, 0).astype(jnp.int32)
     pushing = (mode == control.APPROACH) | (mode == control.RETURN)
     misaligned = pushing & ~touching & (control.misalignment(obj, ctrl.slot, p) > p.misalign_angle)
     counted = touching & grasping(mode, misaligned)
     closure = grasp.force_closure(con.pos, con.normal, counted, obj[:2], p.mu_model, p.half_size, p.fc_margin)
     closure = closure & (jnp.sum(counted) >= p.min_closure_contacts)
-    goal = prev.goal | (closure & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol))
-    hold = mode == control.HOLD
+    omega = (obj[2] - prev.theta) / p.timestep
+    rest_steps = jnp.where(jnp.abs(omega) < p.rest_omega, prev.rest_steps + 1, 0).astype(jnp.int32)
+    goal = prev.goal | (closure & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol) & (rest_steps >= p.rest_steps))
     return Levels(touching=touching, closure=closure, unstable=slip_steps >= p.slip_steps, slip_steps=slip_steps,
-                  workspace=hold & (clipped | prev.workspace),
-                  misaligned=misaligned, goal=goal)
+                  workspace=holding & (clipped | prev.workspace),
+                  misaligned=misaligned, goal=goal, theta=jnp.asarray(obj[2], jnp.float32), rest_steps=rest_steps)
 
 
 def grasping(mode: jax.Array, misaligned: jax.Array) -> jax.Array:

@@ -41,9 +41,9 @@ class ManipulationEnv(PipelineEnv):
         noise = jax.random.uniform(rng, (3,), minval=-1.0, maxval=1.0) * jnp.array([0.005, 0.005, 0.05])
         q = jnp.concatenate([noise, jnp.asarray(model.homes(self.params)).reshape(-1)])
         ps = self.pipeline_init(q, jnp.zeros_like(q), ctrl=q[3:])
-        lv = detect.init_levels()
+        lv = detect.init_levels(noise[2])
         return State(pipeline_state=ps, ctrl=control.init(noise[2]), levels=lv,
-                     detected=jnp.zeros(len(detect.CHANNELS), bool), contact=contacts.decode(ps))
+                     detected=jnp.zeros(len(detect.CHANNELS), bool), contact=contacts.decode(ps, self.params))
 
     def step(self, state: State, cmd: jax.Array) -> State:
         p = self.params
@@ -54,7 +54,7 @@ class ManipulationEnv(PipelineEnv):
                                    slip_steps=state.levels.slip_steps * keep)
         target, clipped = control.setpoints(ctrl, q[:3], p)
         ps = self.pipeline_step(state.pipeline_state, target.reshape(-1))
-        con = contacts.decode(ps)
+        con = contacts.decode(ps, p)
         obj, fingers = ps.q[:3], ps.q[3:].reshape(-1, 2)
         lv = detect.levels(prev, con, obj, ctrl, clipped, p)
         relocating = (ctrl.mode == control.LEAVE) | (ctrl.mode == control.MOVE) | (ctrl.mode == control.RETURN)

@@ -28,8 +28,14 @@ class Params:
     object_mass: float = 0.5
     object_damping: float = 20.0    # slide joints, N·s/m (no floor contact)
     object_rot_damping: float = 0.05 # hinge, N·m·s/rad
-    friction: float = 0.8           # physical μ of the finger-object pair
-    mu_model: float = 0.5           # μ the grasp model assumes (friction cones for closure and stability)
+    friction: float = 0.8           # physical μ of the finger-object pair (the slip detector's cone)
+    mu_model: float = 0.5           # μ the grasp model assumes for force closure (conservative: closure with
+                                    # the narrower cones holds with the real ones too)
+    contact_solref: tuple[float, float] = (0.01, 1.0)   # finger-object pair: time constant 2 × timestep (the
+                                    # least MuJoCo accepts; it clamps smaller ones) and damping ratio; MuJoCo's
+                                    # default 0.02 s let the grip sink the fingers up to 3.5 mm (docs)
+    contact_solimp: tuple[float, ...] = (0.95, 0.95, 0.001, 0.5, 2.0)  # impedance 0.95 at any depth (default
+                                    # 0.9 → 0.95 over 1 mm); 0.99 makes CG's 10 iterations chatter
     kp: float = 200.0               # finger position servo gain, N/m
     kv: float = 5.0
     force_limit: float = 5.0        # actuator force range, N
@@ -53,8 +59,12 @@ class Params:
     goal_tol: float = 0.05
     misalign_angle: float = 0.8     # rad: max angle between the agent's push direction and the surface normal
     touch_force: float = 0.05       # N: contact-made threshold on f_n
+    slip_ratio: float = 0.95        # a holding contact with |f_t| ≥ slip_ratio · friction · f_n: at the cone's edge
+    slip_speed: float = 0.01        # m/s: ... and slides if the finger moves over the surface faster than this
     slip_steps: int = 3             # unstable contact must persist this many steps
-    break_dist: float = 0.002       # m: contact-break threshold on dist (hysteresis)
+    break_dist: float = 0.002       # m: contact-break threshold on the surface distance (hysteresis)
+    rest_omega: float = 0.05        # rad/s: the object is at rest below this |ω| ...
+    rest_steps: int = 5             # ... for this many steps in a row (reoriented needs it at rest)
     fc_margin: float = 1e-3         # force-closure margin on normalised wrenches
     min_closure_contacts: int = 3
     adjust_steps: int = 20
@@ -95,7 +105,9 @@ def mjcf_xml(p: Params) -> str:
             f'<joint name="f{i}_x" type="slide" axis="1 0 0" damping="1"/>'
             f'<joint name="f{i}_y" type="slide" axis="0 1 0" damping="1"/>'
             f'<geom name="finger{i}" type="sphere" size="{p.finger_radius}" mass="0.05"/></body>')
-        pairs.append(f'<pair geom1="finger{i}" geom2="object" condim="3" friction="{p.friction} {p.friction}"/>')
+        solref, solimp = " ".join(map(str, p.contact_solref)), " ".join(map(str, p.contact_solimp))
+        pairs.append(f'<pair geom1="finger{i}" geom2="object" condim="3" friction="{p.friction} {p.friction}" '
+                     f'solref="{solref}" solimp="{solimp}"/>')
         for ax in "xy":
             acts.append(f'<position joint="f{i}_{ax}" kp="{p.kp}" kv="{p.kv}" forcelimited="true" '
                         f'forcerange="{-p.force_limit} {p.force_limit}"/>')

@@ -62,6 +62,11 @@ def test_supervised_has_no_violations_unsupervised_does(loop):
     assert f._cache_size() == traced == 1 and rollout._build.cache_info().currsize == builds + 1
     for m in out.values():
         assert m.resynced.sum() <= m.mismatches.sum() <= m.detections.sum() and m.detections.min() > 0
+        # each violation is some specification's: per environment, the per-specification counts cover the total
+        specs = [n for n, plant in zip(fingers.components.names, np.asarray(fingers.tables.plant)) if not plant]
+        assert sorted(m.spec_violations) == sorted(specs)
+        per_env = sum(m.spec_violations.values())
+        assert ((per_env > 0) == (m.violations > 0)).all() and (per_env >= m.violations).all()
 
 
 _SHARDED = textwrap.dedent("""
