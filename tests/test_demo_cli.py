@@ -189,3 +189,5 @@ def test_simulation_json_timings_are_the_printed_ones(simulated):
                 "plots", "wall_seconds"):
         assert key in s, key
     assert s["wall_seconds"] >= s["compile_seconds"]
+    assert list(s["per_spec"]) == ["ORDER_1", "ORDER_2", "ORDER_3", "RELOC_4", "ADJUST", "ROTATE_FC"]
+    assert all(row["supervised_violations"] == 0 for row in s["per_spec"].values())
