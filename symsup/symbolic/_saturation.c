@@ -13,6 +13,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 typedef struct DdManager DdManager;
 typedef struct DdNode DdNode;
@@ -115,6 +116,7 @@ typedef struct {
     Memo sat, prod;
     long long fires;
     PyObject *tick;
+    double last_tick;           /* CLOCK_MONOTONIC seconds of the last report to the budget */
     int failed;                 /* 1: a Python exception is set; 2: CUDD returned NULL */
 } Sat;
 
@@ -162,6 +164,24 @@ static int writes(Sat *S, int k, int s) {
 }
 
 /* r referenced and consumed */
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Report to the budget (progress, time and node limits) every 1,024 firings, and at least every 50 ms: a
+ * firing can be slow on large BDDs, and the time limit is only as fine as these reports (the clock is read
+ * every 16 firings). */
+static int due(Sat *S) {
+    if ((S->fires & 1023) == 0) { S->last_tick = now(); return 1; }
+    if ((S->fires & 15) != 0) return 0;
+    double t = now();
+    if (t - S->last_tick < 0.05) return 0;
+    S->last_tick = t;
+    return 1;
+}
+
 static DdNode *fire(Sat *S, DdNode *r, DdNode *c, int p) {
     int n = S->nat[p];
     DdNode **seen = calloc(n ? n : 1, sizeof(DdNode *));
@@ -173,7 +193,7 @@ static DdNode *fire(Sat *S, DdNode *r, DdNode *c, int p) {
             if (seen[i] == r) continue;
             int k = S->at[p][i];
             S->fires++;
-            if (S->tick && (S->fires & 1023) == 0) {
+            if (S->tick && due(S)) {
                 PyObject *res = PyObject_CallFunction(S->tick, "L", S->fires);
                 if (!res) { S->failed = 1; c_deref(S->m, r); r = NULL; break; }
                 Py_DECREF(res);
@@ -362,6 +382,7 @@ static PyObject *py_fixpoint(PyObject *self, PyObject *args) {
     S.one = c_one(S.m); S.zero = c_zero(S.m);
     S.forward = forward;
     S.tick = tick == Py_None ? NULL : tick;
+    S.last_tick = now();
     PyObject *result = NULL;
     int P = 0, n2 = 0, n3 = 0;
     S.cur_index = int_list(cur_o, &P);
