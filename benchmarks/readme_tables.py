@@ -147,8 +147,8 @@ def demo(data: dict, bench: dict | None) -> str:
     runs = data["runs"]
     w = runs["warm"]["summary"]
     pct = lambda x: f"{100 * x:.1f}%"  # noqa: E731
-    lines = [f"From `benchmarks/results/demo.json` (`python benchmarks/demo.py --baseline "
-             f"{runs.get('baseline', {}).get('commit', '–')}`; {machine_line(data['machine'])}); the table is the "
+    command = "python benchmarks/demo.py" + (f" --baseline {runs['baseline']['commit']}" if "baseline" in runs else "")
+    lines = [f"From `benchmarks/results/demo.json` (`{command}`; {machine_line(data['machine'])}); the table is the "
              f"warm run of `{runs['warm']['command'].split(' --json')[0]}` ({w['n_envs']:,} environments × "
              f"{w['steps']} steps, the same seeds and policy both ways):", "",
              "| | supervised | unsupervised |", "|---|---:|---:|",
