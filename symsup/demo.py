@@ -19,28 +19,19 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 import time
 from collections import Counter
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import symsup
-from symsup.errors import InputError, SymsupError
-from symsup.io.atomic import check_writable, write_text_atomic
+from symsup.errors import SymsupError
+from symsup.examples.bundled import load_manipulation
+from symsup.io.atomic import check_directory, check_writable, write_text_atomic
 from symsup.model.problem import Problem
 from symsup.supervisor import Supervisor
 
 if TYPE_CHECKING:
     from rich.console import Console
-
-
-def load_problem(agents: int) -> Problem:
-    if agents == 4:
-        from symsup.examples.bundled import load_manipulation4
-        return load_manipulation4()
-    from symsup.examples.manipulation import manipulation_problem
-    return manipulation_problem(agents)
 
 
 def synthesize(problem: Problem, method: str, console: "Console") -> Supervisor:
@@ -63,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     check_outputs(args)
     console = Console(stderr=True)
     out = Console()
-    problem = load_problem(args.agents)
+    problem = load_manipulation(args.agents)
     t0 = time.perf_counter()
     sup = synthesize(problem, args.method, console)
     seconds = time.perf_counter() - t0
@@ -121,35 +112,12 @@ def simulates(args: argparse.Namespace) -> bool:
     return not args.no_sim and args.agents == SIMULATED_AGENTS
 
 
-def _probe_writable(directory: Path) -> str | None:
-    """None if a file can be created in ``directory`` (tried, as the atomic write will), else the reason."""
-    try:
-        with tempfile.TemporaryFile(dir=directory):
-            return None
-    except OSError as exc:
-        return exc.strerror or str(exc)
-
-
-def check_output_dir(path: str, option: str = "--out-dir") -> None:
-    """Raise :class:`InputError` unless the directory ``path`` exists and takes new files, or can be created
-    (its nearest existing ancestor is a directory that takes new entries)."""
-    p = Path(path)
-    while not os.path.lexists(p) and p != p.parent:
-        p = p.parent
-    if not p.is_dir():
-        raise InputError(f"{option} {path}: {p} is not a directory")
-    reason = _probe_writable(p)
-    if reason:
-        raise InputError(f"{option} {path}: cannot {'write in' if p == Path(path) else 'create it in'} {p}: "
-                         f"{reason}")
-
-
 def check_outputs(args: argparse.Namespace) -> None:
     """Check ``--json`` and (when simulating) ``--out-dir`` before any work, so that a bad path costs nothing."""
     if args.json:
         check_writable(args.json)
     if simulates(args) and args.out_dir:
-        check_output_dir(args.out_dir)
+        check_directory(args.out_dir, "--out-dir")
 
 
 def _int_at_least(low: int, what: str, high: int | None = None) -> Any:

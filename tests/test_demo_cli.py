@@ -129,7 +129,7 @@ def test_run_demo_json_is_written_atomically(tmp_path):
 # --- 3. streams ---------------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("module", ["jaxsim.rollout", "jaxsim.shield", "jaxsim.des.env",
-                                    "jaxsim.manipulation.brax_env"])
+                                    "jaxsim.manipulation.brax_env", "jaxsim.manipulation.env"])
 def test_mujoco_warp_import_noise_is_dropped(module):
     """Importing a module that imports Brax (and so mujoco.mjx) first prints nothing on stdout."""
     r = subprocess.run([sys.executable, "-c", f"import {module}"], capture_output=True, text=True, timeout=300)

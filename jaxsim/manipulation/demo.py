@@ -20,7 +20,6 @@ import json
 import os
 import platform
 import subprocess
-import sys
 import time
 from typing import Any
 
@@ -100,8 +99,8 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         from symsup.io.atomic import check_writable
         check_writable(json_path)
     if plot_dir:
-        from symsup.demo import check_output_dir
-        check_output_dir(plot_dir, "plot_dir")
+        from symsup.io.atomic import check_directory
+        check_directory(plot_dir, "plot_dir")
     from jaxsim._quiet import import_mujoco_mjx
     import_mujoco_mjx()
     from rich.console import Console
@@ -111,9 +110,10 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     from jaxsim import rollout
     from jaxsim.des import table_bytes
     from jaxsim.manipulation.brax_env import Outcome
-    from jaxsim.manipulation.scenario import Fingers, compile_tables, fingers_problem
+    from jaxsim.manipulation.scenario import Fingers, compile_tables
     from jaxsim.shield import SupervisorWrapper
     from symsup import synthesize
+    from symsup.examples.bundled import load_manipulation4
 
     wall = time.perf_counter()
     segments = segment_count(steps, segments)
@@ -135,7 +135,7 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         stage = prog.add_task("1/4 synthesizing supC (symbolic)" if supervisor is None else
                               "1/4 compiling the supervisor to tables", total=None)
         t0 = time.perf_counter()
-        problem = fingers_problem(4)
+        problem = load_manipulation4()
         if supervisor is None:
             sup = synthesize(problem)
             summary["synthesis_seconds"] = time.perf_counter() - t0

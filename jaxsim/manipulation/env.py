@@ -12,6 +12,7 @@ import dataclasses
 
 import jax
 import jax.numpy as jnp
+import jaxsim._quiet  # noqa: F401  (mujoco.mjx's warp notice kept off stdout)
 from brax.envs.base import PipelineEnv
 
 from jaxsim.manipulation import contacts, control, detect, model

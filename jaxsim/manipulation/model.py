@@ -10,8 +10,6 @@ MJX has exactly one contact slot per finger (slot i ↔ finger i).
 from __future__ import annotations
 
 import dataclasses
-import os
-import sys
 
 import numpy as np
 
@@ -130,15 +128,13 @@ def mjcf_xml(p: Params) -> str:
 
 
 def load_system(p: Params):
-    """The Brax ``System`` of the scene (MJX backend), without MJX's stdout chatter about the optional warp."""
+    """The Brax ``System`` of the scene (MJX backend); mujoco.mjx's warp notice kept off stdout
+    (:mod:`jaxsim._quiet`)."""
     import warnings
 
-    with open(os.devnull, "w") as null:
-        out, sys.stdout = sys.stdout, null
-        try:
-            from brax.io import mjcf
-        finally:
-            sys.stdout = out
+    import jaxsim._quiet  # noqa: F401
+    from brax.io import mjcf
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return mjcf.loads(mjcf_xml(p))

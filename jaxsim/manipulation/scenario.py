@@ -17,17 +17,9 @@ from jaxsim import des
 from jaxsim.cache import cached, source_digest
 from jaxsim.manipulation import brax_env, control
 from jaxsim.manipulation.policy import ScriptedPolicy, scripted_policy
+from symsup.examples.bundled import load_manipulation
 from symsup.model.problem import Problem
 from symsup.supervisor import Supervisor
-
-
-def fingers_problem(agents: int = 4) -> Problem:
-    """The DES model for ``agents`` fingers (the bundled files for four)."""
-    if agents == 4:
-        from symsup.examples.bundled import load_manipulation4
-        return load_manipulation4()
-    from symsup.examples.manipulation import manipulation_problem
-    return manipulation_problem(agents)
 
 
 def compile_tables(sup: Supervisor) -> tuple[des.Components, des.DESTables, dict[str, Any]]:
@@ -74,7 +66,7 @@ def fingers(agents: int = 4, supervisor: Supervisor | None = None, method: str =
     ``n_frames``, reward scales)."""
     if agents != control.N_AGENTS:
         raise ValueError(f"the fingers scene simulates {control.N_AGENTS} fingers, not {agents}")
-    problem = fingers_problem(agents)
+    problem = load_manipulation(agents)
     comps, tables, synthesis = (compile_tables(supervisor) if supervisor is not None
                                 else _synthesized(problem, method))
     return Fingers(problem, comps, tables, synthesis, **env_kwargs)

@@ -29,6 +29,15 @@ def load_manipulation4() -> Problem:
     return Problem(plants, specs)
 
 
+def load_manipulation(agents: int = 4) -> Problem:
+    """The seed's manipulation problem for ``agents`` agents: the bundled files for four, else built by
+    :func:`symsup.examples.manipulation.manipulation_problem`."""
+    if agents == 4:
+        return load_manipulation4()
+    from symsup.examples.manipulation import manipulation_problem
+    return manipulation_problem(agents)
+
+
 def write_bundle(directory: Path) -> None:
     """(Re)generate the bundled files from the Python model."""
     from symsup.examples.manipulation import manipulation_problem

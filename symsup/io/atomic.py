@@ -4,7 +4,8 @@
 * A symbolic link is written through: the file it points to is replaced, the link stays.
 * An existing file keeps its permission bits; a new one gets those of ``open()`` under the umask (0666 & ~umask).
 * Every failure is an :class:`~symsup.errors.InputError` that names the output path (exit status 2), and
-  :func:`check_writable` finds the usual ones (no such directory, a directory, read-only) before any work.
+  :func:`check_writable` (a file) and :func:`check_directory` (a folder to write into) find the usual ones (no
+  such directory, a directory, read-only) before any work.
 """
 from __future__ import annotations
 
@@ -23,6 +24,18 @@ def resolved_target(path: str | os.PathLike) -> Path:
     return Path(os.path.realpath(path))
 
 
+def _probe(directory: Path) -> str | None:
+    """None if ``directory`` takes a new file (a temporary one is made and removed, as the write will), else
+    the reason."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".probe.", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        return exc.strerror or str(exc)
+    os.close(fd)
+    os.unlink(tmp)
+    return None
+
+
 def check_writable(path: str | os.PathLike) -> Path:
     """Raise :class:`InputError` naming ``path`` unless a file can be written there: its directory exists
     and takes new files (tried with a temporary file, so read-only file systems and permissions count as the
@@ -32,13 +45,24 @@ def check_writable(path: str | os.PathLike) -> Path:
         raise InputError(f"{path}: is a directory, not a file")
     if not target.parent.is_dir():
         raise InputError(f"{path}: no such directory {target.parent}")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    except OSError as exc:
-        raise InputError(f"{path}: cannot write in {target.parent}: {exc.strerror}") from None
-    os.close(fd)
-    os.unlink(tmp)
+    reason = _probe(target.parent)
+    if reason:
+        raise InputError(f"{path}: cannot write in {target.parent}: {reason}")
     return target
+
+
+def check_directory(path: str | os.PathLike, option: str) -> None:
+    """Raise :class:`InputError` (naming ``option`` and ``path``) unless the directory ``path`` exists and takes
+    new files, or can be created: its nearest existing ancestor is a directory that takes new entries."""
+    p = Path(path)
+    while not os.path.lexists(p) and p != p.parent:
+        p = p.parent
+    if not p.is_dir():
+        raise InputError(f"{option} {path}: {p} is not a directory")
+    reason = _probe(p)
+    if reason:
+        raise InputError(f"{option} {path}: cannot {'write in' if p == Path(path) else 'create it in'} {p}: "
+                         f"{reason}")
 
 
 def _new_file_mode() -> int:
