@@ -3,15 +3,15 @@
 ``Env(comps, tables)``: ``reset(rng)`` and ``step(state, action)`` return ``brax.envs.base.State`` with the MJX
 pipeline state in ``pipeline_state``, so Brax's wrappers (``EpisodeWrapper``, ``AutoResetWrapper``,
 ``VmapWrapper``, domain randomisation) and trainers apply unchanged. The action is one score per controllable
-event with a physics command (:data:`jaxsim.manipulation.control.COMMANDS`) and one idle score
+event with a physics command (:func:`jaxsim.manipulation.control.commands`) and one idle score
 (:func:`jaxsim.scenarios.base.select_event`); :class:`jaxsim.shield.SupervisorWrapper` shields it with Ψ.
 
 One env-step with event e (σ_e ∈ Σc or −1): the DES fires e, the physics runs e's controller one step, the
-detected events (:data:`jaxsim.manipulation.detect.CHANNELS`, all in Σu) are applied in channel order, a detection
+detected events (:func:`jaxsim.manipulation.detect.channels`, all in Σu) are applied in channel order, a detection
 the plant forbids being a model mismatch counted once (:func:`jaxsim.scenarios.base.apply_detections`).
 
-- **Observation** (float32): object pose (x, y, θ − θ*) and velocity, finger positions and velocities (4 × 2
-  each), contact normal and tangential forces f_n, f_t (4 each), one-hot q_c per DES component, then the
+- **Observation** (float32): object pose (x, y, θ − θ*) and velocity, finger positions and velocities (N × 2
+  each), contact normal and tangential forces f_n, f_t (N each), one-hot q_c per DES component, then the
   n_c-entry mask of the allowed action events (plant-enabled; the wrapper writes plant ∧ Ψ).
 - **Reward**: r = ``progress_scale`` · (|θ_t − θ*| − |θ_{t+1} − θ*|) + ``bonus`` · [reoriented detected],
   θ* the goal angle; the episode ends (``done`` = 1) when ``reoriented`` is detected.
@@ -19,7 +19,11 @@ the plant forbids being a model mismatch counted once (:func:`jaxsim.scenarios.b
   command and the accepted detections), ``commanded`` (a controllable event was fired), ``detections`` (of model
   events), ``resynchronised`` (echoes of refused detections dropped), ``reached`` (the orientation goal level),
   ``completed`` (reached and the DES marked), ``penetration`` (the deepest finger-object penetration, m),
-  ``violations:NAME`` for each specification component NAME (its violations this step).
+  ``violations:NAME`` for each specification component NAME (its violations this step); the physical failures
+  (:mod:`jaxsim.manipulation.failures`) ``dropped``, ``force_over_limit``, ``collision`` (each 1 when one began
+  this step, before the episode's end: once reoriented is detected the episode is done, and the rollout's later
+  steps — the fingers releasing the object in the air — count no failure) and ``failed`` (their sum); ``failed_after:NAME``: the failures of this step that follow a violation
+  of NAME within ``failure_window`` steps (this one included).
 
 The controller, detection levels, pending refusals and DES state are kept in ``state.info``; they are
 re-initialised at the start of every episode, recognised by the pipeline's clock being 0
@@ -37,48 +41,55 @@ from brax.envs.base import State
 
 from jaxsim import des
 from jaxsim.des import Components, DESTables
-from jaxsim.manipulation import contacts, control, detect
-from jaxsim.manipulation.detect import CHANNELS
+from jaxsim.manipulation import contacts, control, detect, failures
 from jaxsim.manipulation.env import ManipulationEnv, State as SimState
 from jaxsim.manipulation.model import Params
 from jaxsim.scenarios.base import EventEnv, EventMap, apply_detections, is_fresh
 
 
-def channel_partners() -> np.ndarray:
+def channel_partners(n: int) -> np.ndarray:
     """partner[k]: the detection channel that undoes channel k (contact made ↔ broken, closure ↔ its loss), −1
-    for none."""
-    pairs = [(f"contact_made_{i}", f"contact_break_{i}") for i in range(1, control.N_AGENTS + 1)]
+    for none; ``n`` agents."""
+    channels = detect.channels(n)
+    pairs = [(f"contact_made_{i}", f"contact_break_{i}") for i in range(1, n + 1)]
     pairs.append(("force_closure", "no_force_closure"))
-    out = np.full(len(CHANNELS), -1, np.int32)
+    out = np.full(len(channels), -1, np.int32)
     for a, b in pairs:
-        out[CHANNELS.index(a)], out[CHANNELS.index(b)] = CHANNELS.index(b), CHANNELS.index(a)
+        out[channels.index(a)], out[channels.index(b)] = channels.index(b), channels.index(a)
     return out
 
 
-def event_map(comps: Components) -> EventMap:
-    """Match the model's events to the physics' commands and detection channels by name."""
+def event_map(comps: Components, n: int) -> EventMap:
+    """Match the model's events to the ``n``-agent physics' commands and detection channels by name."""
     names = list(comps.events)
-    command = np.array([control.CMD.get(n, 0) for n in names], np.int32)
-    event = np.array([names.index(c) if c in names else -1 for c in CHANNELS], np.int32)
-    return EventMap(command=jnp.asarray(command), event=jnp.asarray(event), partner=jnp.asarray(channel_partners()))
+    command = np.array([control.command_id(n, e) for e in names], np.int32)
+    event = np.array([names.index(c) if c in names else -1 for c in detect.channels(n)], np.int32)
+    return EventMap(command=jnp.asarray(command), event=jnp.asarray(event),
+                    partner=jnp.asarray(channel_partners(n)))
 
 
 METRICS = ("violations", "mismatches", "reoriented", "fired", "commanded", "detections", "resynchronised",
-           "reached", "completed", "penetration")
+           "reached", "completed", "penetration") + failures.KINDS + ("failed",)
 """Per-step metrics (module docstring)."""
 SPEC_METRIC = "violations:"
 """Prefix of the per-specification violation metrics (``violations:RELOC_4``): Brax's wrappers take scalars."""
+AFTER_METRIC = "failed_after:"
+"""Prefix of the per-specification failure-attribution metrics (``failed_after:ROTATE_FC``)."""
+NEVER = 1 << 30
+"""Steps since a violation that never happened."""
 
 
 class Env(EventEnv):
-    """Four fingers re-orienting a planar square under DES events (module docstring)."""
+    """N fingers lifting and turning a square under DES events (module docstring)."""
 
     def __init__(self, comps: Components, tables: DESTables, params: Params = Params(), n_frames: int = 1,
-                 progress_scale: float = 10.0, bonus: float = 10.0):
+                 progress_scale: float = 10.0, bonus: float = 10.0, failure_window: int = 100):
         self.sim = ManipulationEnv(params, n_frames)
         self.params = params
+        self.channels = self.sim.channels
         self.tables = tables
-        self.events = event_map(comps)
+        self.events = event_map(comps, params.agents)
+        self.failure_window = int(failure_window)
         ctrl = np.asarray(comps.controllable) & (np.asarray(self.events.command) > 0)
         self.action_events = jnp.asarray(np.flatnonzero(ctrl), jnp.int32)
         self.idle = True
@@ -89,7 +100,7 @@ class Env(EventEnv):
         self._offsets = jnp.asarray(np.concatenate([[0], np.cumsum(self.sizes)[:-1]]), jnp.int32)
         self.progress_scale = float(progress_scale)
         self.bonus = float(bonus)
-        self._reoriented = CHANNELS.index("reoriented")
+        self._reoriented = self.channels.index("reoriented")
 
     @property
     def sys(self):
@@ -102,7 +113,7 @@ class Env(EventEnv):
 
     @property
     def observation_size(self) -> int:
-        return 3 + 3 + 8 + 8 + 4 + 4 + int(self.sizes.sum()) + self.num_action_events
+        return 3 + 3 + 6 * self.params.agents + int(self.sizes.sum()) + self.num_action_events
 
     @property
     def backend(self) -> str:
@@ -115,14 +126,15 @@ class Env(EventEnv):
     def observe(self, tables: DESTables, ps, con: contacts.Contacts, q: jax.Array) -> jax.Array:
         obj = ps.q[:3] - jnp.array([0.0, 0.0, self.params.goal_angle])
         hot = jnp.zeros(int(self.sizes.sum()), jnp.float32).at[self._offsets + q].set(1.0)
-        return jnp.concatenate([obj, ps.qd[:3], ps.q[3:11], ps.qd[3:11], con.f_n, con.f_t, hot,
+        end = 3 + 2 * self.params.agents
+        return jnp.concatenate([obj, ps.qd[:3], ps.q[3:end], ps.qd[3:end], con.f_n, con.f_t, hot,
                                 self.plant_mask(tables, q).astype(jnp.float32)]).astype(jnp.float32)
 
     def _episode_info(self, ps, tables: DESTables) -> dict:
-        return {"ctrl": control.init(ps.q[2]), "levels": detect.init_levels(ps.q[2]),
-                "contact": contacts.decode(ps, self.params),
-                "pending": jnp.zeros(len(CHANNELS), bool), "des": des.init(tables),
-                "detected": jnp.zeros(len(CHANNELS), bool)}
+        s = self.sim.initial(ps)
+        return {"ctrl": s.ctrl, "levels": s.levels, "contact": s.contact, "failing": s.failing, "aloft": s.aloft,
+                "pending": jnp.zeros(len(self.channels), bool), "des": des.init(tables), "detected": s.detected,
+                "since": jnp.full(len(self._specs), NEVER, jnp.int32)}
 
     def reset(self, rng: jax.Array) -> State:
         s = self.sim.reset(rng)
@@ -131,7 +143,8 @@ class Env(EventEnv):
         return State(pipeline_state=s.pipeline_state,
                      obs=self.observe(self.tables, s.pipeline_state, info["contact"], info["des"].q), reward=z,
                      done=z, metrics={**{k: z for k in METRICS},
-                                      **{f"{SPEC_METRIC}{self.component_names[c]}": z for c in self._specs}},
+                                      **{f"{SPEC_METRIC}{self.component_names[c]}": z for c in self._specs},
+                                      **{f"{AFTER_METRIC}{self.component_names[c]}": z for c in self._specs}},
                      info=info)
 
     def begin(self, state: State, tables: DESTables) -> State:
@@ -150,7 +163,8 @@ class Env(EventEnv):
         accepted = (event >= 0) & (d1.mismatches == d0.mismatches)
         cmd = self.events.command[jnp.maximum(event, 0)] * accepted
         sim = SimState(pipeline_state=state.pipeline_state, ctrl=info["ctrl"], levels=info["levels"],
-                       detected=jnp.zeros(len(CHANNELS), bool), contact=info["contact"])
+                       failing=info["failing"], aloft=info["aloft"], detected=info["detected"],
+                       failed=jnp.zeros(len(failures.KINDS), bool), contact=info["contact"])
         s = self.sim.step(sim, cmd)
         det = s.detected & (self.events.event >= 0)
         d, pending, resynced, detected_hits = apply_detections(t, self.events, d1, det, info["pending"])
@@ -164,11 +178,20 @@ class Env(EventEnv):
                    "resynchronised": resynced, "reached": s.levels.goal,
                    "completed": s.levels.goal & des.is_marked(t, d),
                    "penetration": jnp.maximum(-jnp.min(s.contact.dist), 0.0)}
+        live = ~info["levels"].goal      # the episode ends at reoriented (done): later steps count no failure
+        failed_now = s.failed & live
+        metrics.update({k: failed_now[j] for j, k in enumerate(failures.KINDS)})
+        failed = jnp.sum(failed_now)
+        metrics["failed"] = failed
         per_spec = des.violated(t, d0, event) + detected_hits
+        specs = jnp.asarray(self._specs, jnp.int32)
+        since = jnp.where(per_spec[specs] > 0, 0, jnp.minimum(info["since"] + 1, NEVER))
+        after = failed * (since <= self.failure_window)
         metrics.update({f"{SPEC_METRIC}{self.component_names[c]}": per_spec[c] for c in self._specs})
+        metrics.update({f"{AFTER_METRIC}{self.component_names[c]}": after[j] for j, c in enumerate(self._specs)})
         metrics = {k: jnp.asarray(v, jnp.float32) for k, v in metrics.items()}
-        info = dict(info, ctrl=s.ctrl, levels=s.levels, contact=s.contact, pending=pending, des=d,
-                    detected=s.detected)
+        info = dict(info, ctrl=s.ctrl, levels=s.levels, contact=s.contact, failing=s.failing, aloft=s.aloft,
+                    pending=pending, des=d, detected=s.detected, since=since)
         return state.replace(pipeline_state=s.pipeline_state, obs=self.observe(t, s.pipeline_state, s.contact, d.q),
                              reward=reward.astype(jnp.float32), done=reoriented, metrics=dict(state.metrics, **metrics), info=info)
 
@@ -191,7 +214,7 @@ def trace(state: State) -> Trace:
     ps = state.pipeline_state
     return Trace(theta=ps.q[2], event=state.info["event"], detected=jnp.packbits(state.info["detected"],
                                                                                  bitorder="little"),
-                 q=ps.q[:3 + 2 * control.N_AGENTS], f_n=state.info["contact"].f_n)
+                 q=ps.q, f_n=state.info["contact"].f_n)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -201,7 +224,9 @@ class Outcome:
     resynchronised detections (dropped echoes of refused ones), blocked (ever: nothing the loop allows in a state
     that is not marked), steps until done (reached and marked; −1: never), commands issued and how many followed
     the supervisor's paths (``guided``), the deepest finger-object penetration (m), the violations of each
-    specification (name → int[n])."""
+    specification (name → int[n]), the physical failures of each kind (:data:`jaxsim.manipulation.failures.KINDS`
+    → int[n]) and, per specification, the failures that followed one of its violations within the env's
+    ``failure_window`` steps (name → int[n])."""
 
     reached: np.ndarray
     violations: np.ndarray
@@ -214,6 +239,13 @@ class Outcome:
     guided: np.ndarray
     penetration: np.ndarray
     spec_violations: dict[str, np.ndarray]
+    failures: dict[str, np.ndarray]
+    failed_after: dict[str, np.ndarray]
+
+    @property
+    def failed(self) -> np.ndarray:
+        """bool[n]: the environments with at least one physical failure."""
+        return sum(self.failures.values()) > 0
 
     @classmethod
     def of(cls, totals, n: int | None = None) -> "Outcome":
@@ -224,7 +256,9 @@ class Outcome:
                    detections=count("detections"), resynced=count("resynchronised"), blocked=t.maxes["blocked"] > 0,
                    steps=t.firsts["completed"], commands=count("commanded"), guided=count("guided"),
                    penetration=t.maxes["penetration"],
-                   spec_violations={k[len(SPEC_METRIC):]: count(k) for k in t.sums if k.startswith(SPEC_METRIC)})
+                   spec_violations={k[len(SPEC_METRIC):]: count(k) for k in t.sums if k.startswith(SPEC_METRIC)},
+                   failures={k: count(k) for k in failures.KINDS},
+                   failed_after={k[len(AFTER_METRIC):]: count(k) for k in t.sums if k.startswith(AFTER_METRIC)})
 
 
 def make_env(**kwargs) -> tuple[Env, DESTables]:

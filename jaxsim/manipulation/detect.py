@@ -15,12 +15,12 @@ fingers slide by command, and a ratio inside the physical cone does not slip wha
 workspace(i) (agent i's desired set-point lies outside its ring while it holds, judged after this step's contact
 update: a finger that loses contact in this step does not report it; latched while it holds, so the limit is
 reported once per grasp), misaligned(i) (before contact, the angle between agent i's push direction b_i → slot
-and the inward surface normal exceeds ``misalign_angle``), goal (orientation within ``goal_tol`` of the target,
-in force closure and at rest: |ω| < ``rest_omega`` for ``rest_steps`` steps in a row, so it does not fire while
+and the inward surface normal exceeds ``misalign_angle``), goal (the object lifted at least half ``lift_height`` off its pegs, its orientation within
+``goal_tol`` of the target, in force closure and at rest: |ω| < ``rest_omega`` for ``rest_steps`` steps in a row, so it does not fire while
 the object still turns; ω is the orientation's change over the step divided by ``timestep``, which is MJX's
 hinge velocity exactly under its semi-implicit Euler step with one physics step per environment step, as the
 environment runs; latched: reported once).
-Detected events (:data:`CHANNELS`) are the rising edges of these levels (contact_break_i and no_force_closure:
+Detected events (:func:`channels`) are the rising edges of these levels (contact_break_i and no_force_closure:
 falling edges of touching(i) and closure), restricted to where the controllers' abstraction defines them: contact
 edges of an agent that is relocating are part of the commanded relocation (its end is relocated_i), misalignment is
 judged while approaching or returning, and the work-space limit while holding. Force closure is reported with at
@@ -30,42 +30,46 @@ counts closure from three).
 from __future__ import annotations
 
 import dataclasses
+from functools import lru_cache
 
 import jax
 import jax.numpy as jnp
 
 from jaxsim.manipulation import control, grasp
 from jaxsim.manipulation.contacts import Contacts
-from jaxsim.manipulation.model import N_AGENTS, Params
+from jaxsim.manipulation.model import Params
 
-_A = range(1, N_AGENTS + 1)
-CHANNELS: tuple[str, ...] = (tuple(f"contact_made_{i}" for i in _A) + tuple(f"contact_break_{i}" for i in _A)
-                             + tuple(f"relocated_{i}" for i in _A) + tuple(f"misaligned_{i}" for i in _A)
-                             + tuple(f"workspace_{i}" for i in _A)
-                             + ("force_closure", "no_force_closure", "unstable_contact", "reoriented"))
-"""Detection channels (the uncontrollable events of :mod:`symsup.examples.manipulation`), in the fixed order in
-which they are applied to the DES each step."""
+
+@lru_cache(maxsize=None)
+def channels(n: int) -> tuple[str, ...]:
+    """Detection channels of the N-agent scene (the uncontrollable events of :mod:`symsup.examples.manipulation`),
+    in the fixed order in which they are applied to the DES each step."""
+    a = range(1, n + 1)
+    return (tuple(f"contact_made_{i}" for i in a) + tuple(f"contact_break_{i}" for i in a)
+            + tuple(f"relocated_{i}" for i in a) + tuple(f"misaligned_{i}" for i in a)
+            + tuple(f"workspace_{i}" for i in a)
+            + ("force_closure", "no_force_closure", "unstable_contact", "reoriented"))
 
 
 @jax.tree_util.register_dataclass
 @dataclasses.dataclass(frozen=True)
 class Levels:
-    touching: jax.Array     # bool[4]
+    touching: jax.Array     # bool[N]
     closure: jax.Array      # bool
     unstable: jax.Array     # bool
     slip_steps: jax.Array   # int32: consecutive steps with a contact outside its friction cone
-    workspace: jax.Array    # bool[4]
-    misaligned: jax.Array   # bool[4]
+    workspace: jax.Array    # bool[N]
+    misaligned: jax.Array   # bool[N]
     goal: jax.Array         # bool
-    theta: jax.Array = dataclasses.field(default_factory=lambda: jnp.float32(0))  # last step's orientation
-    rest_steps: jax.Array = dataclasses.field(default_factory=lambda: jnp.int32(0))  # consecutive steps at rest
+    theta: jax.Array        # last step's orientation
+    rest_steps: jax.Array   # int32: consecutive steps at rest
 
 
-def init_levels(theta: jax.Array | float = 0.0) -> Levels:
-    """All levels low, the object at orientation ``theta`` (at rest)."""
-    f4 = jnp.zeros(N_AGENTS, bool)
-    return Levels(touching=f4, closure=jnp.array(False), unstable=jnp.array(False),
-                  slip_steps=jnp.array(0, jnp.int32), workspace=f4, misaligned=f4, goal=jnp.array(False),
+def init_levels(n: int, theta: jax.Array | float = 0.0) -> Levels:
+    """All levels low for ``n`` agents, the object at orientation ``theta`` (at rest)."""
+    off = jnp.zeros(n, bool)
+    return Levels(touching=off, closure=jnp.array(False), unstable=jnp.array(False),
+                  slip_steps=jnp.array(0, jnp.int32), workspace=off, misaligned=off, goal=jnp.array(False),
                   theta=jnp.asarray(theta, jnp.float32), rest_steps=jnp.int32(0))
 
 
@@ -88,14 +92,16 @@ def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller
     closure = closure & (jnp.sum(counted) >= p.min_closure_contacts)
     omega = (obj[2] - prev.theta) / p.timestep
     rest_steps = jnp.where(jnp.abs(omega) < p.rest_omega, prev.rest_steps + 1, 0).astype(jnp.int32)
-    goal = prev.goal | (closure & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol) & (rest_steps >= p.rest_steps))
+    lifted = obj[1] - ctrl.rest[1] >= 0.5 * p.lift_height
+    goal = prev.goal | (closure & lifted & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol)
+                        & (rest_steps >= p.rest_steps))
     return Levels(touching=touching, closure=closure, unstable=slip_steps >= p.slip_steps, slip_steps=slip_steps,
                   workspace=holding & (clipped | prev.workspace),
                   misaligned=misaligned, goal=goal, theta=jnp.asarray(obj[2], jnp.float32), rest_steps=rest_steps)
 
 
 def grasping(mode: jax.Array, misaligned: jax.Array) -> jax.Array:
-    """bool[4]: the agents whose touching contact the plant model counts (its CONTACTS): approaching (the contact
+    """bool[N]: the agents whose touching contact the plant model counts (its CONTACTS): approaching (the contact
     is being made), holding, retracting (until the contact breaks) or ending a relocation; not those lifting off,
     moving, blocked, or free at home."""
     return ((mode == control.APPROACH) | (mode == control.HOLD) | (mode == control.RETRACT)
@@ -103,7 +109,7 @@ def grasping(mode: jax.Array, misaligned: jax.Array) -> jax.Array:
 
 
 def edges(prev: Levels, new: Levels, relocating: jax.Array, relocated: jax.Array) -> jax.Array:
-    """The detected events of this step, bool[len(CHANNELS)]; ``relocating``: agents in a relocation leg."""
+    """The detected events of this step, bool[len(channels(N))]; ``relocating``: agents in a relocation leg."""
     up = lambda a, b: b & ~a  # noqa: E731
     free = ~relocating
     return jnp.concatenate([

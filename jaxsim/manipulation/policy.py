@@ -3,8 +3,8 @@
 Per step, from the DES state q and the loop's allowed set A(q) (the wrapper's, :meth:`SupervisorWrapper.closed_loop`):
 
 1. the first *wanted* event by priority that the loop allows — adjust a slipping grasp, realign, relocate a
-   finger at its limit (one at a time: only while all hold), approach 1–N, rotate (while held and not already
-   turning), retract after the goal;
+   finger at its limit (one at a time: only while all hold), approach 1–N, rotate (while held: each rotate
+   advances the lift and turn one step), retract after the goal;
 2. if the loop forbids every wanted event the plant enables (the supervisor holds it back), it follows the
    supervisor: among the allowed commands, one on a shortest closed-loop path to a state where the first such
    event is allowed (:mod:`jaxsim.des.paths`); if no command shortens that path it waits for the physics;
@@ -35,32 +35,33 @@ class ScriptedPolicy:
     """``commandable[e]``: e is controllable and has a physics command; ``want``/``want_comp``: event e is wanted
     where ``want[e, j, q[want_comp[e, j]]]`` for j = 0, 1, 2; ``priority[e]`` (lower first); ``commands``: the
     commandable events in order (the environment's action events); ``guide``: the supervisor's closed-loop
-    distances; ``rotate``: the event id of ``rotate`` (−1: none). ``epsilon``, ``rate``: exploration (static)."""
+    distances (None: no guide, the closed loop too large to list). ``epsilon``, ``rate``: exploration (static)."""
 
     commandable: jax.Array
     want: jax.Array
     want_comp: jax.Array
     priority: jax.Array
     commands: jax.Array
-    guide: paths.Guide
-    rotate: jax.Array
+    guide: paths.Guide | None
     epsilon: float = dataclasses.field(default=0.0, metadata={"static": True})
     rate: float = dataclasses.field(default=0.1, metadata={"static": True})
 
     def choose(self, key: jax.Array, allowed: jax.Array, plant_ok: jax.Array, tables: des.DESTables,
-               q: jax.Array, rotating: jax.Array) -> tuple[jax.Array, jax.Array]:
+               q: jax.Array) -> tuple[jax.Array, jax.Array]:
         """The event to issue (−1: none) and whether it followed the supervisor's paths; ``allowed``,
         ``plant_ok``: bool[|Σ|] over the commandable events (module docstring)."""
         k1, k2, k3 = jax.random.split(key, 3)
         n = allowed.shape[0]
         want = jnp.all(self.want[jnp.arange(n)[:, None], jnp.arange(3)[None, :], q[self.want_comp]], axis=1)
-        want = want & ~((jnp.arange(n) == self.rotate) & rotating)
         first = lambda m: jnp.argmin(jnp.where(m, self.priority, 1 << 20))  # noqa: E731
         scripted_ok = allowed & want
         held = want & plant_ok & ~allowed
-        d0, d = paths.guide_distances(self.guide, tables, q, first(held), self.commands)
-        d = jnp.where(allowed[self.commands], d * (n + 1) + self.priority[self.commands], 1 << 20)
-        follow = jnp.any(held) & (jnp.min(d) < d0 * (n + 1))
+        if self.guide is None:
+            d, follow = jnp.zeros(self.commands.shape, jnp.int32), jnp.array(False)
+        else:
+            d0, d = paths.guide_distances(self.guide, tables, q, first(held), self.commands)
+            d = jnp.where(allowed[self.commands], d * (n + 1) + self.priority[self.commands], 1 << 20)
+            follow = jnp.any(held) & (jnp.min(d) < d0 * (n + 1))
         goal = jnp.where(jnp.any(scripted_ok), first(scripted_ok),
                          jnp.where(follow, self.commands[jnp.argmin(d)], -1))
         logits = jnp.where(allowed, 0.0, -jnp.inf)
@@ -74,26 +75,26 @@ class ScriptedPolicy:
         ``state``, and the per-step metric ``guided``."""
         q = state.info["des"].q
         plant, allowed = env.closed_loop(q)
-        e, guided = self.choose(key, allowed & self.commandable, plant & self.commandable, env.tables, q,
-                                state.info["ctrl"].rotating)
+        e, guided = self.choose(key, allowed & self.commandable, plant & self.commandable, env.tables, q)
         scores = (self.commands == e).astype(jnp.float32)
         return jnp.append(scores, 0.5), {"guided": guided.astype(jnp.float32)}
 
 
-def scripted_policy(comps: des.Components, tables: des.DESTables, cache_dir: str | None = None,
-                    epsilon: float = 0.0, rate: float = 0.1) -> ScriptedPolicy:
-    """Match the model's automata (location components ``GRASP``, ``TASK``, ``AGENT_i``, ``CONTACTS``) to the
-    policy's conditions, by name; the guide is computed from ``tables`` (the closed loop of the supervisor the
-    rollouts run under; kept in ``cache_dir``, see :func:`jaxsim.des.paths.guide`)."""
+def scripted_policy(comps: des.Components, tables: des.DESTables, agents: int, cache_dir: str | None = None,
+                    epsilon: float = 0.0, rate: float = 0.1, guide_max_states: int = 1 << 22) -> ScriptedPolicy:
+    """Match the ``agents``-agent model's automata (location components ``GRASP``, ``TASK``, ``AGENT_i``,
+    ``CONTACTS``) to the policy's conditions, by name; the guide is computed from ``tables`` (the closed loop of
+    the supervisor the rollouts run under; kept in ``cache_dir``, see :func:`jaxsim.des.paths.guide`) when the
+    closed loop has at most ``guide_max_states`` states, else the policy has no guide (step 2 never applies)."""
     names = list(comps.events)
-    command = np.array([control.CMD.get(n, 0) for n in names], np.int32)
+    command = np.array([control.command_id(agents, n) for n in names], np.int32)
     commandable = (command > 0) & np.asarray(comps.controllable)
     want = np.zeros((len(names), 3, comps.next.shape[1]), bool)
     want[:, 2] = True
     want_comp = np.zeros((len(names), 3), np.int32)
-    agents = range(1, control.N_AGENTS + 1)
-    order = (["adjust_grasp"] + [f"{k}_{i}" for k in ("realign", "relocate") for i in (4, 2, 3, 1)]
-             + [f"approach_{i}" for i in agents] + ["rotate"] + [f"retract_{i}" for i in agents])
+    ids = range(1, agents + 1)
+    order = (["adjust_grasp"] + [f"{k}_{i}" for k in ("realign", "relocate") for i in reversed(ids)]
+             + [f"approach_{i}" for i in ids] + ["rotate"] + [f"retract_{i}" for i in ids])
     priority = np.full(len(names), len(order), np.int32)
 
     def cond(e: int, j: int, comp: str, states: set[str]) -> None:
@@ -120,10 +121,18 @@ def scripted_policy(comps: des.Components, tables: des.DESTables, cache_dir: str
                      "retract": {"Contact", "Limit"}}[kind]
             cond(e, 0, f"AGENT_{i}", state), cond(e, 1, "TASK", {"Done"} if kind == "retract" else not_done)
             if kind == "relocate":  # one relocation at a time: the others keep holding
-                cond(e, 2, "CONTACTS", {str(control.N_AGENTS)})
+                cond(e, 2, "CONTACTS", {str(agents)})
     return ScriptedPolicy(commandable=jnp.asarray(commandable), want=jnp.asarray(want),
                           want_comp=jnp.asarray(want_comp), priority=jnp.asarray(priority),
                           commands=jnp.asarray(np.flatnonzero(commandable), jnp.int32),
-                          guide=paths.guide(tables, comps.sizes, cache_dir=cache_dir),
-                          rotate=jnp.int32(names.index("rotate") if "rotate" in names else -1),
+                          guide=_guide(tables, comps.sizes, cache_dir, guide_max_states),
                           epsilon=float(epsilon), rate=float(rate))
+
+
+def _guide(tables: des.DESTables, sizes, cache_dir: str | None, max_states: int) -> paths.Guide | None:
+    """The closed-loop guide, or None where the closed loop is too large to list (more than ``max_states``
+    states, or state codes beyond int32)."""
+    try:
+        return paths.guide(tables, sizes, cache_dir=cache_dir, max_states=max_states)
+    except ValueError:
+        return None

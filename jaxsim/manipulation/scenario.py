@@ -1,7 +1,8 @@
 """The ``fingers`` scenario (``jaxsim.make("fingers", agents=4)``): the seed's multi-finger manipulation task.
 
 The DES model is :func:`symsup.examples.manipulation.manipulation_problem` for the given number of agents
-(plants: agents, contact counter, grasp, task; specifications (i)–(iv) of the seed); its supervisor is
+(plants: agents, contact counter, grasp, task; specifications (i)–(iv) of the seed and (v) LIFT_HOLD, which the
+physics needs: a finger leaving the grasp in the air drops the object); its supervisor is
 synthesized on first use and cached (:func:`jaxsim.cache.cached`, keyed by the model's CIF text, the engine and
 the sources of symsup and jaxsim.des), or given (any :class:`~symsup.supervisor.Supervisor` of the model: either
 engine, from the ``.gen`` problem or from CIF). The environment is :class:`jaxsim.manipulation.brax_env.Env`.
@@ -15,7 +16,8 @@ import numpy as np
 
 from jaxsim import des
 from jaxsim.cache import cached, source_digest
-from jaxsim.manipulation import brax_env, control
+from jaxsim.manipulation import brax_env
+from jaxsim.manipulation.model import Params
 from jaxsim.manipulation.policy import ScriptedPolicy, scripted_policy
 from symsup.examples.bundled import load_manipulation
 from symsup.model.problem import Problem
@@ -53,20 +55,31 @@ class Fingers(brax_env.Env):
     def cif(self) -> str:
         """The DES model as CIF text."""
         from symsup.cif.problem import problem_cif
-        return problem_cif(self.problem, f"The seed's {control.N_AGENTS}-finger manipulation model (jaxsim fingers).")
+        return problem_cif(self.problem, f"The seed's {self.params.agents}-finger manipulation model (jaxsim fingers).")
 
     def policy(self, epsilon: float = 0.0, rate: float = 0.1, cache_dir: str | None = None) -> ScriptedPolicy:
         """The scripted task policy (:mod:`jaxsim.manipulation.policy`) over this supervisor's closed loop."""
-        return scripted_policy(self.components, self.tables, cache_dir=cache_dir, epsilon=epsilon, rate=rate)
+        return scripted_policy(self.components, self.tables, self.params.agents, cache_dir=cache_dir,
+                               epsilon=epsilon, rate=rate)
 
 
 def fingers(agents: int = 4, supervisor: Supervisor | None = None, method: str = "symbolic",
-            **env_kwargs: Any) -> Fingers:
-    """The fingers environment (module docstring); ``env_kwargs`` go to :class:`brax_env.Env` (``params``,
-    ``n_frames``, reward scales)."""
-    if agents != control.N_AGENTS:
-        raise ValueError(f"the fingers scene simulates {control.N_AGENTS} fingers, not {agents}")
-    problem = load_manipulation(agents)
+            params: Params | None = None, **env_kwargs: Any) -> Fingers:
+    """The fingers environment for ``agents`` (3 … 8) fingers (module docstring); ``params`` the scene's
+    (default: :class:`Params` for the agents); ``env_kwargs`` go to :class:`brax_env.Env` (``n_frames``, reward
+    scales, ``failure_window``). ``supervisor``: one of the same model (any engine, from CIF or ``.gen``)."""
+    params = Params(agents=agents) if params is None else params
+    if params.agents != agents:
+        raise ValueError(f"params are for {params.agents} agents, not {agents}")
+    problem = fingers_problem(agents)
     comps, tables, synthesis = (compile_tables(supervisor) if supervisor is not None
                                 else _synthesized(problem, method))
-    return Fingers(problem, comps, tables, synthesis, **env_kwargs)
+    return Fingers(problem, comps, tables, synthesis, params=params, **env_kwargs)
+
+
+def fingers_problem(agents: int = 4) -> Problem:
+    """The scenario's DES model: the seed's problem for ``agents`` agents and (v) LIFT_HOLD."""
+    from symsup.examples.manipulation import lift_hold_spec
+
+    seed = load_manipulation(agents)
+    return Problem(seed.plants, list(seed.specs) + [lift_hold_spec(agents)])

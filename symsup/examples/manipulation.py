@@ -19,7 +19,10 @@ Specifications (the legal behaviours of the seed, plus "rotate only while in for
   (i)   ORDER_j, j < N: agent N approaches only after agent j has (since agent N last retracted);
   (ii)  RELOC_N: at most two consecutive failed relocation attempts of agent N (success or retract resets);
   (iii) ADJUST: after a slip at most two grasp adjustments (reset by a new grasp or by a rotation);
-  (iv)  ROTATE_FC: rotate only while the grasp is in force closure.
+  (iv)  ROTATE_FC: rotate only while the grasp is in force closure;
+  (v)   LIFT_HOLD (optional, the simulated scenario's): no finger retracts or relocates while the object is lifted
+        (from the first rotate until reoriented) — measured in the physics: a side or bottom finger leaving a
+        four-finger grasp in the air drops the object.
 Uncontrollable: contact_made_i, contact_break_i, relocated_i, misaligned_i, workspace_i, force_closure,
 no_force_closure, unstable_contact, reoriented.
 """
@@ -140,11 +143,24 @@ def rotate_spec() -> Automaton:
     return Automaton.build("ROTATE_FC", ev, t, "Open", ["Open", "Closed"])
 
 
-def manipulation_problem(n_agents: int = 4) -> Problem:
-    """Plant (agents, contact counter, grasp, task) and specifications (i)–(iv) for ``n_agents`` ≥ 3 agents."""
+def lift_hold_spec(n: int) -> Automaton:
+    """(v): retract_i and relocate_i only while the object is down: before the first rotate (which lifts it) or
+    after reoriented."""
+    leave = [f"{k}_{i}" for i in range(1, n + 1) for k in ("retract", "relocate")]
+    t = [("Down", e, "Down") for e in leave] + [("Down", "rotate", "Up"), ("Up", "rotate", "Up"),
+                                                   ("Up", "reoriented", "Down"), ("Down", "reoriented", "Down")]
+    ev = {**{e: True for e in leave}, "rotate": True, "reoriented": False}
+    return Automaton.build("LIFT_HOLD", ev, t, "Down", ["Down", "Up"])
+
+
+def manipulation_problem(n_agents: int = 4, lift_hold: bool = False) -> Problem:
+    """Plant (agents, contact counter, grasp, task) and specifications (i)–(iv) for ``n_agents`` ≥ 3 agents, and
+    (v) with ``lift_hold``."""
     if n_agents < 3:
         raise ValueError("the example needs at least 3 agents (force closure needs 3 contacts)")
     plants = [agent(i) for i in range(1, n_agents + 1)] + [contacts(n_agents), grasp(), task()]
     specs = [order_spec(j, n_agents) for j in range(1, n_agents)]
     specs += [relocation_spec(n_agents), adjustment_spec(), rotate_spec()]
+    if lift_hold:
+        specs.append(lift_hold_spec(n_agents))
     return Problem(plants, specs)
