@@ -79,7 +79,4 @@ def fingers(agents: int = 4, supervisor: Supervisor | None = None, method: str =
 
 def fingers_problem(agents: int = 4) -> Problem:
     """The scenario's DES model: the seed's problem for ``agents`` agents and (v) LIFT_HOLD."""
-    from symsup.examples.manipulation import lift_hold_spec
-
-    seed = load_manipulation(agents)
-    return Problem(seed.plants, list(seed.specs) + [lift_hold_spec(agents)])
+    return load_manipulation(agents, lift_hold=True)

@@ -29,13 +29,14 @@ def load_manipulation4() -> Problem:
     return Problem(plants, specs)
 
 
-def load_manipulation(agents: int = 4) -> Problem:
+def load_manipulation(agents: int = 4, lift_hold: bool = False) -> Problem:
     """The seed's manipulation problem for ``agents`` agents: the bundled files for four, else built by
-    :func:`symsup.examples.manipulation.manipulation_problem`."""
-    if agents == 4:
-        return load_manipulation4()
-    from symsup.examples.manipulation import manipulation_problem
-    return manipulation_problem(agents)
+    :func:`symsup.examples.manipulation.manipulation_problem`; with ``lift_hold`` also the simulated scenario's
+    specification (v) LIFT_HOLD (:func:`symsup.examples.manipulation.lift_hold_spec`)."""
+    from symsup.examples.manipulation import lift_hold_spec, manipulation_problem
+
+    seed = load_manipulation4() if agents == 4 else manipulation_problem(agents)
+    return Problem(seed.plants, list(seed.specs) + [lift_hold_spec(agents)]) if lift_hold else seed
 
 
 def write_bundle(directory: Path) -> None:
