@@ -6,7 +6,8 @@ detections, supervisor mask and DES update: one step of the closed loop :func:`j
 compiled program (the wrapper's shielded flag is a traced leaf) with the same seeds, batch and policy; it is compiled ahead of time (timed as
 ``compile_seconds``), then each figure is the best of ``--repeats`` runs, the two interleaved. The overhead is
 1 − (supervised rate / unsupervised rate): the programs are the same, so it measures the machine's noise. Each run also records its outcome (orientation reached, violations,
-model mismatches per detection, penetration), so solver settings can be compared on quality and speed:
+model mismatches per detection, environments with a physical failure and the failures by kind, penetration), so
+solver settings can be compared on quality and speed:
 
     python benchmarks/rollout.py --json --out benchmarks/results/rollout.json
     python benchmarks/rollout.py --solver 10:10 10:4 10:2 6:4 --envs 1024 --steps 400 --repeats 1 \\
@@ -31,6 +32,7 @@ import time
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envs", type=int, default=4096)
+    ap.add_argument("--agents", type=int, default=4, help="fingers, 3 … 8")
     ap.add_argument("--steps", type=int, default=250)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--chunk", type=int, default=1024)
@@ -64,7 +66,8 @@ def main() -> None:
     default = f"{Params().solver_iterations}:{Params().ls_iterations}"
     for setting in args.solver or [default]:
         it, ls = (int(x) for x in setting.split(":"))
-        env = make("fingers", params=dataclasses.replace(Params(), solver_iterations=it, ls_iterations=ls))
+        env = make("fingers", agents=args.agents,
+                   params=dataclasses.replace(Params(agents=args.agents), solver_iterations=it, ls_iterations=ls))
         policy = env.policy(epsilon=0.3)
         arms = {supervised: SupervisorWrapper(env, env.tables, shielded=supervised) for supervised in (False, True)}
         f = rollout.compiled(args.envs, args.steps, chunk=args.chunk)
@@ -90,6 +93,8 @@ def main() -> None:
                           "reached": float(m.reached.mean()), "violations": int(m.violations.sum()),
                           "mismatches": int(m.mismatches.sum()), "detections": int(m.detections.sum()),
                           "mismatch_rate": float(m.mismatches.sum() / max(m.detections.sum(), 1)),
+                          "envs_failed": int(m.failed.sum()),
+                          "physical_failures": {k: int(v.sum()) for k, v in m.failures.items()},
                           "max_penetration_m": float(m.penetration.max()),
                           "mean_max_penetration_m": float(m.penetration.mean())}
             if not args.json:
@@ -98,7 +103,8 @@ def main() -> None:
         settings.append({"solver_iterations": it, "ls_iterations": ls, "compile_seconds": compile_s,
                          "supervised_env_steps_per_second": s, "unsupervised_env_steps_per_second": u,
                          "supervision_overhead": 1 - s / u, "runs": res})
-    out = {"envs": args.envs, "steps": args.steps, "chunk": args.chunk, "devices": len(jax.devices()),
+    out = {"agents": args.agents, "envs": args.envs, "steps": args.steps, "chunk": args.chunk,
+           "devices": len(jax.devices()),
            "device": jax.devices()[0].device_kind, "machine": machine,
            "goal_env_steps_per_second": 30000, "goal_overhead": 0.10, "settings": settings,
            **{k: settings[0][k] for k in ("supervised_env_steps_per_second", "unsupervised_env_steps_per_second",

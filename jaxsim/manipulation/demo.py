@@ -1,46 +1,88 @@
-"""The demo behind ``symsup demo``: synthesize the seed's supervisor, roll out unsupervised and supervised, plot.
+"""The demo behind ``symsup demo``: the fingers scenario rolled out unsupervised and supervised, its physical
+failures counted and attributed to the specifications, plotted.
 
-:func:`run_demo` takes a supervisor of the four-agent manipulation model — any
-:class:`~symsup.supervisor.Supervisor`: either engine, from the ``.gen`` problem or the CIF model; its DES
-components (:func:`jaxsim.des.des_components`) are the model's automata — or synthesizes one for the bundled problem
-with the symbolic engine. Stages: synthesis, the supervisor's lookup tables and closed-loop paths (the policy's
-guide), compilation of one rollout program of :mod:`jaxsim.rollout` over :class:`jaxsim.shield.SupervisorWrapper`
-(the shielded flag is a leaf of the wrapper; XLA's persistent compilation cache and the guides kept in
-:func:`jaxsim.cache.cache_dir` make later starts fast), then the rollouts of ``n_envs`` environments with the same
-seeds, unsupervised and supervised, in segments behind a progress bar. Returns a summary (also written to
-``json_path``, atomically); plots go to ``plot_dir``.
+:func:`run_demo` builds the environment through the scenario, :func:`jaxsim.manipulation.scenario.fingers` for
+``agents`` (3 … 8) fingers: with a ``supervisor`` of the scenario's model
+(:func:`jaxsim.manipulation.scenario.fingers_problem`, also :func:`symsup.examples.bundled.load_manipulation`
+with ``lift_hold=True``; any :class:`~symsup.supervisor.Supervisor`: either engine, from the ``.gen`` problem or
+the CIF model), or without one, when the scenario synthesizes it with the symbolic engine and keeps it in the
+cache. Stages: the supervisor (synthesized, read from the cache or given) and its lookup tables, the
+policy's closed-loop guide (none where the closed loop is too large to list), compilation of one rollout program
+of :mod:`jaxsim.rollout` over :class:`jaxsim.shield.SupervisorWrapper` (the shielded flag is a leaf of the wrapper;
+XLA's persistent compilation cache and the guides kept in :func:`jaxsim.cache.cache_dir` make later starts fast),
+then the rollouts of ``n_envs`` environments with the same seeds, unsupervised and supervised, in segments behind a
+progress bar. Returns a summary (also written to ``json_path``, atomically); plots go to ``plot_dir``.
 
-Streams: the results table and the throughput line go to stdout; the progress bar, notes (a padded batch) and the
+Physical failures (:mod:`jaxsim.manipulation.failures`: dropped, force over the fingertip's limit, collision) are
+judged from the physics alone; a failure that follows a violation of specification NAME within the environment's
+``failure_window`` K steps is attributed to NAME (:class:`jaxsim.manipulation.brax_env.Outcome`'s
+``failed_after``). :func:`per_spec` summarises both per specification; a specification the unsupervised run
+violated with no failure within K has no measured physical consequence (``physical_consequence`` false, "none
+measured" in the table).
+
+Streams: the results tables and the throughput line go to stdout; the progress bar, notes (a padded batch) and the
 paths of the files written go to stderr (``quiet``: neither). ``mujoco.mjx``'s "Failed to import warp" lines,
 printed to stdout when it is imported without the optional ``warp`` package, are dropped (:mod:`jaxsim._quiet`).
 """
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import json
 import os
 import platform
 import subprocess
 import time
-from typing import Any
+from typing import Any, Iterator
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from jaxsim.cache import cache_dir, enable_compilation_cache
+from jaxsim.cache import CACHE_ENV, cache_dir, enable_compilation_cache
 from symsup.io.atomic import write_text_atomic
 from symsup.supervisor import Supervisor
 
+FAILURE_KINDS: tuple[str, ...] = ("dropped", "force_over_limit", "collision")
+""":data:`jaxsim.manipulation.failures.KINDS`, in its order (repeated here so that summarising needs no physics)."""
 
-def per_spec(supervised, unsupervised, order: tuple[str, ...]) -> dict[str, dict[str, int]]:
-    """Per specification (in the model's ``order``): its violations and the environments violating it, in both
-    runs."""
+
+def per_spec(supervised, unsupervised, order: tuple[str, ...]) -> dict[str, dict[str, Any]]:
+    """Per specification (in the model's ``order``; outcomes: :class:`jaxsim.manipulation.brax_env.Outcome` or
+    anything with its ``spec_violations`` and ``failed_after``, name → int[n]): its violations and the
+    environments violating it in both runs, the physical failures that followed one of its violations within K
+    steps (both runs; unsupervised also the environments with one) and ``physical_consequence``: true when an
+    unsupervised failure followed a violation of it within K, false when the unsupervised run violated it but no
+    failure followed (no measured consequence), None when the unsupervised run never violated it."""
     out = {}
     for name in (n for n in order if n in supervised.spec_violations):
         su, un = supervised.spec_violations[name], unsupervised.spec_violations[name]
+        fs = np.asarray(supervised.failed_after.get(name, np.zeros_like(su)))
+        fu = np.asarray(unsupervised.failed_after.get(name, np.zeros_like(un)))
+        violated, followed = int((un > 0).sum()), int(fu.sum())
         out[name] = {"supervised_violations": int(su.sum()), "supervised_envs_violating": int((su > 0).sum()),
-                     "unsupervised_violations": int(un.sum()), "unsupervised_envs_violating": int((un > 0).sum())}
+                     "unsupervised_violations": int(un.sum()), "unsupervised_envs_violating": violated,
+                     "unsupervised_failures_within_k": followed,
+                     "unsupervised_envs_failed_within_k": int((fu > 0).sum()),
+                     "supervised_failures_within_k": int(fs.sum()),
+                     "physical_consequence": (followed > 0) if violated else None}
     return out
+
+
+def failure_summary(outcome) -> tuple[int, dict[str, int]]:
+    """The environments with at least one physical failure and the failures of each kind (:data:`FAILURE_KINDS`,
+    totals over the environments) of an outcome (``failures``: kind → int[n])."""
+    counts = {k: np.asarray(outcome.failures[k]) for k in FAILURE_KINDS}
+    n = len(next(iter(counts.values())))
+    return int((sum(counts.values(), np.zeros(n, np.int64)) > 0).sum()), {k: int(v.sum()) for k, v in counts.items()}
+
+
+def consequence_cell(row: dict[str, Any]) -> str:
+    """The per-specification table's "failures within K steps (envs)" cell of a :func:`per_spec` row."""
+    numbers = f"{row['unsupervised_failures_within_k']} ({row['unsupervised_envs_failed_within_k']})"
+    if row["physical_consequence"] is None:
+        return f"{numbers}, not violated"
+    return numbers if row["physical_consequence"] else f"{numbers}, none measured"
 
 
 def segment_count(steps: int, most: int) -> int:
@@ -77,12 +119,54 @@ def machine() -> dict[str, Any]:
     return info
 
 
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Frame:
+    """What the demo records of every step: the scenario's :class:`jaxsim.manipulation.brax_env.Trace` and
+    which physical failures began in it (bool[len(FAILURE_KINDS)])."""
+
+    trace: Any
+    failed: jax.Array
+
+
+def frame(state) -> Frame:
+    """The :class:`Frame` of a wrapped fingers state (the rollout's ``trace_fn``)."""
+    from jaxsim.manipulation import brax_env
+
+    return Frame(trace=brax_env.trace(state),
+                 failed=jnp.stack([state.metrics[k] > 0 for k in FAILURE_KINDS]))
+
+
+@dataclasses.dataclass(frozen=True)
+class Run:
+    """One arm of the demo: its outcome (the padding dropped), frames (numpy, env × step) and rollout seconds."""
+
+    outcome: Any
+    frames: Frame
+    seconds: float
+
+
+@contextlib.contextmanager
+def _cache_env(cache: str | None) -> Iterator[None]:
+    """``cache`` (None: none) as the user cache while the scenario builds (it caches its supervisor there)."""
+    old = os.environ.get(CACHE_ENV)
+    os.environ[CACHE_ENV] = cache or ""
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(CACHE_ENV, None)
+        else:
+            os.environ[CACHE_ENV] = old
+
+
 def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str | None = None,
              plot_dir: str | None = "docs/figures", epsilon: float = 0.3, quiet: bool = False,
              supervisor: Supervisor | None = None, segments: int = 8, gif: bool = True,
-             cache: str | None = None) -> dict[str, Any]:
-    """Synthesize (unless ``supervisor`` is given: one for the four-agent model, any engine and input form),
-    compile, roll out unsupervised and supervised; returns the summary dict.
+             cache: str | None = None, agents: int = 4) -> dict[str, Any]:
+    """Build the fingers scenario for ``agents`` fingers (under ``supervisor``, one of its model: any engine and
+    input form; None: the scenario's, synthesized or cached), compile, roll out unsupervised and supervised;
+    returns the summary dict.
 
     ``epsilon``: probability per step that the policy acts at random (among the commands it may issue) instead
     of following the task; the random part is what an unsupervised loop lets violate the specification.
@@ -90,8 +174,9 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     shard (:func:`jaxsim.rollout.padded_batch`, said on stderr, ``simulated_envs`` in the summary) and the padding is dropped
     before anything is counted or drawn. ``segments``: at most this many rollout pieces between progress updates
     (the largest divisor of ``steps`` not above it: :func:`segment_count`). ``cache``: the cache folder (None:
-    :func:`jaxsim.cache.cache_dir`; "": no cache). Timings: ``synthesis_seconds`` only when it synthesized (no
-    ``supervisor``), ``tables_seconds`` for the lookup tables and the policy's guide.
+    :func:`jaxsim.cache.cache_dir`; "": no cache). Timings: ``synthesis_seconds`` only without ``supervisor``
+    (the scenario's synthesis, or its cached result, and the tables), ``tables_seconds`` for the lookup tables
+    of a given supervisor (0 otherwise) and the policy's guide.
     """
     if n_envs < 1 or steps < 1 or segments < 1:
         raise ValueError(f"n_envs ({n_envs}), steps ({steps}) and segments ({segments}) must be positive")
@@ -105,16 +190,17 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     import_mujoco_mjx()
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-    from rich.table import Table
 
     from jaxsim import rollout
     from jaxsim.des import table_bytes
+    from jaxsim.manipulation import failures
     from jaxsim.manipulation.brax_env import Outcome
-    from jaxsim.manipulation.scenario import Fingers, compile_tables
+    from jaxsim.manipulation.model import Params
+    from jaxsim.manipulation.scenario import fingers
     from jaxsim.shield import SupervisorWrapper
-    from symsup import synthesize
-    from symsup.examples.bundled import load_manipulation4
 
+    assert tuple(failures.KINDS) == FAILURE_KINDS, failures.KINDS
+    Params(agents=agents)                                     # 3 … 8 fingers, else ValueError before any work
     wall = time.perf_counter()
     segments = segment_count(steps, segments)
     cache = cache_dir() if cache is None else cache or None
@@ -126,37 +212,35 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     if n_sim != n_envs:
         console.print(f"note: simulating {n_sim} environments for the {n_envs} requested (the batch is sharded "
                       f"over {n_devices} XLA devices); only the first {n_envs} count in the results")
-    summary: dict[str, Any] = {"n_envs": n_envs, "simulated_envs": n_sim, "steps": steps, "segments": segments,
-                               "seed": seed, "epsilon": epsilon, "machine": machine()}
-    results = {}
+    summary: dict[str, Any] = {"scenario": "fingers", "agents": agents, "n_envs": n_envs, "simulated_envs": n_sim,
+                               "steps": steps, "segments": segments, "seed": seed, "epsilon": epsilon,
+                               "machine": machine()}
+    results: dict[str, Run] = {}
     columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
     with Progress(*columns, console=console, transient=True) as prog:
-        stage = prog.add_task("1/4 synthesizing supC (symbolic)" if supervisor is None else
-                              "1/4 compiling the supervisor to tables", total=None)
+        stage = prog.add_task(f"1/4 synthesizing supC (symbolic, {agents} fingers; cached after the first run)"
+                              if supervisor is None else "1/4 compiling the supervisor to tables", total=None)
         t0 = time.perf_counter()
-        problem = load_manipulation4()
+        with _cache_env(cache):
+            env = fingers(agents, supervisor=supervisor)
         if supervisor is None:
-            sup = synthesize(problem)
             summary["synthesis_seconds"] = time.perf_counter() - t0
-            prog.update(stage, description="1/4 compiling the supervisor to tables")
-        else:
-            sup = supervisor
-        t0 = time.perf_counter()
-        env = Fingers(problem, *compile_tables(sup))
+            t0 = time.perf_counter()
         prog.update(stage, description="2/4 closed-loop paths of the supervisor (the policy's guide)")
         policy = env.policy(epsilon=epsilon, cache_dir=cache and os.path.join(cache, "guides"))
         comps, tables = env.components, env.tables
-        summary.update(controlled_states=int(sup.controlled_states), tables_seconds=time.perf_counter() - t0,
-                       table_bytes=table_bytes(tables), guide_bytes=table_bytes(policy.guide),
-                       table_form=type(tables.psi).__name__)
+        summary.update(controlled_states=int(env.synthesis["controlled_states"]),
+                       tables_seconds=time.perf_counter() - t0, table_bytes=table_bytes(tables),
+                       guide_bytes=0 if policy.guide is None else table_bytes(policy.guide),
+                       table_form=type(tables.psi).__name__, failure_window=int(env.failure_window))
         keys = jax.random.split(jax.random.PRNGKey(seed), n_sim)
         prog.update(stage, description=f"3/4 compiling the rollout ({n_sim} envs, both runs)")
         t0 = time.perf_counter()
         seg = steps // segments
         arms = {label: SupervisorWrapper(env, tables, shielded=label == "supervised")
                 for label in ("unsupervised", "supervised")}
-        f = rollout.compiled(n_sim, seg, trace_fn=env.trace)
+        f = rollout.compiled(n_sim, seg, trace_fn=frame)
         carry = rollout.start(arms["supervised"], policy, keys)
         exe = f.lower(arms["supervised"], policy, carry, jnp.int32(0)).compile()
         summary["compile_seconds"] = time.perf_counter() - t0
@@ -165,26 +249,30 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
             bar = prog.add_task(f"4/4 rolling out, {label}", total=segments)
             t0 = time.perf_counter()
             carry = rollout.start(wrapped, policy, keys)
-            traces = []
+            pieces = []
             for k in range(segments):
-                carry, tr = exe(wrapped, policy, carry, jnp.int32(k * seg))
-                traces.append(tr)
+                carry, fr = exe(wrapped, policy, carry, jnp.int32(k * seg))
+                pieces.append(fr)
                 jax.block_until_ready(carry)
                 prog.advance(bar)
             seconds = time.perf_counter() - t0
             m = Outcome.of(carry.totals, n_envs)                                         # the padding dropped
-            tr = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(a)[:n_envs] for a in x], axis=1),
-                                        *traces)
-            results[label] = (m, tr, seconds)
+            frames = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(a)[:n_envs] for a in x], axis=1),
+                                            *pieces)
+            results[label] = Run(m, frames, seconds)
             prog.remove_task(bar)
-    summary["env_steps_per_second"] = n_envs * steps / results["supervised"][2]
-    summary["unsupervised_env_steps_per_second"] = n_envs * steps / results["unsupervised"][2]
-    ms, mu = results["supervised"][0], results["unsupervised"][0]
+    summary["env_steps_per_second"] = n_envs * steps / results["supervised"].seconds
+    summary["unsupervised_env_steps_per_second"] = n_envs * steps / results["unsupervised"].seconds
+    ms, mu = results["supervised"].outcome, results["unsupervised"].outcome
     rate = lambda m: float(m.mismatches.sum() / max(int(m.detections.sum()), 1))  # noqa: E731
+    failed_s, kinds_s = failure_summary(ms)
+    failed_u, kinds_u = failure_summary(mu)
     summary.update(
         supervised_violations=int(ms.violations.sum()), unsupervised_violations=int(mu.violations.sum()),
         supervised_envs_violating=int((ms.violations > 0).sum()),
         unsupervised_envs_violating=int((mu.violations > 0).sum()),
+        envs_failed=failed_s, unsupervised_envs_failed=failed_u,
+        physical_failures=kinds_s, unsupervised_physical_failures=kinds_u,
         success_rate=float(ms.reached.mean()), unsupervised_success_rate=float(mu.reached.mean()),
         model_mismatches=int(ms.mismatches.sum()), unsupervised_model_mismatches=int(mu.mismatches.sum()),
         detections=int(ms.detections.sum()), unsupervised_detections=int(mu.detections.sum()),
@@ -195,34 +283,15 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         completed_rate=float((ms.steps > 0).mean()), unsupervised_completed_rate=float((mu.steps > 0).mean()),
         device=str(jax.devices()[0].platform), devices=len(jax.devices()),
         per_spec=per_spec(ms, mu, comps.names))
-    table = Table(title="manipulation demo: supervised vs unsupervised (same seeds, same policy)")
-    for col in ("", "supervised", "unsupervised"):
-        table.add_column(col)
-    for name, key in (("violations", "violations"), ("envs with a violation", "envs_violating"),
-                      ("model mismatches", "model_mismatches"), ("resynchronised", "resynchronised"),
-                      ("blocked envs", "blocked")):
-        table.add_row(name, str(summary[f"supervised_{key}" if key in ("violations", "envs_violating") else key]),
-                      str(summary[f"unsupervised_{key}"]))
-    table.add_row("mismatch rate (of detections)", f"{summary['mismatch_rate']:.3%}",
-                  f"{summary['unsupervised_mismatch_rate']:.3%}")
-    table.add_row("orientation reached", f"{summary['success_rate']:.1%}",
-                  f"{summary['unsupervised_success_rate']:.1%}")
-    table.add_row("done (reached, released)", f"{summary['completed_rate']:.1%}",
-                  f"{summary['unsupervised_completed_rate']:.1%}")
-    out.print(table)
-    spec_table = Table(title="violations per specification (unsupervised; supervised: always 0)")
-    for col in ("specification", "violations", "envs", "supervised"):
-        spec_table.add_column(col, justify="left" if col == "specification" else "right")
-    for name, row in summary["per_spec"].items():
-        spec_table.add_row(name, str(row["unsupervised_violations"]), str(row["unsupervised_envs_violating"]),
-                           str(row["supervised_violations"]))
-    out.print(spec_table)
+    for t in results_tables(summary):
+        out.print(t)
     out.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs; compile "
               f"{summary['compile_seconds']:.1f} s")
     if plot_dir:
-        summary["plots"] = _plots(plot_dir, comps.events, results, env.params.goal_angle, env.dt)
+        summary["plots"] = _plots(plot_dir, comps.events, env.channels, results, env.params.goal_angle, env.dt)
         if gif:
-            summary["plots"].append(_gif(plot_dir, comps.events, results, env.params))
+            summary["plots"].append(_gif(plot_dir, comps.events, env.channels, results, env.params,
+                                          float(env.dt)))
         for path in summary["plots"]:
             console.print(f"wrote {path}", highlight=False, markup=False, soft_wrap=True)
     summary["wall_seconds"] = time.perf_counter() - wall
@@ -232,13 +301,50 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     return summary
 
 
-def _plots(plot_dir: str, names: tuple[str, ...], results, goal: float, dt: float) -> list[str]:
+def results_tables(summary: dict[str, Any]) -> list:
+    """The two rich tables of a summary: supervised vs unsupervised, and per specification (unsupervised
+    violations and the physical failures that followed them within K steps)."""
+    from rich.table import Table
+
+    n = summary["n_envs"]
+    table = Table(title=f"{summary['agents']}-finger lift-and-turn: supervised vs unsupervised "
+                        f"({n} envs, same seeds, same policy)")
+    for col in ("", "supervised", "unsupervised"):
+        table.add_column(col, justify="left" if not col else "right")
+    for name, key in (("violations", "violations"), ("envs with a violation", "envs_violating"),
+                      ("model mismatches", "model_mismatches"), ("resynchronised", "resynchronised"),
+                      ("blocked envs", "blocked")):
+        table.add_row(name, str(summary[f"supervised_{key}" if key in ("violations", "envs_violating") else key]),
+                      str(summary[f"unsupervised_{key}"]))
+    table.add_row("mismatch rate (of detections)", f"{summary['mismatch_rate']:.3%}",
+                  f"{summary['unsupervised_mismatch_rate']:.3%}")
+    table.add_row("envs with a physical failure", f"{summary['envs_failed']} ({summary['envs_failed'] / n:.1%})",
+                  f"{summary['unsupervised_envs_failed']} ({summary['unsupervised_envs_failed'] / n:.1%})")
+    for kind in FAILURE_KINDS:
+        table.add_row(f"  failures: {kind.replace('_', ' ')}", str(summary["physical_failures"][kind]),
+                      str(summary["unsupervised_physical_failures"][kind]))
+    table.add_row("orientation reached", f"{summary['success_rate']:.1%}",
+                  f"{summary['unsupervised_success_rate']:.1%}")
+    table.add_row("done (reached, released)", f"{summary['completed_rate']:.1%}",
+                  f"{summary['unsupervised_completed_rate']:.1%}")
+    k = summary["failure_window"]
+    specs = Table(title=f"per specification: violations (unsupervised) and the physical failures that followed "
+                        f"one within K = {k} steps")
+    for col in ("specification", "violations", "envs", f"failures within {k} steps (envs)", "supervised"):
+        specs.add_column(col, justify="left" if col == "specification" else "right")
+    for name, row in summary["per_spec"].items():
+        specs.add_row(name, str(row["unsupervised_violations"]), str(row["unsupervised_envs_violating"]),
+                      consequence_cell(row),
+                      f"{row['supervised_violations']} viol., {row['supervised_failures_within_k']} fail.")
+    return [table, specs]
+
+
+def _plots(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], results: dict[str, Run],
+           goal: float, dt: float) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from jaxsim.manipulation.detect import CHANNELS
 
     os.makedirs(plot_dir, exist_ok=True)
     fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
@@ -246,20 +352,23 @@ def _plots(plot_dir: str, names: tuple[str, ...], results, goal: float, dt: floa
              "unstable_contact": ("x", "tab:red"), "no_force_closure": ("v", "tab:purple"),
              "reoriented": ("*", "gold")}
     for ax, label in zip(axes, ("supervised", "unsupervised")):
-        _, tr, _ = results[label]
-        theta, ev, det = tr.theta, tr.event, tr.detected
+        fr = results[label].frames
+        theta, ev, det = fr.trace.theta, fr.trace.event, fr.trace.detected
         t = np.arange(theta.shape[1]) * float(dt)
         for k in range(min(6, theta.shape[0])):
             ax.plot(t, theta[k], lw=1)
-            bits = np.unpackbits(det[k], axis=-1, bitorder="little")[:, :len(CHANNELS)]
+            bits = np.unpackbits(det[k], axis=-1, bitorder="little")[:, :len(channels)]
             for key, (mk, col) in marks.items():
                 hit = np.array([(ev[k, s] >= 0 and names[ev[k, s]].startswith(key)) or
-                                any(bits[s, c] and CHANNELS[c].startswith(key) for c in range(len(CHANNELS)))
+                                any(bits[s, c] and channels[c].startswith(key) for c in range(len(channels)))
                                 for s in range(theta.shape[1])])
                 ax.scatter(t[hit], theta[k][hit], marker=mk, color=col, s=18, zorder=3,
                            label=key if k == 0 else None)
+            hit = fr.failed[k].any(axis=-1)
+            ax.scatter(t[hit], theta[k][hit], marker="X", color="black", s=40, zorder=4,
+                       label="physical failure" if k == 0 else None)
         ax.axhline(goal, ls="--", color="k", lw=0.8)
-        ax.set_title(f"object orientation, {label} (6 envs)")
+        ax.set_title(f"object orientation, {label} ({min(6, theta.shape[0])} envs)")
         ax.set_xlabel("time [s]")
     axes[0].set_ylabel("θ [rad]")
     axes[0].legend(fontsize=7, loc="lower right")
@@ -267,15 +376,16 @@ def _plots(plot_dir: str, names: tuple[str, ...], results, goal: float, dt: floa
     p1 = os.path.join(plot_dir, "manipulation_orientation.png")
     fig.savefig(p1, dpi=120)
     plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(7, 4))
     labels = ("supervised", "unsupervised")
-    viol = [float((results[x][0].violations > 0).mean()) for x in labels]
-    succ = [float(results[x][0].reached.mean()) for x in labels]
-    mism = [float((results[x][0].mismatches > 0).mean()) for x in labels]
-    xs = np.arange(2)
-    for off, vals, name in ((-0.25, viol, "envs violating a spec"), (0.0, succ, "orientation reached"),
-                            (0.25, mism, "envs with a model mismatch")):
-        ax.bar(xs + off, vals, width=0.25, label=name)
+    out = [r.outcome for r in (results[x] for x in labels)]
+    bars = (("envs violating a spec", [float((m.violations > 0).mean()) for m in out]),
+            ("envs with a physical failure", [float(np.mean(m.failed)) for m in out]),
+            ("orientation reached", [float(m.reached.mean()) for m in out]),
+            ("envs with a model mismatch", [float((m.mismatches > 0).mean()) for m in out]))
+    xs, w = np.arange(2), 0.2
+    for j, (name, vals) in enumerate(bars):
+        ax.bar(xs + (j - 1.5) * w, vals, width=w, label=name)
     ax.set_xticks(xs, labels)
     ax.set_ylim(0, 1)
     ax.set_ylabel("fraction of environments")
@@ -287,47 +397,211 @@ def _plots(plot_dir: str, names: tuple[str, ...], results, goal: float, dt: floa
     return [p1, p2]
 
 
-def _gif(plot_dir: str, names: tuple[str, ...], results, p, envs: int = 3, every: int = 8, px: int = 170) -> str:
-    """An animated top view (GIF) of the first ``envs`` environments, supervised (top row) and unsupervised: box,
-    fingers, their normal contact forces (lines towards the box, 1 cm per N) and the latest DES events. Drawn
-    with Pillow directly (matplotlib's animation writer took ~20 s for the same frames)."""
+# --- the animated side view ----------------------------------------------------------------------------------------
+
+COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf")
+"""Finger colours, cycling (matplotlib's tab10 without its grey and olive)."""
+VIEW = (-0.32, 0.32, -0.30, 0.34)
+"""The scene's window in the world, metres: x from, x to, y from, y to (y up)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class PanelLayout:
+    """One GIF panel, pixels: ``width`` × ``height``; the header band (``head_lines`` lines of ``line`` px) on
+    top, the scene (``scene`` = x0, y0, x1, y1), then the events band (``event_lines``) and the failures band
+    (``fail_lines``); ``margin`` around the text."""
+
+    width: int
+    height: int
+    scene: tuple[int, int, int, int]
+    line: int
+    margin: int
+    head_lines: int
+    event_lines: int
+    fail_lines: int
+
+    def text_rows(self) -> dict[str, list[int]]:
+        """The top y of every text line, per band ("head", "events", "failures")."""
+        m, y1 = self.margin, self.scene[3]
+        return {"head": [m + i * self.line for i in range(self.head_lines)],
+                "events": [y1 + m + i * self.line for i in range(self.event_lines)],
+                "failures": [y1 + m + (self.event_lines + i) * self.line for i in range(self.fail_lines)]}
+
+
+def _font(size: int = 13):
+    """DejaVu Sans (matplotlib's, which has θ) at ``size`` px, else Pillow's default font."""
+    from PIL import ImageFont
+
+    try:
+        from matplotlib import font_manager
+
+        path = font_manager.findfont(font_manager.FontProperties(family="DejaVu Sans"), fallback_to_default=True)
+        return ImageFont.truetype(path, size)
+    except (ImportError, OSError, ValueError):
+        try:
+            return ImageFont.load_default(size=size)
+        except TypeError:                                 # Pillow without FreeType sizes
+            return ImageFont.load_default()
+
+
+def _text_width(draw, text: str, font) -> int:
+    box = draw.textbbox((0, 0), text, font=font)
+    return int(np.ceil(box[2] - min(box[0], 0)))
+
+
+def wrap(draw, tokens: list[str], font, width: int, max_lines: int | None = None) -> list[str]:
+    """``tokens`` joined by two spaces into lines at most ``width`` px wide (a token wider than that alone on its
+    line, cut with "…"); at most ``max_lines`` lines (the tokens that do not fit dropped, the last line ending
+    with "…")."""
+    def fit(text: str) -> str:
+        while text and _text_width(draw, text, font) > width:
+            text = text[:-2] + "…" if len(text) > 1 else ""
+        return text
+
+    lines: list[str] = []
+    for tok in tokens:
+        if lines and _text_width(draw, f"{lines[-1]}  {tok}", font) <= width:
+            lines[-1] = f"{lines[-1]}  {tok}"
+        else:
+            lines.append(fit(tok))
+    if max_lines is not None and len(lines) > max_lines:
+        lines = lines[:max_lines]
+        lines[-1] = fit(lines[-1] + " …") if max_lines else ""
+    return lines
+
+
+def failure_label(kind: str, seconds: float) -> str:
+    """The panel's mark of a physical failure of ``kind`` that began at ``seconds``."""
+    return f"{kind.upper()} at {seconds:.2f} s"
+
+
+def panel_layout(draw, font, names: tuple[str, ...], scene_px: int = 300, event_lines: int = 2) -> PanelLayout:
+    """A panel that holds the scene (``scene_px`` wide) and the widest labels of a model with event and
+    channel ``names``: the header, ``event_lines`` lines of the recent events, and all three failure kinds
+    (wrapped to the panel's width)."""
+    margin = 6
+    asc, desc = font.getmetrics() if hasattr(font, "getmetrics") else (11, 3)
+    line = asc + desc + 3
+    longest = max((_text_width(draw, n, font) for n in names), default=0)
+    head = max(_text_width(draw, h, font) for h in ("unsupervised · env 00000 · FAILED",
+                                                     "t = 00.00 s   θ = -0.00 rad"))
+    fail = max(_text_width(draw, failure_label(k, 10.0), font) for k in FAILURE_KINDS)
+    width = max(scene_px, longest, head, fail) + 2 * margin
+    fail_lines = len(wrap(draw, [failure_label(k, 10.0) for k in FAILURE_KINDS], font, width - 2 * margin))
+    view_w, view_h = VIEW[1] - VIEW[0], VIEW[3] - VIEW[2]
+    scene_h = int(round(width * view_h / view_w))
+    top = 2 * margin + 2 * line
+    height = top + scene_h + 2 * margin + (event_lines + fail_lines) * line
+    return PanelLayout(width=width, height=height, scene=(0, top, width, top + scene_h), line=line, margin=margin,
+                       head_lines=2, event_lines=event_lines, fail_lines=fail_lines)
+
+
+def panel_labels(draw, font, layout: PanelLayout, head: list[str], events: list[str],
+                 fails: list[str]) -> list[tuple[tuple[int, int], str, str]]:
+    """The texts of one panel: (top-left, text, colour) for the header lines, the recent events (wrapped, at
+    most ``event_lines`` lines) and the failures so far (red, wrapped)."""
+    rows = layout.text_rows()
+    inner = layout.width - 2 * layout.margin
+    out = []
+    for y, text in zip(rows["head"], (wrap(draw, [h], font, inner)[0] for h in head)):
+        out.append(((layout.margin, y), text, "black"))
+    for y, text in zip(rows["events"], wrap(draw, events, font, inner, layout.event_lines)):
+        out.append(((layout.margin, y), text, "#404040"))
+    for y, text in zip(rows["failures"], wrap(draw, fails, font, inner, layout.fail_lines)):
+        out.append(((layout.margin, y), text, "#c00000"))
+    return out
+
+
+def gif_envs(unsupervised_failed: np.ndarray, pairs: int = 2) -> list[int]:
+    """The environments the GIF shows (each unsupervised beside its supervised twin): the first ``pairs`` whose
+    unsupervised run had a physical failure, filled up with the first others (env 0 when none failed)."""
+    failed = np.flatnonzero(unsupervised_failed)
+    rest = np.flatnonzero(~np.asarray(unsupervised_failed, bool))
+    return [int(k) for k in np.concatenate([failed, rest])[:pairs]]
+
+
+def _scene(img, fr: Frame, k: int, t: int, p) -> None:
+    """Draw env ``k`` at step ``t`` (side view, y up) onto ``img`` (the scene only: what leaves it is cut)."""
+    from PIL import ImageDraw
+
+    from jaxsim.manipulation import model
+
+    draw = ImageDraw.Draw(img)
+    w, h = img.size
+    scale = w / (VIEW[1] - VIEW[0])
+    pt = lambda xy: ((xy[0] - VIEW[0]) * scale, (VIEW[3] - xy[1]) * scale)  # noqa: E731
+    disc = lambda c, r, **kw: draw.ellipse([c[0] - r, c[1] - r, c[0] + r, c[1] + r], **kw)  # noqa: E731
+    # gravity: an arrow in the top-left corner
+    gx, gy = 14, 10
+    draw.line([(gx, gy), (gx, gy + 26)], fill="#808080", width=2)
+    draw.polygon([(gx - 5, gy + 20), (gx + 5, gy + 20), (gx, gy + 30)], fill="#808080")
+    # the support: posts under the two pegs
+    for c in model.pegs(p):
+        top, foot = pt(c), pt((c[0], VIEW[2]))
+        draw.line([top, foot], fill="#606060", width=3)
+        disc(top, p.peg_radius * scale + 1, fill="#303030")
+    x, y, th = (float(v) for v in fr.trace.q[k, t, :3])
+    rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    corners = p.half_size * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
+    draw.polygon([pt(c) for c in corners @ rot.T + [x, y]], fill="#b0b0b0", outline="#505050")
+    draw.line([pt((x, y)), pt(np.array([x, y]) + rot @ [p.half_size, 0])], fill="#505050", width=1)
+    bases = model.bases(p)
+    for i in range(p.agents):
+        colour = COLOURS[i % len(COLOURS)]
+        f = fr.trace.q[k, t, 3 + 2 * i: 5 + 2 * i].astype(float)
+        b = bases[i]
+        draw.line([pt(b), pt(f)], fill=colour, width=1)
+        draw.rectangle([pt(b)[0] - 4, pt(b)[1] - 4, pt(b)[0] + 4, pt(b)[1] + 4], outline=colour, width=2)
+        d = np.array([x, y]) - f
+        d = d / max(np.linalg.norm(d), 1e-9) * 0.01 * float(fr.trace.f_n[k, t, i])
+        disc(pt(f), p.finger_radius * scale, fill=colour)
+        draw.line([pt(f), pt(f + d)], fill="black", width=2)
+
+
+def _gif(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], results: dict[str, Run], p,
+         dt: float, pairs: int = 2, every: int = 8, scene_px: int = 300) -> str:
+    """An animated side view (GIF; y up, gravity down): per row, an environment whose unsupervised run has a
+    physical failure (:func:`gif_envs`) beside its supervised twin (the same seed): pegs, object, the N fingers
+    (colours cycling) with their bases and normal contact forces (lines towards the object, 1 cm per N), the
+    latest DES events and, from the step it begins, each physical failure ("DROPPED at 1.20 s"). Drawn with
+    Pillow directly (matplotlib's animation writer took ~20 s for the same frames)."""
     from PIL import Image, ImageDraw
 
-    from jaxsim.manipulation.detect import CHANNELS
-
-    labels = ("supervised", "unsupervised")
-    envs = min(envs, results["supervised"][1].theta.shape[0])     # a batch smaller than the panels asked for
-    scale = px / 0.56                                     # the panel shows ±0.28 m
-    corners = p.half_size * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
-    colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
-    steps = results["supervised"][1].theta.shape[1]
+    columns = ("unsupervised", "supervised")
+    envs = gif_envs(results["unsupervised"].outcome.failed, pairs)
+    font = _font()
+    lay = panel_layout(ImageDraw.Draw(Image.new("RGB", (1, 1))), font, tuple(names) + tuple(channels), scene_px)
+    x0, y0, x1, y1 = lay.scene
+    steps = results["supervised"].frames.trace.theta.shape[1]
+    ticks = list(range(0, steps, every))
+    if ticks[-1] != steps - 1:
+        ticks.append(steps - 1)
+    first = {label: [[int(np.argmax(results[label].frames.failed[k, :, j]))
+                      if results[label].frames.failed[k, :, j].any() else None
+                      for j in range(len(FAILURE_KINDS))] for k in envs] for label in columns}
     frames = []
-    for t in range(0, steps, every):
-        img = Image.new("RGB", (envs * px, 2 * px), "white")
+    for t in ticks:
+        img = Image.new("RGB", (len(columns) * lay.width, len(envs) * lay.height), "white")
         draw = ImageDraw.Draw(img)
-        for r, label in enumerate(labels):
-            tr = results[label][1]
-            for k in range(envs):
-                ox, oy = k * px + px / 2, r * px + px / 2
-                pt = lambda xy: (ox + xy[0] * scale, oy - xy[1] * scale)  # noqa: E731
-                x, y, th = (float(v) for v in tr.q[k, t, :3])
-                rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
-                draw.polygon([pt(c) for c in corners @ rot.T + [x, y]], fill="#b0b0b0")
-                for i in range(4):
-                    f = tr.q[k, t, 3 + 2 * i: 5 + 2 * i].astype(float)
-                    d = np.array([x, y]) - f
-                    d = d / max(np.linalg.norm(d), 1e-9) * 0.01 * float(tr.f_n[k, t, i])
-                    (cx, cy), rad = pt(f), p.finger_radius * scale
-                    draw.ellipse([cx - rad, cy - rad, cx + rad, cy + rad], fill=colours[i])
-                    draw.line([pt(f), pt(f + d)], fill="black", width=2)
+        for r, k in enumerate(envs):
+            for c, label in enumerate(columns):
+                fr = results[label].frames
+                ox, oy = c * lay.width, r * lay.height
+                scene = Image.new("RGB", (x1 - x0, y1 - y0), "#f4f4f4")
+                _scene(scene, fr, k, t, p)
+                img.paste(scene, (ox + x0, oy + y0))
                 lo = max(0, t - every + 1)
-                bits = np.unpackbits(tr.detected[k, lo:t + 1], axis=-1, bitorder="little")[:, :len(CHANNELS)]
-                evs = [names[e] for e in tr.event[k, lo:t + 1] if e >= 0]
-                evs = list(dict.fromkeys(evs + [CHANNELS[c] for c in np.flatnonzero(bits.any(axis=0))]))[:4]
-                head = f"{label} #{k}  t={t * p.timestep:.2f}s  theta={th:.2f}"
-                draw.text((k * px + 4, r * px + 2), head, fill="black")
-                draw.text((k * px + 4, r * px + px - 24), " ".join(evs[:2]) + "\n" + " ".join(evs[2:]),
-                          fill="black")
+                bits = np.unpackbits(fr.trace.detected[k, lo:t + 1], axis=-1, bitorder="little")[:, :len(channels)]
+                evs = [names[e] for e in fr.trace.event[k, lo:t + 1] if e >= 0]
+                evs = list(dict.fromkeys(evs + [channels[j] for j in np.flatnonzero(bits.any(axis=0))]))
+                hits = sorted((s, j) for j, s in enumerate(first[label][r]) if s is not None and s <= t)
+                fails = [failure_label(FAILURE_KINDS[j], (s + 1) * dt) for s, j in hits]
+                head = [f"{label} · env {k}" + (" · FAILED" if fails else ""),
+                        f"t = {(t + 1) * dt:.2f} s   θ = {float(fr.trace.theta[k, t]):.2f} rad"]
+                for (tx, ty), text, fill in panel_labels(draw, font, lay, head, evs, fails):
+                    draw.text((ox + tx, oy + ty), text, fill=fill, font=font)
+                draw.rectangle([ox, oy, ox + lay.width - 1, oy + lay.height - 1],
+                               outline="#c00000" if fails else "#c0c0c0", width=3 if fails else 1)
         frames.append(img)
     os.makedirs(plot_dir, exist_ok=True)
     path = os.path.join(plot_dir, "manipulation.gif")

@@ -81,7 +81,7 @@ class ScriptedPolicy:
 
 
 def scripted_policy(comps: des.Components, tables: des.DESTables, agents: int, cache_dir: str | None = None,
-                    epsilon: float = 0.0, rate: float = 0.1, guide_max_states: int = 1 << 22) -> ScriptedPolicy:
+                    epsilon: float = 0.0, rate: float = 0.1, guide_max_states: int = 1 << 20) -> ScriptedPolicy:
     """Match the ``agents``-agent model's automata (location components ``GRASP``, ``TASK``, ``AGENT_i``,
     ``CONTACTS``) to the policy's conditions, by name; the guide is computed from ``tables`` (the closed loop of
     the supervisor the rollouts run under; kept in ``cache_dir``, see :func:`jaxsim.des.paths.guide`) when the

@@ -39,6 +39,10 @@ def _synthesized(problem: Problem, method: str) -> tuple[des.Components, des.DES
     return cached("supervisors", key, lambda: compile_tables(symsup.synthesize(problem, method=method)))
 
 
+GUIDE_MAX_STATES = 1 << 20
+"""The largest closed loop the policy's guide lists (N = 4: 277,830 states; N = 5: 2,982,042)."""
+
+
 class Fingers(brax_env.Env):
     """The fingers task with its model: ``problem``, ``cif()``, ``components``, ``tables``, ``synthesis``
     (the supervisor's summary), ``policy(epsilon, rate)`` and ``trace``."""
@@ -57,10 +61,14 @@ class Fingers(brax_env.Env):
         from symsup.cif.problem import problem_cif
         return problem_cif(self.problem, f"The seed's {self.params.agents}-finger manipulation model (jaxsim fingers).")
 
-    def policy(self, epsilon: float = 0.0, rate: float = 0.1, cache_dir: str | None = None) -> ScriptedPolicy:
-        """The scripted task policy (:mod:`jaxsim.manipulation.policy`) over this supervisor's closed loop."""
+    def policy(self, epsilon: float = 0.0, rate: float = 0.1, cache_dir: str | None = None,
+               guide_max_states: int = GUIDE_MAX_STATES) -> ScriptedPolicy:
+        """The scripted task policy (:mod:`jaxsim.manipulation.policy`) over this supervisor's closed loop; its
+        guide only where the supervisor has at most ``guide_max_states`` states (the closed loop is listed)."""
+        states = self.synthesis.get("controlled_states", 0)
         return scripted_policy(self.components, self.tables, self.params.agents, cache_dir=cache_dir,
-                               epsilon=epsilon, rate=rate)
+                               epsilon=epsilon, rate=rate,
+                               guide_max_states=guide_max_states if states <= guide_max_states else 0)
 
 
 def fingers(agents: int = 4, supervisor: Supervisor | None = None, method: str = "symbolic",
