@@ -33,7 +33,9 @@ KEYS = ("success_rate", "unsupervised_success_rate", "supervised_violations", "u
         "unsupervised_mismatch_rate", "unsupervised_completed_rate", "supervised_env_steps",
         "model_mismatches", "unsupervised_model_mismatches", "detections", "mismatch_rate", "resynchronised",
         "env_steps_per_second", "unsupervised_env_steps_per_second", "compile_seconds", "first_run_seconds",
-        "synthesis_seconds", "wall_seconds", "completed_rate", "blocked", "devices", "n_envs", "steps")
+        "synthesis_seconds", "wall_seconds", "completed_rate", "blocked", "devices", "n_envs", "steps", "agents",
+        "envs_failed", "unsupervised_envs_failed", "physical_failures", "unsupervised_physical_failures",
+        "failure_window")
 
 
 def run(argv: list[str], cwd: Path, env: dict[str, str], json_path: Path) -> dict:

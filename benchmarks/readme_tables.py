@@ -154,7 +154,12 @@ def demo(data: dict, bench: dict | None) -> str:
              "| | supervised | unsupervised |", "|---|---:|---:|",
              f"| specification violations | **{w['supervised_violations']:,}** | {w['unsupervised_violations']:,} "
              f"(in {w['unsupervised_envs_violating']:,} envs) |",
-             f"| orientation reached | **{pct(w['success_rate'])}** | {pct(w['unsupervised_success_rate'])} |",
+             f"| orientation reached (lifted, turned, held at rest) | **{pct(w['success_rate'])}** | "
+             f"{pct(w['unsupervised_success_rate'])} |",
+             f"| envs with a physical failure | **{w['envs_failed']:,}** | {w['unsupervised_envs_failed']:,} "
+             f"({w['unsupervised_envs_failed'] / w['n_envs']:.1%}) |",
+             *(f"| … {kind.replace('_', ' ')} | {w['physical_failures'][kind]:,} | "
+               f"{w['unsupervised_physical_failures'][kind]:,} |" for kind in w['physical_failures']),
              f"| done (reached, released, marked) | {pct(w['completed_rate'])} | "
              f"{pct(w['unsupervised_completed_rate'])} |",
              f"| model mismatches (of detections) | {w['model_mismatches']:,} of {w['detections']:,} "
@@ -173,14 +178,24 @@ def demo(data: dict, bench: dict | None) -> str:
                  f"supervised against {pct(b['unsupervised_success_rate'])} unsupervised, "
                  f"{b['model_mismatches']:,} model mismatches, {b['env_steps_per_second']:,.0f} env-steps/s.")
     lines.append(text)
+    window = w["failure_window"]
+    lines += ["", f"Per specification, unsupervised (supervised: 0 violations): the environments that violated it "
+              f"and those of them in which a physical failure followed within {window} steps "
+              f"({window * 0.005:.1f} s):", "",
+              "| specification | envs violating | … then a physical failure |", "|---|---:|---:|"]
+    for name, row in w["per_spec"].items():
+        after = (str(row["unsupervised_envs_failed_within_k"]) if row["unsupervised_envs_violating"] == 0
+                 or row["physical_consequence"] else "0: none measured")
+        lines.append(f"| {name} | {row['unsupervised_envs_violating']:,} | {after} |")
     if bench:
         lines += ["", f"`benchmarks/results/rollout.json` ({bench['envs']:,} environments × {bench['steps']} steps, "
                   f"{bench['devices']} XLA devices; {machine_line(bench['machine'])}): "
                   f"{bench['supervised_env_steps_per_second']:,.0f} supervised and "
                   f"{bench['unsupervised_env_steps_per_second']:,.0f} unsupervised env-steps/s (overhead "
                   f"{bench['supervision_overhead']:.1%}), "
-                  f"{bench['settings'][0]['runs']['supervised']['violations']} violations in "
-                  f"{bench['settings'][0]['runs']['supervised']['env_steps']:,} supervised env-steps."]
+                  f"{bench['settings'][0]['runs']['supervised']['violations']} violations and "
+                  f"{bench['settings'][0]['runs']['supervised']['envs_failed']} environments with a physical "
+                  f"failure in {bench['settings'][0]['runs']['supervised']['env_steps']:,} supervised env-steps."]
     return "\n".join(lines)
 
 
@@ -227,6 +242,22 @@ def shielded_rl(data: dict) -> str:
     return "\n".join(lines) + "\n\n" + "; ".join(notes) + "."
 
 
+def fingers_agents(data: dict) -> str:
+    """One row per number of fingers N: supervised and unsupervised outcomes (``benchmarks/fingers_agents.py``)."""
+    lines = [f"From `benchmarks/results/fingers_agents.json` (`python benchmarks/fingers_agents.py`; "
+             f"{machine_line(data['machine'])}): per N, {data['envs']:,} environments × {data['steps']} steps, "
+             f"ε = {data['epsilon']}, the same seeds both ways:", "",
+             "| N | supC states | reached sup. (unsup.) | violations sup. (unsup. envs) | envs failed sup. | "
+             "envs failed unsup. | mismatches / detections sup. |", "|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in data["runs"]:
+        s, u = r["supervised"], r["unsupervised"]
+        lines.append(f"| {r['agents']} | {r['controlled_states']:,} | {100 * s['reached']:.1f}% "
+                     f"({100 * u['reached']:.1f}%) | **{s['violations']}** ({u['envs_violating']}) | "
+                     f"**{s['envs_failed']}** | {u['envs_failed']} ({u['envs_failed'] / data['envs']:.0%}) | "
+                     f"{s['mismatches']} / {s['detections']:,} |")
+    return "\n".join(lines)
+
+
 def blocks() -> dict[str, str]:
     out = {}
     if (RESULTS / "orders.json").exists():
@@ -255,6 +286,8 @@ def blocks() -> dict[str, str]:
         bench = RESULTS / "rollout.json"
         out["demo"] = demo(json.loads((RESULTS / "demo.json").read_text()),
                            json.loads(bench.read_text()) if bench.exists() else None)
+    if (RESULTS / "fingers_agents.json").exists():
+        out["fingers-agents"] = fingers_agents(json.loads((RESULTS / "fingers_agents.json").read_text()))
     if (RESULTS / "shielded_rl.json").exists():
         out["shielded-rl"] = shielded_rl(json.loads((RESULTS / "shielded_rl.json").read_text()))
     return out

@@ -330,7 +330,8 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("directory", nargs="?", default=".", help="where to write its files (created if missing)")
     ex.set_defaults(func=cmd_example)
 
-    m = sub.add_parser("demo", help="the seed's four-agent manipulation example, end to end", **fmt)
+    m = sub.add_parser("demo", help="the seed's manipulation example (N fingers lift and turn an object), end to end",
+                      **fmt)
     from symsup.demo import add_arguments as add_demo_arguments
     add_demo_arguments(m)
     m.set_defaults(func=cmd_demo)

@@ -1,14 +1,18 @@
-"""``symsup demo``: the seed's four-agent manipulation example end to end.
+"""``symsup demo``: the seed's N-agent manipulation example end to end, as the ``fingers`` scenario simulates it.
 
-1. read the bundled plant and specifications (``symsup/examples/data/manipulation4``) — or build the N-agent
-   version — and synthesize supC with the chosen engine;
+1. build the scenario's DES model, :func:`symsup.examples.bundled.load_manipulation` with ``lift_hold=True``
+   (the seed's plant and specifications (i)–(iv): the bundled ``.gen`` files for four agents, built for other
+   N; and (v) LIFT_HOLD, which the simulated lift needs), and synthesize supC with the chosen engine;
 2. print the supervisor's summary (states, transitions, what Ψ disables);
-3. unless ``--no-sim``, hand the supervisor to the JAX simulator through its documented entry point
+3. unless ``--no-sim``, and for 3 … 8 agents (the fingers scene's range; more: synthesis only, said on stderr),
+   hand the supervisor to the JAX simulator through its documented entry point
    :func:`jaxsim.manipulation.demo.run_demo` (present with the ``sim`` extra; symsup itself never imports
-   jaxsim otherwise): unsupervised and supervised rollouts, sharded over one XLA device per CPU core
-   (:func:`host_devices`), plots, an animated GIF and a JSON summary (``wall_seconds``: this whole command).
+   jaxsim otherwise): unsupervised and supervised rollouts of the scenario (``--scenario``: ``fingers``, the one
+   this demo drives), sharded over one XLA device per CPU core (:func:`host_devices`), their physical failures
+   and the specifications they follow, plots, an animated GIF and a JSON summary (``wall_seconds``: this whole
+   command).
 
-Streams: the results (the supervisor's tables, the rollouts' table and throughput) go to stdout; progress, notes
+Streams: the results (the supervisor's tables, the rollouts' tables and throughput) go to stdout; progress, notes
 (a padded batch, a skipped simulation) and the paths written (plots, GIF, JSON) go to stderr. Options are checked
 before any work: numbers in the parser (exit status 2, argparse's message), the output paths in :func:`check_outputs`
 (:class:`~symsup.errors.InputError`, exit status 2).
@@ -54,15 +58,17 @@ def run(args: argparse.Namespace) -> int:
     check_outputs(args)
     console = Console(stderr=True)
     out = Console()
-    problem = load_manipulation(args.agents)
+    problem = load_manipulation(args.agents, lift_hold=True)
     t0 = time.perf_counter()
     sup = synthesize(problem, args.method, console)
     seconds = time.perf_counter() - t0
-    summary: dict[str, Any] = {"agents": args.agents, "plant_components": len(problem.plants),
+    summary: dict[str, Any] = {"scenario": args.scenario, "agents": args.agents,
+                               "specifications": [a.name for a in problem.specs],
+                               "plant_components": len(problem.plants),
                                "spec_components": len(problem.specs), "events": len(problem.events),
                                "controllable_events": sum(e.controllable for e in problem.events),
                                **sup.summary(), "synthesis_seconds": round(seconds, 3)}
-    table = Table(title=f"supC for the {args.agents}-agent manipulation example")
+    table = Table(title=f"supC for the {args.agents}-agent manipulation example (with LIFT_HOLD)")
     table.add_column("quantity")
     table.add_column("value", justify="right")
     for k in ("events", "controllable_events", "plant_components", "spec_components", "method",
@@ -95,21 +101,24 @@ def host_devices() -> None:
 
 
 def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
+    if args.agents > MAX_SIMULATED_AGENTS:
+        console.print(f"note: simulation skipped: the {args.scenario} scene has at most {MAX_SIMULATED_AGENTS} "
+                      f"fingers, not {args.agents} (synthesis only)", highlight=False, markup=False,
+                      soft_wrap=True)
+        return {"simulation": f"at most {MAX_SIMULATED_AGENTS} fingers"}
     host_devices()
     try:
         from jaxsim.manipulation.demo import run_demo
     except ImportError as exc:
         console.print(f"[yellow]simulation skipped: {exc} (install the 'sim' extra)[/yellow]")
         return {"simulation": "unavailable"}
-    if args.agents != SIMULATED_AGENTS:
-        console.print("[yellow]simulation skipped: the physics scene has four fingers[/yellow]")
-        return {"simulation": "four agents only"}
-    return run_demo(supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed, plot_dir=args.out_dir)
+    return run_demo(agents=args.agents, supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed,
+                    plot_dir=args.out_dir)
 
 
 def simulates(args: argparse.Namespace) -> bool:
     """Whether this invocation runs the rollouts (and so writes to ``--out-dir``)."""
-    return not args.no_sim and args.agents == SIMULATED_AGENTS
+    return not args.no_sim and args.agents <= MAX_SIMULATED_AGENTS
 
 
 def check_outputs(args: argparse.Namespace) -> None:
@@ -134,8 +143,11 @@ def _int_at_least(low: int, what: str, high: int | None = None) -> Any:
     return parse
 
 
-SIMULATED_AGENTS = 4
-"""The physics scene has four fingers: the only ``--agents`` that is simulated."""
+MAX_SIMULATED_AGENTS = 8
+"""The fingers scene has 3 … 8 fingers (two per face of the square): larger ``--agents`` are synthesis only."""
+SCENARIOS = ("fingers",)
+"""The scenarios ``--scenario`` takes: those of :func:`jaxsim.scenarios.names` that this demo drives (listed
+here so that parsing the options imports no jaxsim)."""
 MIN_AGENTS = 3
 """Force closure needs three contacts (:func:`symsup.examples.manipulation.manipulation_problem`)."""
 
@@ -144,8 +156,12 @@ def add_arguments(m: argparse.ArgumentParser) -> None:
     """The ``symsup demo`` options (numbers checked here: a bad value exits with status 2)."""
     m.add_argument("--agents", type=_int_at_least(MIN_AGENTS, f"needs at least {MIN_AGENTS} agents (force closure "
                                                   "needs 3 contacts)"), default=4, metavar="N",
-                   help=f"manipulating agents, N ≥ {MIN_AGENTS} (4: the bundled .gen files, others built); only "
-                        f"N = {SIMULATED_AGENTS} is simulated, other N are synthesis only")
+                   help=f"manipulating agents, N ≥ {MIN_AGENTS} (4: the bundled .gen files, others built; "
+                        f"the model has the scenario's LIFT_HOLD); N = {MIN_AGENTS} … {MAX_SIMULATED_AGENTS} are "
+                        f"simulated, larger N are synthesis only (said on stderr)")
+    m.add_argument("--scenario", choices=SCENARIOS, default=SCENARIOS[0],
+                   help="the simulated scenario (jaxsim.make's name): fingers, N fingers lifting and turning a "
+                        "square under gravity")
     m.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
     m.add_argument("--json", metavar="OUT", help="also write the summary as JSON to OUT (atomically; OUT's "
                    "directory must exist and be writable, checked before any work)")

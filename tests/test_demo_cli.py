@@ -2,9 +2,10 @@
 count the devices cannot split is adapted, bad output paths fail before any work, results go to stdout and
 everything else to stderr, and the JSON's timings are the printed ones.
 
-One real simulation (1 environment on 2 XLA devices, 12 steps: padded to 2, 6 segments; the GIF's panels, three
-by default, shrink to the one environment) is shared by the tests
-that need one (module-scoped fixture, one child process of the ``symsup`` script)."""
+One real simulation (three fingers, 1 environment on 2 XLA devices, 12 steps: padded to 2, 6 segments; the GIF's
+two pairs of panels shrink to the one environment) is shared by the tests that need one (module-scoped fixture,
+one child process of the ``symsup`` script). Beyond the scene's eight fingers the demo only synthesizes, and says
+so (a child process: symsup imports no jaxsim then)."""
 from __future__ import annotations
 
 import json
@@ -29,7 +30,7 @@ def _symsup() -> list[str]:
 @pytest.mark.parametrize("argv, option", [
     (["--envs", "0"], "--envs"), (["--envs", "-3"], "--envs"), (["--envs", "x"], "--envs"),
     (["--steps", "0"], "--steps"), (["--agents", "0"], "--agents"), (["--agents", "2"], "--agents"),
-    (["--seed", str(2 ** 64)], "--seed"),
+    (["--seed", str(2 ** 64)], "--seed"), (["--scenario", "cartpole"], "--scenario"),
 ])
 def test_bad_numbers_are_usage_errors(capsys, argv, option):
     with pytest.raises(SystemExit) as exc:
@@ -45,7 +46,8 @@ def test_help_states_the_constraints(capsys):
         main(["demo", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert exc.value.code == 0
-    assert "manipulating agents, N ≥ 3" in text and "only N = 4 is simulated" in text
+    assert "manipulating agents, N ≥ 3" in text and "N = 3 … 8 are simulated, larger N are synthesis only" in text
+    assert "--scenario {fingers}" in text and "lifting and turning a square under gravity" in text
     assert "simulated environments, N ≥ 1" in text and "padded up to a multiple of the XLA device count" in text
     assert "per rollout, N ≥ 1" in text and "largest divisor of N that is ≤ 8" in text
 
@@ -62,6 +64,32 @@ def test_segments_and_padding_fit_any_steps_and_batch():
 def test_other_agent_counts_synthesize(capsys):
     assert main(["demo", "--no-sim", "--agents", "3"]) == 0
     assert "supC for the 3-agent manipulation example" in " ".join(capsys.readouterr().out.split())
+
+
+def test_the_synthesized_model_is_the_simulated_scenarios(capsys, tmp_path):
+    """The CLI synthesizes the fingers scenario's model: the seed's specifications and LIFT_HOLD."""
+    out = tmp_path / "s.json"
+    assert main(["demo", "--no-sim", "--agents", "3", "--json", str(out)]) == 0
+    s = json.loads(out.read_text())
+    assert s["specifications"] == ["ORDER_1", "ORDER_2", "RELOC_3", "ADJUST", "ROTATE_FC", "LIFT_HOLD"]
+    assert s["scenario"] == "fingers" and s["agents"] == 3 and "simulation" not in s
+
+
+def test_more_than_eight_agents_synthesize_only_and_say_so(tmp_path):
+    """--agents 9 without --no-sim: synthesis, a one-line note on stderr, the reason in the JSON, no jaxsim."""
+    out = tmp_path / "s.json"
+    code = ("import sys; from symsup.cli import main; rc = main(['demo', '--agents', '9', '--json', sys.argv[1], "
+            "'--out-dir', sys.argv[2]]); print('jaxsim imported' if 'jaxsim' in sys.modules else 'no jaxsim'); "
+            "sys.exit(rc)")
+    r = subprocess.run([sys.executable, "-c", code, str(out), str(tmp_path / "figs")], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    notes = [ln for ln in r.stderr.splitlines() if "simulation skipped" in ln]
+    assert notes == ["note: simulation skipped: the fingers scene has at most 8 fingers, not 9 (synthesis only)"]
+    assert r.stdout.strip().splitlines()[-1] == "no jaxsim"
+    s = json.loads(out.read_text())
+    assert s["simulation"] == "at most 8 fingers" and s["agents"] == 9 and s["controlled_states"] > 0
+    assert "n_envs" not in s and not (tmp_path / "figs").exists()
 
 
 # --- 2. output paths checked before any work; the JSON written atomically ---------------------------------------
@@ -145,7 +173,7 @@ def simulated(tmp_path_factory):
     env = dict(os.environ, SYMSUP_CACHE_DIR=str(tmp / "cache"),
                XLA_FLAGS="--xla_force_host_platform_device_count=2")
     out_json, out_dir = tmp / "s.json", tmp / "out" / "figs"     # out/figs: created by the demo
-    r = subprocess.run([*_symsup(), "demo", "--envs", "1", "--steps", "12", "--json", str(out_json),
+    r = subprocess.run([*_symsup(), "demo", "--agents", "3", "--envs", "1", "--steps", "12", "--json", str(out_json),
                         "--out-dir", str(out_dir)], capture_output=True, text=True, env=env, timeout=560)
     assert r.returncode == 0, r.stderr[-3000:]
     return r, json.loads(out_json.read_text()), out_dir
@@ -163,7 +191,8 @@ def test_simulation_results_on_stdout_the_rest_on_stderr(simulated):
     r, s, out_dir = simulated
     assert "Failed to import" not in r.stdout
     out, err = " ".join(r.stdout.split()), " ".join(r.stderr.split())
-    for title in ("supC for the 4-agent manipulation example", "supervised vs unsupervised",
+    for title in ("supC for the 3-agent manipulation example", "3-finger lift-and-turn: supervised vs unsupervised",
+                  "per specification: violations (unsupervised)",
                   "supervised env-steps/s on 1 envs"):
         assert title in out and title not in err, title
     names = {"manipulation_orientation.png", "manipulation_rates.png", "manipulation.gif"}
@@ -189,5 +218,47 @@ def test_simulation_json_timings_are_the_printed_ones(simulated):
                 "plots", "wall_seconds"):
         assert key in s, key
     assert s["wall_seconds"] >= s["compile_seconds"]
-    assert list(s["per_spec"]) == ["ORDER_1", "ORDER_2", "ORDER_3", "RELOC_4", "ADJUST", "ROTATE_FC"]
+    assert list(s["per_spec"]) == ["ORDER_1", "ORDER_2", "RELOC_3", "ADJUST", "ROTATE_FC", "LIFT_HOLD"]
     assert all(row["supervised_violations"] == 0 for row in s["per_spec"].values())
+
+
+def test_simulation_json_counts_the_physical_failures(simulated):
+    """Three fingers are simulated; the summary's failure keys are there with their types (a 12-step run: the
+    counts themselves are the physics', checked for consistency only)."""
+    from jaxsim.manipulation.failures import KINDS
+
+    _, s, _ = simulated
+    assert s["agents"] == 3 and s["scenario"] == "fingers" and "simulation" not in s
+    assert type(s["failure_window"]) is int and s["failure_window"] > 0
+    for key in ("envs_failed", "unsupervised_envs_failed"):
+        assert type(s[key]) is int and 0 <= s[key] <= s["n_envs"], key
+    for key, envs in (("physical_failures", "envs_failed"), ("unsupervised_physical_failures",
+                                                             "unsupervised_envs_failed")):
+        assert list(s[key]) == list(KINDS) == ["dropped", "force_over_limit", "collision"], key
+        assert all(type(v) is int and v >= 0 for v in s[key].values()), key
+        assert (sum(s[key].values()) > 0) == (s[envs] > 0), key
+    assert type(s["guide_bytes"]) is int and s["guide_bytes"] > 0        # three fingers: the guide is listed
+    for name, row in s["per_spec"].items():
+        for key in ("unsupervised_failures_within_k", "unsupervised_envs_failed_within_k",
+                    "supervised_failures_within_k", "supervised_violations", "supervised_envs_violating",
+                    "unsupervised_violations", "unsupervised_envs_violating"):
+            assert type(row[key]) is int and row[key] >= 0, (name, key)
+        assert row["physical_consequence"] in (True, False, None), name
+        assert (row["physical_consequence"] is None) == (row["unsupervised_envs_violating"] == 0), name
+        assert row["unsupervised_envs_failed_within_k"] <= s["unsupervised_envs_failed"], name
+
+
+def test_simulation_gif_pairs_the_failing_env_with_its_twin(simulated):
+    """One environment: one row, unsupervised beside supervised, as wide as two panels."""
+    from PIL import Image, ImageDraw
+
+    from jaxsim.manipulation import demo, detect
+    from symsup.examples.bundled import load_manipulation
+
+    _, s, out_dir = simulated
+    draw, font = ImageDraw.Draw(Image.new("RGB", (1, 1))), demo._font()
+    names = tuple(e.name for e in load_manipulation(3, lift_hold=True).events) + detect.channels(3)
+    lay = demo.panel_layout(draw, font, names)
+    top = 2 * lay.margin + len(demo.title_lines(draw, font, 2 * lay.width, lay.margin)) * lay.line
+    gif = Image.open(out_dir / "manipulation.gif")
+    assert gif.size == (2 * lay.width, top + lay.height) and gif.n_frames == 3        # steps 0, 8, 11

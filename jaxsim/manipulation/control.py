@@ -10,8 +10,10 @@ again, or retract_i).
 
 Holding fingers grip their slots on the object posed at the grasp reference (x₀, y₀ + h, θ_ref): (x₀, y₀) the
 object's position at rest on its pegs, h the lift. Each ``rotate`` command advances the reference by one step —
-first the lift, at ``lift_rate`` up to ``lift_height``, then the turn, at ``rotate_rate``, at most ``max_lead``
-ahead of the object and at most to the goal orientation — and only that step: a turn goes on while rotate is
+first the lift, at ``lift_rate`` up to ``lift_height``, then the turn towards the goal orientation θ*:
+θ_ref moves at ``turn_gain`` · (θ* − θ), at most ``rotate_rate``, and stays within ``max_lead`` of the object
+(an integral action on the object's orientation: a loaded grasp holds the object off its reference, so a
+reference stopped at θ* left it 0.05–0.1 rad past the goal) — and only that step: a turn goes on while rotate is
 issued, and stops where it stops being issued (the supervisor's ROTATE_FC: only in force closure). No controller
 stops anything by itself. ``adjust_grasp`` resets θ_ref to the object's orientation (no tangential load) and
 squeezes 1.5× for ``adjust_steps`` so the contact forces come back inside the friction cones. Set-points are
@@ -87,8 +89,9 @@ def command(c: Controller, cmd: jax.Array, obj: jax.Array, p: Params) -> Control
     is_adjust, is_rotate = cmd == command_id(n, "adjust_grasp"), cmd == command_id(n, "rotate")
     lifted = c.lift >= p.lift_height
     lift = jnp.where(is_rotate, jnp.minimum(c.lift + p.lift_rate * p.timestep, p.lift_height), c.lift)
-    turn = jnp.minimum(jnp.minimum(c.theta_ref + p.rotate_rate * p.timestep, obj[2] + p.max_lead), p.goal_angle)
-    theta_ref = jnp.where(is_rotate & lifted, jnp.maximum(turn, c.theta_ref), c.theta_ref)
+    step = jnp.clip(p.turn_gain * (p.goal_angle - obj[2]), -p.rotate_rate, p.rotate_rate) * p.timestep
+    turn = jnp.clip(c.theta_ref + step, obj[2] - p.max_lead, obj[2] + p.max_lead)
+    theta_ref = jnp.where(is_rotate & lifted, turn, c.theta_ref)
     return Controller(mode=mode.astype(jnp.int32), slot=slot.astype(jnp.int32), rest=c.rest, lift=lift,
                       theta_ref=jnp.where(is_adjust, obj[2], theta_ref),
                       adjust=jnp.where(is_adjust, p.adjust_steps, c.adjust).astype(jnp.int32))

@@ -26,20 +26,19 @@ printed to stdout when it is imported without the optional ``warp`` package, are
 """
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import os
 import platform
 import subprocess
 import time
-from typing import Any, Iterator
+from typing import Any
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from jaxsim.cache import CACHE_ENV, cache_dir, enable_compilation_cache
+from jaxsim.cache import cache_dir, enable_compilation_cache
 from symsup.io.atomic import write_text_atomic
 from symsup.supervisor import Supervisor
 
@@ -83,6 +82,13 @@ def consequence_cell(row: dict[str, Any]) -> str:
     if row["physical_consequence"] is None:
         return f"{numbers}, not violated"
     return numbers if row["physical_consequence"] else f"{numbers}, none measured"
+
+
+def guide_bytes(policy) -> int:
+    """Bytes of the policy's closed-loop guide (0: no guide, the closed loop too large to list)."""
+    from jaxsim.des import table_bytes
+
+    return 0 if policy.guide is None else table_bytes(policy.guide)
 
 
 def segment_count(steps: int, most: int) -> int:
@@ -144,20 +150,6 @@ class Run:
     outcome: Any
     frames: Frame
     seconds: float
-
-
-@contextlib.contextmanager
-def _cache_env(cache: str | None) -> Iterator[None]:
-    """``cache`` (None: none) as the user cache while the scenario builds (it caches its supervisor there)."""
-    old = os.environ.get(CACHE_ENV)
-    os.environ[CACHE_ENV] = cache or ""
-    try:
-        yield
-    finally:
-        if old is None:
-            os.environ.pop(CACHE_ENV, None)
-        else:
-            os.environ[CACHE_ENV] = old
 
 
 def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str | None = None,
@@ -222,8 +214,7 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         stage = prog.add_task(f"1/4 synthesizing supC (symbolic, {agents} fingers; cached after the first run)"
                               if supervisor is None else "1/4 compiling the supervisor to tables", total=None)
         t0 = time.perf_counter()
-        with _cache_env(cache):
-            env = fingers(agents, supervisor=supervisor)
+        env = fingers(agents, supervisor=supervisor, cache=cache or "")
         if supervisor is None:
             summary["synthesis_seconds"] = time.perf_counter() - t0
             t0 = time.perf_counter()
@@ -232,7 +223,7 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         comps, tables = env.components, env.tables
         summary.update(controlled_states=int(env.synthesis["controlled_states"]),
                        tables_seconds=time.perf_counter() - t0, table_bytes=table_bytes(tables),
-                       guide_bytes=0 if policy.guide is None else table_bytes(policy.guide),
+                       guide_bytes=guide_bytes(policy),
                        table_form=type(tables.psi).__name__, failure_window=int(env.failure_window))
         keys = jax.random.split(jax.random.PRNGKey(seed), n_sim)
         prog.update(stage, description=f"3/4 compiling the rollout ({n_sim} envs, both runs)")
@@ -483,7 +474,7 @@ def panel_layout(draw, font, names: tuple[str, ...], scene_px: int = 300, event_
     asc, desc = font.getmetrics() if hasattr(font, "getmetrics") else (11, 3)
     line = asc + desc + 3
     longest = max((_text_width(draw, n, font) for n in names), default=0)
-    head = max(_text_width(draw, h, font) for h in ("unsupervised · env 00000 · FAILED",
+    head = max(_text_width(draw, h, font) for h in ("unsupervised · env 00000 · FAILED · DONE",
                                                      "t = 00.00 s   θ = -0.00 rad"))
     fail = max(_text_width(draw, failure_label(k, 10.0), font) for k in FAILURE_KINDS)
     width = max(scene_px, longest, head, fail) + 2 * margin
@@ -510,6 +501,16 @@ def panel_labels(draw, font, layout: PanelLayout, head: list[str], events: list[
     for y, text in zip(rows["failures"], wrap(draw, fails, font, inner, layout.fail_lines)):
         out.append(((layout.margin, y), text, "#c00000"))
     return out
+
+
+TITLE = ("Same seed, same policy:", "left without the supervisor,", "right supervised.", "Gravity ↓;",
+         "fingers (colours) on arms from their bases;", "black: contact forces, 1 cm per N.")
+"""The GIF's caption, in pieces that :func:`wrap` keeps whole."""
+
+
+def title_lines(draw, font, width: int, margin: int = 6) -> list[str]:
+    """The caption (:data:`TITLE`) wrapped to an image ``width`` px wide."""
+    return wrap(draw, list(TITLE), font, width - 2 * margin)
 
 
 def gif_envs(unsupervised_failed: np.ndarray, pairs: int = 2) -> list[int]:
@@ -563,7 +564,9 @@ def _gif(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], resul
     """An animated side view (GIF; y up, gravity down): per row, an environment whose unsupervised run has a
     physical failure (:func:`gif_envs`) beside its supervised twin (the same seed): pegs, object, the N fingers
     (colours cycling) with their bases and normal contact forces (lines towards the object, 1 cm per N), the
-    latest DES events and, from the step it begins, each physical failure ("DROPPED at 1.20 s"). Drawn with
+    latest DES events and, from the step it begins, each physical failure ("DROPPED at 1.20 s"; the panel framed
+    in red, FAILED in its header; DONE from the step reoriented is detected, when the episode ends: the fingers
+    let go, and what the object does next counts no failure); a caption (:func:`title_lines`) on top. Drawn with
     Pillow directly (matplotlib's animation writer took ~20 s for the same frames)."""
     from PIL import Image, ImageDraw
 
@@ -572,6 +575,10 @@ def _gif(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], resul
     font = _font()
     lay = panel_layout(ImageDraw.Draw(Image.new("RGB", (1, 1))), font, tuple(names) + tuple(channels), scene_px)
     x0, y0, x1, y1 = lay.scene
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    title = title_lines(probe, font, len(columns) * lay.width, lay.margin)
+    top = 2 * lay.margin + len(title) * lay.line
+    done = channels.index("reoriented") if "reoriented" in channels else None
     steps = results["supervised"].frames.trace.theta.shape[1]
     ticks = list(range(0, steps, every))
     if ticks[-1] != steps - 1:
@@ -581,12 +588,14 @@ def _gif(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], resul
                       for j in range(len(FAILURE_KINDS))] for k in envs] for label in columns}
     frames = []
     for t in ticks:
-        img = Image.new("RGB", (len(columns) * lay.width, len(envs) * lay.height), "white")
+        img = Image.new("RGB", (len(columns) * lay.width, top + len(envs) * lay.height), "white")
         draw = ImageDraw.Draw(img)
+        for i, text in enumerate(title):
+            draw.text((lay.margin, lay.margin + i * lay.line), text, fill="black", font=font)
         for r, k in enumerate(envs):
             for c, label in enumerate(columns):
                 fr = results[label].frames
-                ox, oy = c * lay.width, r * lay.height
+                ox, oy = c * lay.width, top + r * lay.height
                 scene = Image.new("RGB", (x1 - x0, y1 - y0), "#f4f4f4")
                 _scene(scene, fr, k, t, p)
                 img.paste(scene, (ox + x0, oy + y0))
@@ -596,7 +605,9 @@ def _gif(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], resul
                 evs = list(dict.fromkeys(evs + [channels[j] for j in np.flatnonzero(bits.any(axis=0))]))
                 hits = sorted((s, j) for j, s in enumerate(first[label][r]) if s is not None and s <= t)
                 fails = [failure_label(FAILURE_KINDS[j], (s + 1) * dt) for s, j in hits]
-                head = [f"{label} · env {k}" + (" · FAILED" if fails else ""),
+                reoriented = done is not None and bool(
+                    np.unpackbits(fr.trace.detected[k, :t + 1], axis=-1, bitorder="little")[:, done].any())
+                head = [f"{label} · env {k}" + (" · FAILED" if fails else "") + (" · DONE" if reoriented else ""),
                         f"t = {(t + 1) * dt:.2f} s   θ = {float(fr.trace.theta[k, t]):.2f} rad"]
                 for (tx, ty), text, fill in panel_labels(draw, font, lay, head, evs, fails):
                     draw.text((ox + tx, oy + ty), text, fill=fill, font=font)

@@ -45,8 +45,8 @@ class Params:
                                     # and damping ratio: 2 × timestep, the least MuJoCo accepts, let 8 gripping
                                     # fingers ring (contact forces up to 9 N from 5 N servos; docs)
     contact_solimp: tuple[float, ...] = (0.95, 0.95, 0.001, 0.5, 2.0)  # impedance 0.95 at any depth
-    peg_radius: float = 0.006       # the two support pegs under the bottom face
-    peg_x: float = 0.094            # |x| of the pegs (outside the bottom agents' slots)
+    peg_radius: float = 0.005       # the two support pegs under the bottom face
+    peg_x: float = 0.095            # |x| of the pegs (8 mm outside the bottom agents' outer slots)
     kp: float = 200.0               # finger position servo gain, N/m
     kv: float = 5.0
     force_limit: float = 5.0        # actuator force range, N
@@ -58,16 +58,18 @@ class Params:
     ls_iterations: int = 4          # CG line search: 10 → 4 doubles the speed, same outcomes (docs)
     base_radius: float = 0.25
     r_min: float = 0.04
-    r_max: float = 0.2
+    r_max: float = 0.25             # the lift and the whole turn within reach of every slot (N ≤ 8): no
+                                    # finger may leave a lifted grasp (LIFT_HOLD), so none can relocate there
     home_radius: float = 0.045      # distance from b_i of the free home position (towards the object)
     slot_offset: float = 0.02
-    lane_offset: float = 0.05       # |offset| of the two lanes of a face that two agents share
+    lane_offset: float = 0.045      # |offset| of the two lanes of a face that two agents share
     grip_depth: float = 0.012       # commanded penetration of the set-point: grip force ≈ kp · depth
     approach_depth: float = 0.006
     clearance: float = 0.03         # stand-off when relocating
     lift_height: float = 0.04       # m: ``rotate`` first lifts the grasp reference this far off the pegs ...
     lift_rate: float = 0.1          # m/s
-    rotate_rate: float = 1.0        # rad/s: ... then turns it
+    rotate_rate: float = 1.0        # rad/s: ... then turns it (at most this fast) ...
+    turn_gain: float = 10.0         # 1/s: ... at this gain on the orientation error (control.command)
     max_lead: float = 0.15          # rad: most the reference may lead the object
     goal_angle: float = 0.5         # rad: task target orientation
     goal_tol: float = 0.05

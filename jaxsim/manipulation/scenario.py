@@ -31,12 +31,13 @@ def compile_tables(sup: Supervisor) -> tuple[des.Components, des.DESTables, dict
     return comps, tables, sup.summary()
 
 
-def _synthesized(problem: Problem, method: str) -> tuple[des.Components, des.DESTables, dict[str, Any]]:
+def _synthesized(problem: Problem, method: str,
+                 cache: str | None = None) -> tuple[des.Components, des.DESTables, dict[str, Any]]:
     import symsup
     from symsup.cif.problem import problem_cif
 
     key = f"fingers|{source_digest('symsup', 'jaxsim.des')}|{method}|{problem_cif(problem)}"
-    return cached("supervisors", key, lambda: compile_tables(symsup.synthesize(problem, method=method)))
+    return cached("supervisors", key, lambda: compile_tables(symsup.synthesize(problem, method=method)), cache)
 
 
 GUIDE_MAX_STATES = 1 << 20
@@ -72,16 +73,17 @@ class Fingers(brax_env.Env):
 
 
 def fingers(agents: int = 4, supervisor: Supervisor | None = None, method: str = "symbolic",
-            params: Params | None = None, **env_kwargs: Any) -> Fingers:
+            params: Params | None = None, cache: str | None = None, **env_kwargs: Any) -> Fingers:
     """The fingers environment for ``agents`` (3 … 8) fingers (module docstring); ``params`` the scene's
     (default: :class:`Params` for the agents); ``env_kwargs`` go to :class:`brax_env.Env` (``n_frames``, reward
-    scales, ``failure_window``). ``supervisor``: one of the same model (any engine, from CIF or ``.gen``)."""
+    scales, ``failure_window``). ``supervisor``: one of the same model (any engine, from CIF or ``.gen``).
+    ``cache``: the folder the synthesized supervisor is kept in (None: :func:`jaxsim.cache.cache_dir`; "": none)."""
     params = Params(agents=agents) if params is None else params
     if params.agents != agents:
         raise ValueError(f"params are for {params.agents} agents, not {agents}")
     problem = fingers_problem(agents)
     comps, tables, synthesis = (compile_tables(supervisor) if supervisor is not None
-                                else _synthesized(problem, method))
+                                else _synthesized(problem, method, cache))
     return Fingers(problem, comps, tables, synthesis, params=params, **env_kwargs)
 
 
