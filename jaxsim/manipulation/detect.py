@@ -5,7 +5,9 @@ Levels (:class:`Levels`): touching(i) (hysteresis on the true finger-box surface
 when dist ≤ 0 and f_n > ``touch_force``, off when dist > ``break_dist``; a retracting finger only loses contact:
 a touch while it turns back, e.g. when retract races the contact in one step, is part of the commanded
 retraction; so does a blocked one: a finger found misaligned just before it touches may still hit the surface
-while it backs off to its stand-off, and the plant model has no contact_made_i in Misaligned), force closure of
+while it backs off to its stand-off, and the plant model has no contact_made_i in Misaligned; nor does a finger
+at home: contact_made_i is an approach reaching the surface, and the plant model's Free has none — what touches a
+finger at rest is the object released after the goal, falling onto it), force closure of
 the touching contacts (:func:`jaxsim.manipulation.grasp.force_closure` with the model's μ ``mu_model``) over the
 contacts the plant model counts (:func:`grasping`: not those of a relocating, blocked or free finger), unstable
 contact (a contact of a finger that holds, mode HOLD and still touching, slides: its force is at the edge of the
@@ -77,7 +79,8 @@ def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller
            clipped: jax.Array, p: Params) -> Levels:
     """The detection levels after a physics step."""
     mode = ctrl.mode
-    rise = (con.dist <= 0) & (con.f_n > p.touch_force) & (mode != control.RETRACT) & (mode != control.BLOCKED)
+    commanded = (mode != control.HOME) & (mode != control.RETRACT) & (mode != control.BLOCKED)
+    rise = (con.dist <= 0) & (con.f_n > p.touch_force) & commanded
     touching = jnp.where(prev.touching, con.dist <= p.break_dist, rise)
     holding = (mode == control.HOLD) & touching     # holds after this step (control.advance: HOLD & ~touching
     #                                                 → APPROACH); not approaching, retracting or relocating
