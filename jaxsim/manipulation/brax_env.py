@@ -83,7 +83,7 @@ class Env(EventEnv):
     """N fingers lifting and turning a square under DES events (module docstring)."""
 
     def __init__(self, comps: Components, tables: DESTables, params: Params = Params(), n_frames: int = 1,
-                 progress_scale: float = 10.0, bonus: float = 10.0, failure_window: int = 100):
+                 progress_scale: float = 10.0, bonus: float = 10.0, failure_window: int = 200):
         self.sim = ManipulationEnv(params, n_frames)
         self.params = params
         self.channels = self.sim.channels

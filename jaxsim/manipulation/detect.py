@@ -17,11 +17,12 @@ fingers slide by command, and a ratio inside the physical cone does not slip wha
 workspace(i) (agent i's desired set-point lies outside its ring while it holds, judged after this step's contact
 update: a finger that loses contact in this step does not report it; latched while it holds, so the limit is
 reported once per grasp), misaligned(i) (before contact, the angle between agent i's push direction b_i → slot
-and the inward surface normal exceeds ``misalign_angle``), goal (the object lifted at least half ``lift_height`` off its pegs, its orientation within
-``goal_tol`` of the target, in force closure and at rest: |ω| < ``rest_omega`` for ``rest_steps`` steps in a row, so it does not fire while
-the object still turns; ω is the orientation's change over the step divided by ``timestep``, which is MJX's
-hinge velocity exactly under its semi-implicit Euler step with one physics step per environment step, as the
-environment runs; latched: reported once).
+and the inward surface normal exceeds ``misalign_angle``), goal (the object lifted at least half ``lift_height``
+off its pegs, its orientation within ``goal_tol`` of the target, in force closure and at rest: |ω| <
+``rest_omega`` and its speed below ``rest_speed`` for ``rest_steps`` steps in a row, so it does not fire while
+the object still turns or slides out of the grasp; ω is the orientation's change over the step divided by
+``timestep``, which is MJX's hinge velocity exactly under its semi-implicit Euler step with one physics step per
+environment step, as the environment runs; latched: reported once).
 Detected events (:func:`channels`) are the rising edges of these levels (contact_break_i and no_force_closure:
 falling edges of touching(i) and closure), restricted to where the controllers' abstraction defines them: contact
 edges of an agent that is relocating are part of the commanded relocation (its end is relocated_i), misalignment is
@@ -76,8 +77,9 @@ def init_levels(n: int, theta: jax.Array | float = 0.0) -> Levels:
 
 
 def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller,
-           clipped: jax.Array, p: Params) -> Levels:
-    """The detection levels after a physics step."""
+           clipped: jax.Array, p: Params, velocity: jax.Array | None = None) -> Levels:
+    """The detection levels after a physics step; ``velocity``: the object's linear velocity (vx, vy) (None: at
+    rest, as for a hand-placed object)."""
     mode = ctrl.mode
     commanded = (mode != control.HOME) & (mode != control.RETRACT) & (mode != control.BLOCKED)
     rise = (con.dist <= 0) & (con.f_n > p.touch_force) & commanded
@@ -94,7 +96,9 @@ def levels(prev: Levels, con: Contacts, obj: jax.Array, ctrl: control.Controller
     closure = grasp.force_closure(con.pos, con.normal, counted, obj[:2], p.mu_model, p.half_size, p.fc_margin)
     closure = closure & (jnp.sum(counted) >= p.min_closure_contacts)
     omega = (obj[2] - prev.theta) / p.timestep
-    rest_steps = jnp.where(jnp.abs(omega) < p.rest_omega, prev.rest_steps + 1, 0).astype(jnp.int32)
+    speed = jnp.zeros(()) if velocity is None else jnp.linalg.norm(velocity)
+    at_rest = (jnp.abs(omega) < p.rest_omega) & (speed < p.rest_speed)
+    rest_steps = jnp.where(at_rest, prev.rest_steps + 1, 0).astype(jnp.int32)
     lifted = obj[1] - ctrl.rest[1] >= 0.5 * p.lift_height
     goal = prev.goal | (closure & lifted & (jnp.abs(obj[2] - p.goal_angle) < p.goal_tol)
                         & (rest_steps >= p.rest_steps))

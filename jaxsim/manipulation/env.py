@@ -68,7 +68,7 @@ class ManipulationEnv(PipelineEnv):
         ps = self.pipeline_step(state.pipeline_state, target.reshape(-1))
         con = contacts.decode(ps, p, self.finger_geoms)
         obj, fingers = ps.q[:3], ps.q[3:].reshape(-1, 2)
-        lv = detect.levels(prev, con, obj, ctrl, clipped, p)
+        lv = detect.levels(prev, con, obj, ctrl, clipped, p, velocity=ps.qd[:2])
         relocating = (ctrl.mode == control.LEAVE) | (ctrl.mode == control.MOVE) | (ctrl.mode == control.RETURN)
         new_ctrl, relocated = control.advance(ctrl, lv.touching, lv.misaligned, fingers, target)
         aloft = failures.aloft(state.aloft, ps.q, new_ctrl.rest[1], p)

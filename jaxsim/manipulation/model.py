@@ -11,7 +11,8 @@ slots, ``slot_offset`` either side of its lane's centre. The bottom agents reach
 Physics as a small gripper has it (``Params``, stated in ``docs/manipulation.md``): a 200 g object, fingertip
 position servos of 200 N/m limited to 5 N per axis with their own weight compensated (MuJoCo ``gravcomp``, as a
 finger's controller does), finger-object friction μ = 0.8, stiff contacts (time constant 20 ms, impedance 0.95:
-the grip sinks a fingertip up to 2 mm into the surface). Collision pairs: finger-object and peg-object
+the grip sinks a fingertip up to 2 mm into the surface,
+3 mm on impact). Collision pairs: finger-object and peg-object
 only, so MJX has one contact slot per finger and one per peg; finger-finger and
 finger-peg overlaps are physical failures (:mod:`jaxsim.manipulation.failures`), not simulated contacts.
 """
@@ -80,6 +81,7 @@ class Params:
     slip_steps: int = 3             # unstable contact must persist this many steps
     break_dist: float = 0.002       # m: contact-break threshold on the surface distance (hysteresis)
     rest_omega: float = 0.05        # rad/s: the object is at rest below this |ω| ...
+    rest_speed: float = 0.005       # m/s: ... its centre slower than this ...
     rest_steps: int = 5             # ... for this many steps in a row (reoriented needs it at rest)
     drop_speed: float = 0.25        # m/s: falling faster than this is a drop (a 3 mm free fall) ...
     drop_depth: float = 0.02        # m: ... and so is sinking this far below the grasp's reference height

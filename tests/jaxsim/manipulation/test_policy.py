@@ -9,8 +9,10 @@ import numpy as np
 import pytest
 
 from jaxsim import des
-from jaxsim.manipulation.detect import CHANNELS
+from jaxsim.manipulation.detect import channels
 from jaxsim.scenarios.base import apply_detections
+
+CHANNELS = channels(4)
 
 
 def _state(tables, names, events):
@@ -28,8 +30,7 @@ def _choose(tables, policy, q, supervised: bool):
     plant = des.plant_enabled(tables, q)
     allowed = plant & (des.psi(tables, q) | (not supervised))
     ctrl = policy.commandable
-    return jax.jit(type(policy).choose)(policy, jax.random.PRNGKey(0), allowed & ctrl, plant & ctrl, tables, q,
-                                        jnp.array(False))
+    return jax.jit(type(policy).choose)(policy, jax.random.PRNGKey(0), allowed & ctrl, plant & ctrl, tables, q)
 
 
 @pytest.mark.timeout(240)
@@ -101,3 +102,29 @@ def test_detections_report_the_specification_they_violate(loop):
     d1, _, _, hits = jax.jit(apply_detections)(tables, fingers.events, d, det, jnp.zeros(len(CHANNELS), bool))
     assert int(d1.violations) == 1 and int(d1.mismatches) == 0
     assert [fingers.components.names[c] for c in np.flatnonzero(np.asarray(hits))] == ["RELOC_4"]
+
+
+@pytest.mark.timeout(240)
+def test_lift_hold_keeps_every_finger_on_the_lifted_object(loop):
+    """Once rotate has lifted the object (LIFT_HOLD Up), Ψ forbids every retract and relocate the plant enables,
+    until reoriented. The bottom finger at its work-space limit mid-turn (workspace_3, as in the physics): the
+    unsupervised policy relocates it (its priority is above rotate's), which drops the object; supervised, it
+    keeps turning."""
+    problem, fingers, policy = loop
+    tables = fingers.tables
+    names = [e.name for e in problem.events]
+    assert "LIFT_HOLD" in fingers.components.names
+    leave = [names.index(f"{k}_{i}") for i in range(1, 5) for k in ("retract", "relocate")]
+    down = _state(tables, names, GRASPED)
+    assert np.asarray(des.psi(tables, down.q))[leave].all()         # on its pegs: each may leave
+    up = _state(tables, names, GRASPED + ["rotate"])
+    plant, psi = np.asarray(des.plant_enabled(tables, up.q)), np.asarray(des.psi(tables, up.q))
+    assert plant[leave].all() and not psi[leave].any()
+    assert psi[names.index("rotate")]
+    limit = _state(tables, names, GRASPED + ["rotate", "workspace_3"])
+    e, _ = _choose(tables, policy, limit.q, supervised=True)
+    assert names[int(e)] == "rotate"
+    e, _ = _choose(tables, policy, limit.q, supervised=False)
+    assert names[int(e)] == "relocate_3"
+    done = _state(tables, names, GRASPED + ["rotate", "reoriented"])
+    assert np.asarray(des.psi(tables, done.q))[[names.index(f"retract_{i}") for i in range(1, 5)]].all()

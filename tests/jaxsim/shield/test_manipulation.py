@@ -45,7 +45,10 @@ def test_brax_state_and_shielded_events(env_tables):
     assert isinstance(s, State)
     assert s.obs.shape == (env.observation_size,) and env.action_size == 19
     assert float(s.pipeline_state.time) == 0.0
-    assert set(s.metrics) >= {"violations", "mismatches", "reoriented", "fired", "interventions"}
+    assert set(s.metrics) >= {"violations", "mismatches", "reoriented", "fired", "interventions", "dropped",
+                              "force_over_limit", "collision", "failed", "violations:LIFT_HOLD",
+                              "failed_after:LIFT_HOLD"}
+    assert env.params.agents == 4 and len(env.channels) == 5 * 4 + 4
     assert np.array_equal(np.asarray(s.info["des"].q), np.asarray(tables.initial))
     final, (pre, event, violations, time, fired) = _rollout(w, 4, 40, 15, seed=1)
     pre, event = np.asarray(pre), np.asarray(event)
