@@ -35,7 +35,7 @@ KEYS = ("success_rate", "unsupervised_success_rate", "supervised_violations", "u
         "env_steps_per_second", "unsupervised_env_steps_per_second", "compile_seconds", "first_run_seconds",
         "synthesis_seconds", "wall_seconds", "completed_rate", "blocked", "devices", "n_envs", "steps", "agents",
         "envs_failed", "unsupervised_envs_failed", "physical_failures", "unsupervised_physical_failures",
-        "failure_window")
+        "failure_window", "per_spec")
 
 
 def run(argv: list[str], cwd: Path, env: dict[str, str], json_path: Path) -> dict:
