@@ -181,11 +181,12 @@ def demo(data: dict, bench: dict | None) -> str:
     window = w["failure_window"]
     lines += ["", f"Per specification, unsupervised (supervised: 0 violations): the environments that violated it "
               f"and those of them in which a physical failure followed within {window} steps "
-              f"({window * 0.005:.1f} s):", "",
+              f"({window * 0.005:.1f} s; a failure counts for every specification violated before it, so the rows "
+              f"overlap):", "",
               "| specification | envs violating | … then a physical failure |", "|---|---:|---:|"]
     for name, row in w["per_spec"].items():
-        after = (str(row["unsupervised_envs_failed_within_k"]) if row["unsupervised_envs_violating"] == 0
-                 or row["physical_consequence"] else "0: none measured")
+        after = ("– (not violated)" if row["unsupervised_envs_violating"] == 0 else
+                 f"{row['unsupervised_envs_failed_within_k']:,}" if row["physical_consequence"] else "0: none measured")
         lines.append(f"| {name} | {row['unsupervised_envs_violating']:,} | {after} |")
     if bench:
         lines += ["", f"`benchmarks/results/rollout.json` ({bench['envs']:,} environments × {bench['steps']} steps, "

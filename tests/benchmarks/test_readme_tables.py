@@ -67,3 +67,21 @@ def test_shielded_rl_block_shows_the_last_evaluation_and_when_95_percent_was_rea
     assert "optimum 100.00 per 50-step episode" in text and "7 states" in text
     task["shielded"] = [row(10, 50.0, 0)]
     assert "(95% not reached)" in readme_tables.shielded_rl({"tasks": {"des_small_factory": task}})
+
+
+def _arm(reached, violations, envs_violating, envs_failed, mismatches, detections):
+    return {"reached": reached, "violations": violations, "envs_violating": envs_violating,
+            "envs_failed": envs_failed, "mismatches": mismatches, "detections": detections}
+
+
+def test_fingers_agents_block_has_one_row_per_n_with_both_arms():
+    data = {"envs": 128, "steps": 400, "epsilon": 0.3, "machine": {"cpu": "X", "cores": 2},
+            "runs": [{"agents": 3, "controlled_states": 29106,
+                      "supervised": _arm(1.0, 0, 0, 0, 0, 1621), "unsupervised": _arm(0.07, 372, 128, 102, 2, 4000)},
+                     {"agents": 8, "controlled_states": 6003628470,
+                      "supervised": _arm(0.5, 0, 0, 1, 3, 2816), "unsupervised": _arm(0.914, 9, 8, 3, 0, 3000)}]}
+    text = readme_tables.fingers_agents(data)
+    rows = [ln for ln in text.splitlines() if ln.startswith("| 3 ") or ln.startswith("| 8 ")]
+    assert rows == ["| 3 | 29,106 | 100.0% (7.0%) | **0** (128) | **0** | 102 (80%) | 0 / 1,621 |",
+                    "| 8 | 6,003,628,470 | 50.0% (91.4%) | **0** (8) | **1** | 3 (2%) | 3 / 2,816 |"]
+    assert "128 environments × 400 steps" in text
