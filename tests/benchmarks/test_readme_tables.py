@@ -85,3 +85,28 @@ def test_fingers_agents_block_has_one_row_per_n_with_both_arms():
     assert rows == ["| 3 | 29,106 | 100.0% (7.0%) | **0** (128) | **0** | 102 (80%) | 0 / 1,621 |",
                     "| 8 | 6,003,628,470 | 50.0% (91.4%) | **0** (8) | **1** | 3 (2%) | 3 / 2,816 |"]
     assert "128 environments × 400 steps" in text
+
+
+def _spec(violating, failed, consequence):
+    return {"unsupervised_envs_violating": violating, "unsupervised_envs_failed_within_k": failed,
+            "physical_consequence": consequence}
+
+
+def test_demo_block_shows_failures_and_what_each_specification_buys():
+    warm = {"n_envs": 100, "steps": 400, "supervised_violations": 0, "unsupervised_violations": 50,
+            "unsupervised_envs_violating": 40, "success_rate": 1.0, "unsupervised_success_rate": 0.3,
+            "envs_failed": 0, "unsupervised_envs_failed": 25, "physical_failures": {"dropped": 0, "collision": 0},
+            "unsupervised_physical_failures": {"dropped": 30, "collision": 2}, "completed_rate": 0.9,
+            "unsupervised_completed_rate": 0.2, "model_mismatches": 0, "detections": 10,
+            "mismatch_rate": 0.0, "unsupervised_model_mismatches": 0, "unsupervised_detections": 20,
+            "unsupervised_mismatch_rate": 0.0, "devices": 2, "env_steps_per_second": 1.0,
+            "unsupervised_env_steps_per_second": 1.0, "compile_seconds": 1.0, "failure_window": 200,
+            "per_spec": {"A": _spec(40, 25, True), "B": _spec(10, 0, False), "C": _spec(0, 0, None)}}
+    data = {"machine": {"cpu": "X", "cores": 2},
+            "runs": {"warm": {"command": "bash scripts/demo.sh --json x", "wall_seconds": 30.0, "summary": warm}}}
+    lines = readme_tables.demo(data, None).splitlines()
+    assert "| envs with a physical failure | **0** | 25 (25.0%) |" in lines
+    assert "| … dropped | 0 | 30 |" in lines and "| … collision | 0 | 2 |" in lines
+    assert "| A | 40 | 25 |" in lines
+    assert "| B | 10 | 0: none measured |" in lines
+    assert "| C | 0 | – (not violated) |" in lines
