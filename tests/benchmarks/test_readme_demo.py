@@ -15,7 +15,11 @@ def _summary(**kw):
          "completed_rate": 0.84, "unsupervised_completed_rate": 0.81, "model_mismatches": 16, "detections": 43045,
          "mismatch_rate": 16 / 43045, "unsupervised_model_mismatches": 6, "unsupervised_detections": 40000,
          "unsupervised_mismatch_rate": 6 / 40000, "env_steps_per_second": 30462.0, "devices": 2,
-         "unsupervised_env_steps_per_second": 17307.0, "compile_seconds": 10.1}
+         "unsupervised_env_steps_per_second": 17307.0, "compile_seconds": 10.1, "envs_failed": 0,
+         "unsupervised_envs_failed": 512, "physical_failures": {"dropped": 0},
+         "unsupervised_physical_failures": {"dropped": 700}, "failure_window": 200,
+         "per_spec": {"ROTATE_FC": {"unsupervised_envs_violating": 300, "unsupervised_envs_failed_within_k": 100,
+                                    "physical_consequence": True}}}
     return {**s, **kw}
 
 
@@ -30,7 +34,8 @@ def test_demo_block_reports_the_warm_run_both_wall_times_and_the_baseline():
                               "summary": _summary()}}}
     text = readme_tables.demo(data, None)
     assert "`bash scripts/demo.sh`" in text and "--baseline 25bece9" in text
-    assert "| orientation reached | **91.4%** | 91.0% |" in text
+    assert "| orientation reached (lifted, turned, held at rest) | **91.4%** | 91.0% |" in text
+    assert "| envs with a physical failure | **0** | 512 (50.0%) |" in text and "| ROTATE_FC | 300 | 100 |" in text
     assert "16 of 43,045 (0.037%)" in text and "**0** | 1,988 (in 700 envs)" in text
     assert "cold cache 95 s (compile 60 s), warm cache 42 s (compile 10 s)" in text
     assert "458 model mismatches" in text and "35.0% supervised against 70.0%" in text
