@@ -29,7 +29,7 @@ def measure(agents: int, envs: int, steps: int, epsilon: float, seed: int) -> di
     import symsup
     from jaxsim import rollout
     from jaxsim.manipulation.brax_env import Outcome
-    from jaxsim.manipulation.scenario import Fingers, compile_tables, fingers_problem
+    from jaxsim.manipulation.scenario import fingers, fingers_problem
     from jaxsim.shield import SupervisorWrapper
 
     t0 = time.perf_counter()
@@ -37,8 +37,7 @@ def measure(agents: int, envs: int, steps: int, epsilon: float, seed: int) -> di
     sup = symsup.synthesize(problem)
     synthesis_s = time.perf_counter() - t0
     t0 = time.perf_counter()
-    from jaxsim.manipulation.model import Params
-    env = Fingers(problem, *compile_tables(sup), params=Params(agents=agents))
+    env = fingers(agents, supervisor=sup)
     policy = env.policy(epsilon=epsilon)
     tables_s = time.perf_counter() - t0
     keys = jax.random.split(jax.random.PRNGKey(seed), envs)

@@ -103,11 +103,10 @@ class Guide:
 
 
 def guide(tables: DESTables, sizes: np.ndarray, events: np.ndarray | None = None,
-          cache_dir: str | None = None, max_states: int = 1 << 22) -> Guide:
+          cache_dir: str | None = None) -> Guide:
     """Distances to where each of ``events`` (default: the controllable ones) is allowed, over the closed loop
     of ``tables``. State codes are int32, so Π_c |Q_c| must be below 2³¹. With ``cache_dir``, the arrays are
-    kept there (``.npz``, named by a hash of the tables, sizes and events) and read back next time. Raises
-    ``ValueError`` beyond ``max_states`` closed-loop states (:func:`closed_loop`)."""
+    kept there (``.npz``, named by a hash of the tables, sizes and events) and read back next time."""
     sizes = np.asarray(sizes, np.int64)
     if np.prod(sizes.astype(float)) >= 2.0 ** 31:
         raise ValueError("the product of the component sizes does not fit int32 state codes")
@@ -122,7 +121,7 @@ def guide(tables: DESTables, sizes: np.ndarray, events: np.ndarray | None = None
         if os.path.exists(path):
             with np.load(path) as z:
                 return Guide(**{k: jnp.asarray(z[k]) for k in ("codes", "strides", "dist", "column")})
-    loop = closed_loop(tables, sizes, max_states)
+    loop = closed_loop(tables, sizes)
     strides = mixed_radix_strides(sizes).astype(np.int64)
     column = np.full(ctrl.shape[0], -1, np.int32)
     column[events] = np.arange(len(events))

@@ -22,8 +22,9 @@ the plant forbids being a model mismatch counted once (:func:`jaxsim.scenarios.b
   ``violations:NAME`` for each specification component NAME (its violations this step); the physical failures
   (:mod:`jaxsim.manipulation.failures`) ``dropped``, ``force_over_limit``, ``collision`` (each 1 when one began
   this step, before the episode's end: once reoriented is detected the episode is done, and the rollout's later
-  steps — the fingers releasing the object in the air — count no failure) and ``failed`` (their sum); ``failed_after:NAME``: the failures of this step that follow a violation
-  of NAME within ``failure_window`` steps (this one included).
+  steps — the fingers releasing the object in the air — count no failure) and ``failed`` (their sum);
+  ``failed_after:NAME``: the failures of this step that follow a violation of NAME within ``failure_window``
+  steps (this one included).
 
 The controller, detection levels, pending refusals and DES state are kept in ``state.info``; they are
 re-initialised at the start of every episode, recognised by the pipeline's clock being 0

@@ -77,8 +77,9 @@ def decode(pipeline_state, p: Params, geoms: np.ndarray) -> Contacts:
     n_f = p.agents
     data = pipeline_state._impl if hasattr(pipeline_state, "_impl") else pipeline_state
     con = data.contact
-    slot = jnp.argmax(jnp.any(con.geom[None, :, :] == jnp.asarray(geoms)[:, None, None], axis=2), axis=1)
-    sign = jnp.where(con.geom[slot, 0] == jnp.asarray(geoms), 1.0, -1.0)[:, None]  # geom1 the finger: n inward
+    finger = jnp.asarray(geoms)
+    slot = jnp.argmax(jnp.any(con.geom[None, :, :] == finger[:, None, None], axis=2), axis=1)
+    sign = jnp.where(con.geom[slot, 0] == finger, 1.0, -1.0)[:, None]  # geom1 the finger: n inward
     frame = con.frame.reshape(-1, 3, 3)[slot]
     addr = jnp.asarray(con.efc_address)[slot]
     rows = data.efc_force[addr[:, None] + jnp.arange(4)[None, :]]

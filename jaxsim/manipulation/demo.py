@@ -39,11 +39,10 @@ import jax.numpy as jnp
 import numpy as np
 
 from jaxsim.cache import cache_dir, enable_compilation_cache
+from jaxsim.manipulation.failures import KINDS as FAILURE_KINDS
 from symsup.io.atomic import write_text_atomic
 from symsup.supervisor import Supervisor
 
-FAILURE_KINDS: tuple[str, ...] = ("dropped", "force_over_limit", "collision")
-""":data:`jaxsim.manipulation.failures.KINDS`, in its order (repeated here so that summarising needs no physics)."""
 
 
 def per_spec(supervised, unsupervised, order: tuple[str, ...]) -> dict[str, dict[str, Any]]:
@@ -185,13 +184,11 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
 
     from jaxsim import rollout
     from jaxsim.des import table_bytes
-    from jaxsim.manipulation import failures
     from jaxsim.manipulation.brax_env import Outcome
     from jaxsim.manipulation.model import Params
     from jaxsim.manipulation.scenario import fingers
     from jaxsim.shield import SupervisorWrapper
 
-    assert tuple(failures.KINDS) == FAILURE_KINDS, failures.KINDS
     Params(agents=agents)                                     # 3 … 8 fingers, else ValueError before any work
     wall = time.perf_counter()
     segments = segment_count(steps, segments)

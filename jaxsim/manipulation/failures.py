@@ -28,7 +28,8 @@ KINDS: tuple[str, ...] = ("dropped", "force_over_limit", "collision")
 
 
 def aloft(was: jax.Array, qpos: jax.Array, rest_y: jax.Array, p: Params) -> jax.Array:
-    """Whether the object has been lifted off its pegs (rest height ``rest_y``) by ``drop_depth`` / 2 in this episode."""
+    """Whether the object has been lifted off its pegs (rest height ``rest_y``) by ``drop_depth`` / 2 in this
+    episode."""
     return was | (qpos[1] > rest_y + 0.5 * p.drop_depth)
 
 
@@ -41,5 +42,5 @@ def levels(qpos: jax.Array, qvel: jax.Array, con: Contacts, held_y: jax.Array, l
     gap = jnp.linalg.norm(fingers[i] - fingers[j], axis=1) - 2 * p.finger_radius
     pegs = jnp.asarray(model.pegs(p))
     peg_gap = jnp.linalg.norm(fingers[:, None, :] - pegs[None], axis=2) - p.finger_radius - p.peg_radius
-    return jnp.stack([(qvel[1] < -p.drop_speed) | (lifted & (qpos[1] < held_y - p.drop_depth)), jnp.any(con.f_n > p.contact_force_limit),
-                      jnp.any(gap < 0) | jnp.any(peg_gap < 0)])
+    dropped = (qvel[1] < -p.drop_speed) | (lifted & (qpos[1] < held_y - p.drop_depth))
+    return jnp.stack([dropped, jnp.any(con.f_n > p.contact_force_limit), jnp.any(gap < 0) | jnp.any(peg_gap < 0)])

@@ -81,11 +81,11 @@ class ScriptedPolicy:
 
 
 def scripted_policy(comps: des.Components, tables: des.DESTables, agents: int, cache_dir: str | None = None,
-                    epsilon: float = 0.0, rate: float = 0.1, guide_max_states: int = 1 << 20) -> ScriptedPolicy:
+                    epsilon: float = 0.0, rate: float = 0.1, guide: bool = True) -> ScriptedPolicy:
     """Match the ``agents``-agent model's automata (location components ``GRASP``, ``TASK``, ``AGENT_i``,
-    ``CONTACTS``) to the policy's conditions, by name; the guide is computed from ``tables`` (the closed loop of
-    the supervisor the rollouts run under; kept in ``cache_dir``, see :func:`jaxsim.des.paths.guide`) when the
-    closed loop has at most ``guide_max_states`` states, else the policy has no guide (step 2 never applies)."""
+    ``CONTACTS``) to the policy's conditions, by name; with ``guide`` the guide is computed from ``tables`` (the
+    closed loop of the supervisor the rollouts run under; kept in ``cache_dir``, see
+    :func:`jaxsim.des.paths.guide`), without it the policy has none (step 2 never applies)."""
     names = list(comps.events)
     command = np.array([control.command_id(agents, n) for n in names], np.int32)
     commandable = (command > 0) & np.asarray(comps.controllable)
@@ -125,14 +125,6 @@ def scripted_policy(comps: des.Components, tables: des.DESTables, agents: int, c
     return ScriptedPolicy(commandable=jnp.asarray(commandable), want=jnp.asarray(want),
                           want_comp=jnp.asarray(want_comp), priority=jnp.asarray(priority),
                           commands=jnp.asarray(np.flatnonzero(commandable), jnp.int32),
-                          guide=_guide(tables, comps.sizes, cache_dir, guide_max_states),
+                          guide=paths.guide(tables, comps.sizes, cache_dir=cache_dir) if guide else None,
                           epsilon=float(epsilon), rate=float(rate))
 
-
-def _guide(tables: des.DESTables, sizes, cache_dir: str | None, max_states: int) -> paths.Guide | None:
-    """The closed-loop guide, or None where the closed loop is too large to list (more than ``max_states``
-    states, or state codes beyond int32)."""
-    try:
-        return paths.guide(tables, sizes, cache_dir=cache_dir, max_states=max_states)
-    except ValueError:
-        return None

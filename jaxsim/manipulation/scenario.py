@@ -60,16 +60,17 @@ class Fingers(brax_env.Env):
     def cif(self) -> str:
         """The DES model as CIF text."""
         from symsup.cif.problem import problem_cif
-        return problem_cif(self.problem, f"The seed's {self.params.agents}-finger manipulation model (jaxsim fingers).")
+        return problem_cif(self.problem, f"The {self.params.agents}-finger manipulation model of jaxsim's fingers "
+                                         "scenario (the seed's and LIFT_HOLD).")
 
     def policy(self, epsilon: float = 0.0, rate: float = 0.1, cache_dir: str | None = None,
                guide_max_states: int = GUIDE_MAX_STATES) -> ScriptedPolicy:
         """The scripted task policy (:mod:`jaxsim.manipulation.policy`) over this supervisor's closed loop; its
-        guide only where the supervisor has at most ``guide_max_states`` states (the closed loop is listed)."""
-        states = self.synthesis.get("controlled_states", 0)
+        guide only where the supervisor, and so the closed loop the guide lists, has at most ``guide_max_states``
+        states."""
         return scripted_policy(self.components, self.tables, self.params.agents, cache_dir=cache_dir,
                                epsilon=epsilon, rate=rate,
-                               guide_max_states=guide_max_states if states <= guide_max_states else 0)
+                               guide=self.synthesis["controlled_states"] <= guide_max_states)
 
 
 def fingers(agents: int = 4, supervisor: Supervisor | None = None, method: str = "symbolic",

@@ -94,11 +94,6 @@ def test_failure_summary_counts_envs_and_kinds():
     assert demo.failure_summary(m) == (3, {"dropped": 3, "force_over_limit": 2, "collision": 0})
 
 
-def test_failure_kinds_are_the_physics():
-    from jaxsim.manipulation import failures
-    assert demo.FAILURE_KINDS == failures.KINDS
-
-
 def test_gif_shows_failing_envs_first_else_env_0():
     assert demo.gif_envs(np.array([False, False, True, False, True, True])) == [2, 4]
     assert demo.gif_envs(np.array([False, True, False])) == [1, 0]
