@@ -4,7 +4,8 @@ The public API, flat and small (Brax's ``envs`` and ``wrappers`` as the model):
 
 * ``make(name, **params)``, ``register``, ``scenarios()`` — the scenario registry (:mod:`jaxsim.scenarios`);
 * ``SupervisorWrapper`` — the supervisor as a shield over any scenario (:mod:`jaxsim.shield`);
-* ``rollout`` — the closed loop as one jitted ``lax.scan`` (the module: ``jaxsim.rollout.run``, ``compiled``);
+* ``rollout`` — the closed loop as one jitted ``lax.scan`` (the module: ``jaxsim.rollout.run``, ``compiled``,
+  ``programs``: both programs compiled once and kept in the user cache);
 * ``compile_supervisor`` — a supervisor's lookup tables (:mod:`jaxsim.des`);
 * ``larc_rank``, ``lie_bracket``, ``sussmann_stlc``, ``disk_workspace_radii`` — nonprehensile manipulation
   (:mod:`jaxsim.nonprehensile`).

@@ -140,6 +140,69 @@ def _build(n, steps, trace_fn, chunk, devices):
                                  check_vma=False))
 
 
+@dataclasses.dataclass(frozen=True)
+class Programs:
+    """The closed loop's two compiled programs for one batch: ``start(env, policy, keys) → carry`` (as
+    :func:`start`) and ``segment(env, policy, carry, t0) → (carry, trace)`` (as :func:`compiled`'s); ``loaded``
+    names those read from the cache instead of compiled."""
+
+    start: Any
+    segment: Any
+    loaded: tuple[str, ...]
+
+    def place(self, env, policy: Policy) -> tuple[Any, Policy]:
+        """``env`` and ``policy`` put where ``segment`` takes them (on each of its devices), once: the segment
+        calls then copy none of their tables."""
+        shardings = self.segment.input_shardings[0]
+        return jax.device_put((env, policy), (shardings[0], shardings[1]))
+
+
+def programs(env, policy: Policy, keys: jax.Array, steps: int, *, trace_fn: Callable[[State], Any] | None = None,
+             chunk: int = CHUNK, devices=None, cache: str | None = None) -> Programs:
+    """Both programs for these arguments' shapes (any env of the same static content and shapes, the other arm
+    included, runs on them), loaded from ``cache`` where a run before kept them (:func:`jaxsim.cache.load_program`;
+    None: :func:`jaxsim.cache.cache_dir`, "": not kept), else compiled, both at once in two threads (XLA compiles
+    without Python's lock), and kept (unless XLA's persistent cache, where it is on, answered a compile: such an
+    executable does not serialise whole)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from jaxsim.cache import keep_program, load_program
+
+    devices = tuple(jax.devices() if devices is None else devices)
+    n = int(keys.shape[0])
+    seg = compiled(n, steps, trace_fn=trace_fn, chunk=chunk, devices=devices)
+    name = ("jaxsim.rollout", n, steps, trace_fn, chunk, [str(d) for d in devices])
+    made = (env, policy, keys)                                 # what both programs' arguments follow from
+    first = load_program(("start",) + name, made, made, cache)
+    second = None if first is None else load_program(("segment",) + name, made,
+                                                      (env, policy, first.out_info, jnp.int32(0)), cache)
+    loaded = tuple(k for k, exe in (("start", first), ("segment", second)) if exe is not None)
+
+    hits = []                                   # XLA's persistent cache answering one of these compiles: what it
+
+    def heard(event: str, **_) -> None:         # gives back does not serialise whole (it fails once loaded)
+        if event == "/jax/compilation_cache/cache_hits":
+            hits.append(event)
+
+    def segment():
+        return seg.lower(env, policy, jax.eval_shape(_starter, *made), jnp.int32(0)).compile()
+
+    if first is None or second is None:
+        jax.monitoring.register_event_listener(heard)
+        try:
+            with ThreadPoolExecutor(1) as pool:
+                later = pool.submit(segment) if second is None else None
+                fresh = {"start": _starter.lower(*made).compile()} if first is None else {}
+                if later is not None:
+                    fresh["segment"] = later.result()
+        finally:
+            jax.monitoring.unregister_event_listener(heard)
+        for part, exe in fresh.items() if not hits else ():
+            keep_program(exe, (part,) + name, made, cache)
+        first, second = fresh.get("start", first), fresh.get("segment", second)
+    return Programs(start=first, segment=second, loaded=loaded)
+
+
 def run(env, policy: Policy, keys: jax.Array, steps: int, *, trace_fn: Callable[[State], Any] | None = None,
         chunk: int = CHUNK, devices=None) -> tuple[Carry, Any]:
     """Roll out one environment per key for ``steps`` steps; returns the final carry (``carry.totals``) and the

@@ -9,7 +9,8 @@ the CIF model), or without one, when the scenario synthesizes it with the symbol
 cache. Stages: the supervisor (synthesized, read from the cache or given) and its lookup tables, the
 policy's closed-loop guide (none where the closed loop is too large to list), compilation of one rollout program
 of :mod:`jaxsim.rollout` over :class:`jaxsim.shield.SupervisorWrapper` (the shielded flag is a leaf of the wrapper;
-XLA's persistent compilation cache and the guides kept in :func:`jaxsim.cache.cache_dir` make later starts fast),
+its two compiled programs (:func:`jaxsim.rollout.programs`) and the guides kept in :func:`jaxsim.cache.cache_dir`
+make later starts fast: ``programs_loaded`` in the summary names the programs read back instead of compiled),
 then the rollouts of ``n_envs`` environments with the same seeds, unsupervised and supervised, in segments behind a
 progress bar. Returns a summary (also written to ``json_path``, atomically); plots go to ``plot_dir``.
 
@@ -38,7 +39,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from jaxsim.cache import cache_dir, enable_compilation_cache
+from jaxsim.cache import cache_dir
 from jaxsim.manipulation.failures import KINDS as FAILURE_KINDS
 from symsup.io.atomic import write_text_atomic
 from symsup.supervisor import Supervisor
@@ -193,7 +194,6 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     wall = time.perf_counter()
     segments = segment_count(steps, segments)
     cache = cache_dir() if cache is None else cache or None
-    enable_compilation_cache(cache and os.path.join(cache, "jax"))
     console = Console(quiet=quiet, stderr=True)               # progress and notes
     out = Console(quiet=quiet)                                # results
     n_devices = len(jax.devices())
@@ -228,18 +228,19 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
         seg = steps // segments
         arms = {label: SupervisorWrapper(env, tables, shielded=label == "supervised")
                 for label in ("unsupervised", "supervised")}
-        f = rollout.compiled(n_sim, seg, trace_fn=frame)
-        carry = rollout.start(arms["supervised"], policy, keys)
-        exe = f.lower(arms["supervised"], policy, carry, jnp.int32(0)).compile()
+        progs = rollout.programs(arms["supervised"], policy, keys, seg, trace_fn=frame,
+                                 cache=cache or "")
         summary["compile_seconds"] = time.perf_counter() - t0
+        summary["programs_loaded"] = list(progs.loaded)
         prog.remove_task(stage)
         for label, wrapped in arms.items():
             bar = prog.add_task(f"4/4 rolling out, {label}", total=segments)
             t0 = time.perf_counter()
-            carry = rollout.start(wrapped, policy, keys)
+            carry = progs.start(wrapped, policy, keys)
+            placed, placed_policy = progs.place(wrapped, policy)
             pieces = []
             for k in range(segments):
-                carry, fr = exe(wrapped, policy, carry, jnp.int32(k * seg))
+                carry, fr = progs.segment(placed, placed_policy, carry, jnp.int32(k * seg))
                 pieces.append(fr)
                 jax.block_until_ready(carry)
                 prog.advance(bar)
@@ -389,6 +390,9 @@ def _plots(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], res
 
 COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf")
 """Finger colours, cycling (matplotlib's tab10 without its grey and olive)."""
+INKS = ("#ffffff", "#f4f4f4", "#c0c0c0", "#b0b0b0", "#808080", "#606060", "#505050", "#404040", "#303030",
+        "#000000", "#c00000")
+"""The other colours the GIF draws with: backgrounds, object, pegs, text, frames."""
 VIEW = (-0.32, 0.32, -0.30, 0.34)
 """The scene's window in the world, metres: x from, x to, y from, y to (y up)."""
 
@@ -414,6 +418,28 @@ class PanelLayout:
         return {"head": [m + i * self.line for i in range(self.head_lines)],
                 "events": [y1 + m + i * self.line for i in range(self.event_lines)],
                 "failures": [y1 + m + (self.event_lines + i) * self.line for i in range(self.fail_lines)]}
+
+
+def palette():
+    """The GIF's fixed palette (a Pillow "P" image): :data:`COLOURS` and :data:`INKS`, each also blended 1/4, 1/2
+    and 3/4 into white and into the scene's background (the anti-aliased edges), and a grey ramp (text). Frames
+    are mapped onto it without dithering: a fixed palette is ~50× faster than choosing one per frame, and every
+    flat colour drawn is exact."""
+    from PIL import Image
+
+    rgb = lambda c: np.array([int(c[i:i + 2], 16) for i in (1, 3, 5)], float)  # noqa: E731
+    base = [rgb(c) for c in COLOURS + INKS]
+    grounds = (rgb("#ffffff"), rgb("#f4f4f4"))
+    blends = [a * (1 - w) + g * w for a in base for g in grounds for w in (0.25, 0.5, 0.75)]
+    ramp = [np.full(3, v, float) for v in range(0, 256, 8)]
+    colours = list(base)
+    for c in blends + ramp:                      # Pillow's palette lookup is coarse: no two entries close
+        if min(np.abs(c - k).max() for k in colours) > 8:
+            colours.append(c)
+    colours = np.rint(np.array(colours[:256])).astype(np.uint8)
+    img = Image.new("P", (1, 1))
+    img.putpalette(list(colours.ravel()) + [0] * (768 - colours.size))
+    return img
 
 
 def _font(size: int = 13):
@@ -564,7 +590,7 @@ def _gif(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], resul
     latest DES events and, from the step it begins, each physical failure ("DROPPED at 1.20 s"; the panel framed
     in red, FAILED in its header; DONE from the step reoriented is detected, when the episode ends: the fingers
     let go, and what the object does next counts no failure); a caption (:func:`title_lines`) on top. Drawn with
-    Pillow directly (matplotlib's animation writer took ~20 s for the same frames)."""
+    Pillow directly (matplotlib's animation writer took ~20 s for the same frames), on the fixed :func:`palette`."""
     from PIL import Image, ImageDraw
 
     columns = ("unsupervised", "supervised")
@@ -583,7 +609,7 @@ def _gif(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], resul
     first = {label: [[int(np.argmax(results[label].frames.failed[k, :, j]))
                       if results[label].frames.failed[k, :, j].any() else None
                       for j in range(len(FAILURE_KINDS))] for k in envs] for label in columns}
-    frames = []
+    frames, pal = [], palette()
     for t in ticks:
         img = Image.new("RGB", (len(columns) * lay.width, top + len(envs) * lay.height), "white")
         draw = ImageDraw.Draw(img)
@@ -610,7 +636,7 @@ def _gif(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], resul
                     draw.text((ox + tx, oy + ty), text, fill=fill, font=font)
                 draw.rectangle([ox, oy, ox + lay.width - 1, oy + lay.height - 1],
                                outline="#c00000" if fails else "#c0c0c0", width=3 if fails else 1)
-        frames.append(img)
+        frames.append(img.quantize(palette=pal, dither=Image.Dither.NONE))
     os.makedirs(plot_dir, exist_ok=True)
     path = os.path.join(plot_dir, "manipulation.gif")
     frames[0].save(path, save_all=True, append_images=frames[1:], duration=80, loop=0)

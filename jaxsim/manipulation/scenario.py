@@ -57,6 +57,12 @@ class Fingers(brax_env.Env):
         self.components = comps
         self.synthesis = synthesis
 
+    def fingerprint_fields(self) -> dict[str, Any]:
+        """What the env's compiled programs are made from (:func:`jaxsim.cache.fingerprint`): its fields less the
+        DES model and the synthesis summary (its times differ in every run) it was built from, which no program
+        reads."""
+        return {k: v for k, v in vars(self).items() if k not in ("problem", "synthesis")}
+
     def cif(self) -> str:
         """The DES model as CIF text."""
         from symsup.cif.problem import problem_cif

@@ -4,6 +4,11 @@ compiled program; the trace is the trace function of every step; the batch pads 
 from __future__ import annotations
 
 import dataclasses
+import json
+import os
+import subprocess
+import sys
+import textwrap
 
 import jax
 import jax.numpy as jnp
@@ -16,6 +21,7 @@ from jaxsim.shield import SupervisorWrapper
 from symsup.examples.textbook import small_factory
 from symsup.explicit import synthesize
 
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), os.pardir, os.pardir))
 pytestmark = pytest.mark.timeout(300)
 
 
@@ -111,3 +117,77 @@ def test_padded_batch_and_refused_shapes():
         rollout.compiled(3, 1, devices=jax.devices() * 2)
     with pytest.raises(ValueError, match="not divisible by chunk 4"):
         rollout.compiled(6, 1, chunk=4)
+
+
+def _run_programs(progs, w, policy, keys, steps, segments):
+    carry = progs.start(w, policy, keys)
+    placed, placed_policy = progs.place(w, policy)
+    for k in range(segments):
+        carry, _ = progs.segment(placed, placed_policy, carry, jnp.int32(k * steps))
+    return carry
+
+
+def test_programs_are_kept_and_loaded_back(env, tmp_path):
+    """rollout.programs compiles both programs once, keeps them, and a later call loads them back; the loaded
+    programs give the totals of rollout.run, for either arm; other static content is another program."""
+    policy = RandomScores(jnp.float32(1.0))
+    keys = jax.random.split(jax.random.PRNGKey(5), 4)
+    sup = SupervisorWrapper(env, env.tables, shielded=True)
+    first = rollout.programs(sup, policy, keys, 10, chunk=2, cache=str(tmp_path))
+    again = rollout.programs(sup, policy, keys, 10, chunk=2, cache=str(tmp_path))
+    assert first.loaded == () and again.loaded == ("start", "segment")
+    for shielded in (True, False):
+        w = SupervisorWrapper(env, env.tables, shielded=shielded)
+        whole, _ = rollout.run(w, policy, keys, 20, chunk=2)
+        for progs in (first, again):
+            c = _run_programs(progs, w, policy, keys, 10, 2)
+            for k, v in whole.totals.sums.items():
+                assert np.allclose(np.asarray(v), np.asarray(c.totals.sums[k])), (shielded, k)
+    other = Env.from_supervisor(synthesize(small_factory()), reward={"b2": 2.0}, weights={"l1": 0.3, "l2": 0.3},
+                                idle_weight=1.0)
+    assert rollout.programs(SupervisorWrapper(other, other.tables), policy, keys, 10, chunk=2,
+                            cache=str(tmp_path)).loaded == ()
+    assert rollout.programs(sup, policy, keys, 5, chunk=2, cache=str(tmp_path)).loaded == ()   # other steps
+
+
+_RELOAD = textwrap.dedent("""
+    import dataclasses, json, sys
+    import jax, jax.numpy as jnp
+    jax.config.update("jax_compilation_cache_dir", sys.argv[1] + "/xla")      # XLA's own cache on, shared
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    from jaxsim import rollout
+    from jaxsim.des.env import Env
+    from jaxsim.shield import SupervisorWrapper
+    from symsup.examples.textbook import small_factory
+    from symsup.explicit import synthesize
+
+    @jax.tree_util.register_dataclass
+    @dataclasses.dataclass(frozen=True)
+    class RandomScores:
+        scale: jax.Array
+
+        def __call__(self, env, key, state):
+            return self.scale * jax.random.normal(key, (env.action_size,)), {}
+
+    env = Env.from_supervisor(synthesize(small_factory()), reward={"b2": 1.0}, weights={"l1": 0.3, "l2": 0.3},
+                              idle_weight=1.0)
+    w, policy = SupervisorWrapper(env, env.tables, shielded=False), RandomScores(jnp.float32(1.0))
+    keys = jax.random.split(jax.random.PRNGKey(0), 2)
+    progs = rollout.programs(w, policy, keys, 15, chunk=2, cache=sys.argv[1] + "/" + sys.argv[2])
+    carry, _ = progs.segment(w, policy, progs.start(w, policy, keys), jnp.int32(0))
+    print(json.dumps({"loaded": list(progs.loaded), "violations": float(carry.totals.sums["violations"].sum())}))
+""")
+
+
+def test_programs_load_in_a_new_process_beside_xla_s_cache(tmp_path):
+    """A later process loads the programs an earlier one kept and runs them to the same totals, with XLA's
+    persistent cache on beside ours; what XLA's cache gave back is not kept (it does not serialise whole: it
+    would fail when loaded)."""
+    runs = []
+    for ours in ("one", "two", "two", "one"):   # compiled; XLA's cache answers (not kept), again; ours loaded
+        res = subprocess.run([sys.executable, "-c", _RELOAD, str(tmp_path), ours], capture_output=True, text=True,
+                             cwd=ROOT, env=dict(os.environ, PYTHONPATH=ROOT), timeout=240)
+        assert res.returncode == 0, res.stderr[-2000:]
+        runs.append(json.loads(res.stdout.strip().splitlines()[-1]))
+    assert [r["loaded"] for r in runs] == [[], [], [], ["start", "segment"]]
+    assert runs[0]["violations"] > 0 and len({r["violations"] for r in runs}) == 1

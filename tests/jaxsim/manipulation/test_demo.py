@@ -202,3 +202,21 @@ def test_gif_marks_the_failure_from_its_step(tmp_path):
         assert red(f, 0, 0) == (t >= 20), t          # env 1, unsupervised: drops at step 20
         assert red(f, 1, 0) == (t >= 5), t           # env 2: at step 5
         assert not red(f, 0, 1) and not red(f, 1, 1)  # the supervised twins never fail
+
+
+def test_the_gif_palette_keeps_every_flat_colour_exact():
+    """Frames are mapped onto the fixed palette without dithering: each finger colour and ink comes out as
+    drawn, and a half blend into the background (an anti-aliased edge) lands within a few units of itself
+    (Pillow's palette lookup is coarse), not on a grey or another finger's colour."""
+    pal = demo.palette()
+    hexes = demo.COLOURS + demo.INKS
+    img = Image.new("RGB", (len(hexes), 2))
+    rgb = [tuple(int(c[i:i + 2], 16) for i in (1, 3, 5)) for c in hexes]
+    for x, c in enumerate(rgb):
+        img.putpixel((x, 0), c)
+        img.putpixel((x, 1), tuple((a + b) // 2 for a, b in zip(c, (244, 244, 244))))
+    out = img.quantize(palette=pal, dither=Image.Dither.NONE).convert("RGB")
+    assert [out.getpixel((x, 0)) for x in range(len(hexes))] == rgb
+    for x, c in enumerate(rgb):
+        half = np.array(img.getpixel((x, 1)), float)
+        assert np.abs(np.array(out.getpixel((x, 1)), float) - half).max() <= 12, hexes[x]

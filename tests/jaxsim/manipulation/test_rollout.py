@@ -180,3 +180,22 @@ def test_rollout_program_has_no_lapack_call(loop):
     hlo = f.lower(w, policy, rollout.start(w, policy, keys), jax.numpy.int32(0))
     calls = set(re.findall(r"custom_call @(\w+)", hlo.as_text()))
     assert not {c for c in calls if "lapack" in c.lower() or "potrf" in c.lower() or "getrf" in c.lower()}, calls
+
+
+def test_the_scenario_s_fingerprint_is_what_its_programs_are_made_of(loop):
+    """A kept rollout program is found again by the env's content: equal for an env built anew from the same
+    supervisor, also with another synthesis summary (its time differs in every run), changed by one physical
+    parameter (baked into the MJX system) or another supervisor's tables."""
+    from jaxsim.cache import fingerprint
+    from jaxsim.manipulation.model import Params
+    from jaxsim.manipulation.scenario import Fingers
+
+    problem, fingers, _ = loop
+    comps, tables, summary = fingers.components, fingers.tables, fingers.synthesis
+    before = fingerprint(fingers)
+    timed = dict(summary, synthesis_seconds=summary.get("synthesis_seconds", 0.0) + 1.0)
+    assert fingerprint(Fingers(problem, comps, tables, timed)) == fingerprint(fingers) == before
+    assert fingerprint(Fingers(problem, comps, tables, summary, params=Params(agents=4, friction=0.7))) != before
+    everything = dataclasses.replace(tables, psi=dataclasses.replace(
+        tables.psi, words=np.full_like(np.asarray(tables.psi.words), 0xFFFFFFFF)))
+    assert fingerprint(Fingers(problem, comps, everything, summary)) != before
