@@ -212,6 +212,19 @@ def test_holding_contact_sliding_at_the_cone_edge_is_unstable():
     assert got == [False] * (P.slip_steps - 1) + [True] * (len(got) - P.slip_steps + 1)   # after slip_steps
 
 
+@pytest.mark.timeout(60)
+def test_slipping_interrupted_for_one_step_counts_again_from_zero():
+    """The count is of consecutive steps: slip_steps − 1 sliding steps, one step stuck, slip_steps − 1 sliding
+    again: never unstable; one more sliding step: unstable."""
+    sliding = _contacts(f_t=(0.0, 0.0, -P.friction * 2.0, 0.0), f_n=(1.0, 1.0, 2.0, 1.0), v_t=(0.0, 0.0, -0.05, 0.0))
+    stuck = _contacts(f_t=(0.0, 0.0, -P.friction * 2.0, 0.0), f_n=(1.0, 1.0, 2.0, 1.0))
+    lv, got = HELD, []
+    for con in [sliding] * (P.slip_steps - 1) + [stuck] + [sliding] * P.slip_steps:
+        lv = _levels(lv, con, jnp.zeros(3), _ctrl([H] * 4), NO_CLIP, P)
+        got.append(bool(lv.unstable))
+    assert got == [False] * (2 * P.slip_steps - 1) + [True]
+
+
 # 4. reoriented -------------------------------------------------------------------------------------------------
 
 LIFTED = P.lift_height           # the object's height above its rest position (control.init's rest: y = 0)

@@ -60,6 +60,11 @@ def test_select_event_masks_and_idles():
     assert int(select_event(a, jnp.array([False, True, True]), events, idle=True)) == 7   # masked
     assert int(select_event(a, jnp.array([False, False, False]), events, idle=True)) == -1  # nothing enabled
     assert int(select_event(a, jnp.array([False, False, False]), events, idle=False)) == -1
+    assert int(select_event(jnp.array([2.0, 2.0, 1.0, 0.0]), jnp.array([True, True, True]), events,
+                            idle=True)) == 4                                     # a tie: the first event
+    tie = jnp.array([3.0, 2.0, 1.0, 3.0])                                        # the idle score ties the best
+    assert int(select_event(tie, jnp.array([True, True, True]), events, idle=True)) == -1
+    assert int(select_event(tie, jnp.array([False, True, True]), events, idle=True)) == -1   # beats the allowed
     idle_wins = jnp.array([3.0, 2.0, 1.0, 5.0])
     assert int(select_event(idle_wins, jnp.array([True, True, True]), events, idle=True)) == -1
     assert int(select_event(idle_wins[:3], jnp.array([True, True, True]), events, idle=False)) == 4
@@ -131,6 +136,20 @@ def test_des_state_advances_by_the_fired_event_then_the_drawn_one(sup):
     assert float(s1.metrics["fired"]) == 2.0
 
 
+def test_an_event_the_plant_refuses_earns_nothing(sup):
+    """R(q, e, q') is paid only for a fired event: m1 (repair M1) at q0, where M1 has not broken, is refused by
+    the plant (a model mismatch, the DES state unchanged) and earns no reward; a1 there earns its own."""
+    env = Env.from_supervisor(sup, reward={"m1": 5.0, "a1": 0.5}, weights={e: 0.0 for e in ("b1", "l1", "b2", "l2")},
+                              idle_weight=1.0)
+    s0 = env.reset(jax.random.PRNGKey(0))
+    q0 = np.asarray(s0.info["des"].q)
+    refused = env.step_event(s0, jnp.int32(ev(env, "m1")))
+    assert float(refused.metrics["mismatches"]) == 1.0 and float(refused.metrics["fired"]) == 0.0
+    assert np.array_equal(np.asarray(refused.info["des"].q), q0)
+    assert float(refused.reward) == 0.0
+    assert float(env.step_event(s0, jnp.int32(ev(env, "a1"))).reward) == 0.5
+
+
 def test_violations_are_counted_every_step(sup):
     """Unshielded, uncontrollable events off: each step's violation is exactly 'the plant enables the fired event
     and some specification does not' (a numpy reference on the trace); shielded: none over many steps."""
@@ -141,20 +160,26 @@ def test_violations_are_counted_every_step(sup):
         def body(s, k):
             q = s.info["des"].q
             s = w.step(s, jax.random.normal(k, (w.action_size,)))
-            return s, (q, s.info["event"], s.metrics["violations"])
+            return s, (q, s.info["event"], s.metrics["violations"], s.metrics["violated"])
 
         s, trace = jax.lax.scan(body, w.reset(key), jax.random.split(key, steps))
         return s.info["violations_total"], trace
 
     f = jax.jit(jax.vmap(roll, in_axes=(None, 0, None)), static_argnums=2)
     keys = jax.random.split(jax.random.PRNGKey(7), 16)
-    total, (q, e, v) = f(SupervisorWrapper(env, env.tables, shielded=False), keys, 200)
-    q, e, v = np.asarray(q), np.asarray(e), np.asarray(v)
+    total, (q, e, v, first) = f(SupervisorWrapper(env, env.tables, shielded=False), keys, 200)
+    q, e, v, first = np.asarray(q), np.asarray(e), np.asarray(v), np.asarray(first)
     tgt = nxt[np.arange(4)[None, None, :], q, np.maximum(e, 0)[..., None]]
     ref = (e >= 0) & np.all((tgt >= 0) | ~plant, axis=-1) & np.any((tgt < 0) & ~plant, axis=-1)
     assert ref.sum() > 0
     assert np.array_equal(v, ref.astype(np.float32))
     assert np.array_equal(np.asarray(total), ref.sum(axis=1))
+    # ``violated``: 1 at the episode's first violation only (one episode each; with the plant's own events on,
+    # environments violate again later)
+    _, (_, _, v, first) = f(SupervisorWrapper(make(sup), make(sup).tables, shielded=False), keys, 200)
+    hit = np.asarray(v) > 0
+    assert (hit.sum(axis=1) > 1).any()
+    assert np.array_equal(np.asarray(first), (hit & (np.cumsum(hit, axis=1) == 1)).astype(np.float32))
     shielded_total, _ = f(SupervisorWrapper(make(sup), make(sup).tables, shielded=True), keys, 500)
     assert int(np.asarray(shielded_total).sum()) == 0
 
