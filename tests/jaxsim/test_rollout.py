@@ -184,10 +184,11 @@ def test_programs_load_in_a_new_process_beside_xla_s_cache(tmp_path):
     persistent cache on beside ours; what XLA's cache gave back is not kept (it does not serialise whole: it
     would fail when loaded)."""
     runs = []
-    for ours in ("one", "two", "two", "one"):   # compiled; XLA's cache answers (not kept), again; ours loaded
+    for ours in ("one", "two", "one"):          # compiled and kept; XLA's cache answers: not kept; ours loaded
         res = subprocess.run([sys.executable, "-c", _RELOAD, str(tmp_path), ours], capture_output=True, text=True,
                              cwd=ROOT, env=dict(os.environ, PYTHONPATH=ROOT), timeout=240)
         assert res.returncode == 0, res.stderr[-2000:]
         runs.append(json.loads(res.stdout.strip().splitlines()[-1]))
-    assert [r["loaded"] for r in runs] == [[], [], [], ["start", "segment"]]
+    assert [r["loaded"] for r in runs] == [[], [], ["start", "segment"]]
+    assert len(os.listdir(tmp_path / "one" / "programs")) == 2 and not (tmp_path / "two" / "programs").exists()
     assert runs[0]["violations"] > 0 and len({r["violations"] for r in runs}) == 1
