@@ -90,6 +90,11 @@ def test_shield_masks_the_disabled_event_and_baseline_violates(sup):
     assert float(u.metrics["violations"]) == 1.0 and int(u.info["violations_total"]) == 1
     assert float(u.metrics["violated"]) == 1.0 and float(u.metrics["interventions"]) == 0.0
     assert float(u.reward) == -2.5
+    plain = SupervisorWrapper(env, env.tables, shielded=False)                   # no penalty unless asked for
+    assert float(plain.step(plain.reset(jax.random.PRNGKey(0)), a).reward) == 0.0
+    for flag, event in ((np.int32(1), "a1"), (np.int32(0), "a2")):              # a 0/1 flag, as from a batch
+        w = SupervisorWrapper(env, env.tables, shielded=flag)
+        assert int(w.step(w.reset(jax.random.PRNGKey(0)), a).info["event"]) == ev(env, event), flag
     # the observation ends with the mask the wrapper used
     n = env.num_action_events
     names = [env.event_names[e] for e in np.asarray(env.action_events)]
@@ -199,6 +204,8 @@ def test_auto_reset_restarts_the_des(sup):
             assert np.array_equal(np.asarray(s.info["des"].q), q_first)
             assert np.asarray(s.metrics["violated"]).tolist() == [1.0, 1.0]
     assert np.asarray(s.info["violations_total"]).tolist() == [3, 3]   # lifetime count survives the resets
+    assert s.info["violations_total"].dtype == jnp.int32                 # a count, exact past 2^24
+    assert w.reset(jax.random.split(jax.random.PRNGKey(0), 2)).info["violations_total"].dtype == jnp.int32
     assert isinstance(s, State)
 
 
