@@ -141,6 +141,48 @@ def test_des_state_advances_by_the_fired_event_then_the_drawn_one(sup):
     assert float(s1.metrics["fired"]) == 2.0
 
 
+def test_the_idle_score_idles_and_is_no_intervention(sup):
+    """The idle score above every allowed one: no event fires, and Ψ changed nothing (the plant's own choice
+    idles too), so it is no intervention."""
+    env = frozen(sup)
+    a = scores(env, ["a2", "a1"]).at[-1].set(5.0)
+    for shielded in (True, False):
+        w = SupervisorWrapper(env, env.tables, shielded=shielded)
+        s = w.step(w.reset(jax.random.PRNGKey(0)), a)
+        assert int(s.info["event"]) == -1 and float(s.metrics["interventions"]) == 0.0, shielded
+
+
+def test_blocked_is_nothing_allowed_in_a_state_that_is_not_marked(sup):
+    """``blocked``: the loop allows no event (Ψ ≡ 0 here, and no uncontrollable one is possible) where the DES
+    is not marked. At q0 (marked) nothing allowed is not blocked; after a1 and b1 (a part in the buffer, both
+    machines idle: not marked) it is, and with the synthesized Ψ (a2 allowed there) it is not."""
+    env = make(sup, weights={"b1": 1.0, "l1": 0.0, "b2": 0.0, "l2": 0.0}, idle_weight=0.0)
+    none = dataclasses.replace(env.tables, psi=dataclasses.replace(env.tables.psi,
+                                                                   words=jnp.zeros_like(env.tables.psi.words)))
+    off = SupervisorWrapper(env, none, shielded=True)
+    s0 = off.reset(jax.random.PRNGKey(0))
+    assert float(off.step(s0, scores(env, ["a1"])).metrics["blocked"]) == 0.0          # q0 is marked
+    s1 = SupervisorWrapper(env, none, shielded=False).step(s0, scores(env, ["a1"]))    # a1, then b1
+    assert np.asarray(s1.info["des"].q).tolist() == [0, 0, 1, 0]
+    assert float(off.step(s1, scores(env, ["a1"])).metrics["blocked"]) == 1.0
+    on = SupervisorWrapper(env, env.tables, shielded=True)
+    assert float(on.step(s1, scores(env, ["a1"])).metrics["blocked"]) == 0.0
+
+
+def test_the_wrapper_s_tables_drive_the_des(sup):
+    """The wrapper's tables replace the env's, the DES's own transitions included: with the buffer starting full
+    (the wrapper's initial state), a2 takes the part, no violation; by the env's tables it would underflow."""
+    env = frozen(sup)
+    buf = 2                                                    # components M1, M2, BUF, BR
+    full = dataclasses.replace(env.tables, initial=jnp.asarray(env.tables.initial).at[buf].set(1))
+    w = SupervisorWrapper(env, full, shielded=False)
+    s0 = w.reset(jax.random.PRNGKey(0))
+    assert int(s0.info["des"].q[buf]) == 1
+    s1 = w.step(s0, scores(env, ["a2"]))
+    assert int(s1.info["event"]) == ev(env, "a2")
+    assert int(s1.info["des"].q[buf]) == 0 and float(s1.metrics["violations"]) == 0.0
+
+
 def test_an_event_the_plant_refuses_earns_nothing(sup):
     """R(q, e, q') is paid only for a fired event: m1 (repair M1) at q0, where M1 has not broken, is refused by
     the plant (a model mismatch, the DES state unchanged) and earns no reward; a1 there earns its own."""
