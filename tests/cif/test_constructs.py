@@ -6,6 +6,7 @@ models' comments where small). What the supported-specifications page rules out 
 ``file:line:col: unsupported: ...``."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import pytest
@@ -13,6 +14,9 @@ import pytest
 from symsup import synthesize
 from symsup.cif import load, write_controlled
 from symsup.errors import InputError
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "engines"))  # as tests/engines/conftest.py does
+from engines import ENGINES, Engine  # noqa: E402
 
 MODELS = Path(__file__).with_name("models")
 
@@ -29,10 +33,10 @@ TWINS = {
 }
 
 
-def counts(path: Path, method: str) -> tuple[int, int]:
+def counts(path: Path, engine: Engine) -> tuple[int, int]:
     from symsup.synthesis import plant_states
     model = load(path)
-    return plant_states(model, method=method), synthesize(model, method=method).controlled_states
+    return plant_states(model, method=engine.method, **engine.options), engine.synthesize(model).controlled_states
 
 
 def test_every_model_has_a_twin_and_a_row():
@@ -41,11 +45,11 @@ def test_every_model_has_a_twin_and_a_row():
     assert all((MODELS / f"{n}.twin.cif").exists() for n in names)
 
 
-@pytest.mark.parametrize("method", ["explicit", "symbolic"])
+@pytest.mark.parametrize("engine", ENGINES, ids=[e.name for e in ENGINES])
 @pytest.mark.parametrize("name", sorted(TWINS))
-def test_construct_matches_its_twin(name: str, method: str) -> None:
-    got = counts(MODELS / f"{name}.cif", method)
-    twin = counts(MODELS / f"{name}.twin.cif", method)
+def test_construct_matches_its_twin(name: str, engine: Engine) -> None:
+    got = counts(MODELS / f"{name}.cif", engine)
+    twin = counts(MODELS / f"{name}.twin.cif", engine)
     assert got == twin == TWINS[name], (got, twin)
 
 
@@ -120,9 +124,9 @@ def test_import_of_a_library_with_a_channel_and_an_algebraic_variable(tmp_path: 
     main = tmp_path / "main.cif"
     main.write_text('import "lib/defs.cif";\ns: Src();\n'
                     "plant automaton r: disc int[0..2] v; location: initial; marked; edge ch? do v := ?; end\n")
-    for method in ("explicit", "symbolic"):
-        sup = synthesize(load(main), method=method)
-        assert sup.controlled_states == 3  # (n, v) = (0,0), (1,0), (2,1)
+    for engine in ENGINES:
+        sup = engine.synthesize(load(main))
+        assert sup.controlled_states == 3, engine.name  # (n, v) = (0,0), (1,0), (2,1)
     out = tmp_path / "out" / "main.ctrlsys.cif"
     out.parent.mkdir()
     model = load(main)

@@ -1,16 +1,18 @@
-"""Fuzzing the CIF front end, both engines and the writer with structure-aware mutants of ESCET's test models.
+"""Fuzzing the CIF front end, every engine and the writer with structure-aware mutants of ESCET's test models.
 
 Comments are stripped and the text is cut into CIF tokens; a mutant deletes, duplicates, swaps or inserts
 tokens, renames an identifier to another of the same file, changes a number, or exchanges a keyword or
 operator for a sibling (plant/requirement, controllable/uncontrollable, and/or, = / != / < …). Every mutant
 must either be rejected with a clean :class:`InputError` or load; a loaded one must give the same supervisor
-counts on both engines (unless a budget ends one), and its written controlled system must load again and
-produce exactly the controlled states (``cif_oracles.check_written_guards``). Seeded: derandomised under CI.
+counts on every engine of ``tests/engines/engines.py`` (explicit, symbolic-cudd, symbolic-autoref; unless a
+budget ends one), and its written controlled system (symbolic-cudd's) must load again and produce exactly the
+controlled states (``cif_oracles.check_written_guards``). Seeded: derandomised under CI.
 """
 from __future__ import annotations
 
 import os
 import re
+import sys
 from collections import Counter
 from pathlib import Path
 
@@ -18,12 +20,14 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from symsup import synthesize
 from symsup.cif import load
 from symsup.errors import BudgetExceeded, InputError
 
 import fuzzing
 from cif_oracles import check_written_guards
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "engines"))  # as tests/engines/conftest.py does
+from engines import ENGINES  # noqa: E402
 
 COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 TOKEN = re.compile(r'"(?:[^"\\\n]|\\.)*"|\d+\.\d+(?:[eE][-+]?\d+)?|\d+|\$?[A-Za-z_][A-Za-z0-9_]*'
@@ -51,7 +55,8 @@ def mutate(toks: list[str], ops: list[tuple[int, int, int]]) -> str:
 
 
 def check(text: str, path: Path, tally: Counter) -> None:
-    """One mutant: a clean rejection, or both engines agree and the written supervisor is right."""
+    """One mutant: a clean rejection, or every engine (explicit, symbolic with each backend) agrees and the
+    written supervisor (of symbolic-cudd) is right."""
     path.write_text(text)
     try:
         model = load(path)
@@ -60,17 +65,19 @@ def check(text: str, path: Path, tally: Counter) -> None:
         return
     tally["loaded"] += 1
     sups = {}
-    for method in ("explicit", "symbolic"):
+    for engine in ENGINES:
         try:
-            sups[method] = synthesize(model, method=method, **LIMITS[method])
+            sups[engine.name] = engine.synthesize(model, **LIMITS[engine.method])
         except BudgetExceeded:
             tally["over budget"] += 1
             return
         except InputError:  # e.g. an update out of range that only synthesis detects
             tally["rejected by synthesis"] += 1
             return
-    ex, sy = sups["explicit"], sups["symbolic"]
-    assert (ex.controlled_states, ex.controlled_transitions) == (sy.controlled_states, sy.controlled_transitions)
+    ex, sy = sups["explicit"], sups["symbolic-cudd"]
+    for name, sup in sups.items():
+        assert (sup.controlled_states, sup.controlled_transitions) == (ex.controlled_states,
+                                                                       ex.controlled_transitions), name
     tally["engines agree"] += 1
     if ex.controlled_states <= WRITTEN_CHECK_LIMIT:
         problem = check_written_guards(model, sy, path.with_suffix(".ctrlsys.cif"))
@@ -152,8 +159,8 @@ def run_new(tmp_path_factory, examples: int) -> Counter:
 
 
 def test_fuzz_new_constructs_short(tmp_path_factory) -> None:
-    """Mutants of the channel, equation, function and namespace models: a clean rejection, or both engines
-    agree and the written guards produce the controlled states."""
+    """Mutants of the channel, equation, function and namespace models: a clean rejection, or every
+    engine agrees and the written guards produce the controlled states."""
     tally = run_new(tmp_path_factory, 500)
     assert tally["loaded"] >= 30 and tally["written guards checked"] >= 25, tally  # ≈ 10% load
 

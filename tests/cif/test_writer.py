@@ -2,6 +2,7 @@
 ``cif_oracles.check_written_guards``), and the oracle itself on a hand-counted model."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import random
@@ -19,14 +20,34 @@ from symsup.model.efa import BoolT, Const, EnumT, IntT, Op, Variable, VarRef
 from cif_oracles import check_written_guards, observers
 from test_constructs import MODELS, TWINS
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "engines"))  # as tests/engines/conftest.py does
+from engines import ENGINES, Engine  # noqa: E402
 
-@pytest.mark.parametrize("method", ["symbolic", "explicit"])
-def test_written_guards_produce_the_controlled_system(method: str, tmp_path: Path, datasynth) -> None:
+ENGINE_IDS = [e.name for e in ENGINES]
+
+
+@pytest.mark.parametrize("engine", ENGINES, ids=ENGINE_IDS)
+def test_written_guards_produce_the_controlled_system(engine: Engine, tmp_path: Path, datasynth) -> None:
+    """The oracle on every datasynth model. On symbolic-autoref (the slow backend) the oracle runs only where the
+    written controlled system differs from symbolic-cudd's (today 1 of 108 models, req_evt_not_in_plant_ctrl:
+    the two backends simplify its guards differently); an identical file is checked by the cudd case."""
+    from symsup.cif import write_controlled
+    cudd = next(e for e in ENGINES if e.name == "symbolic-cudd")
     tests, rows = datasynth
     checked = 0
     for name, expected in rows:
         model = load(tests / name)
-        problem = check_written_guards(model, synthesize(model, method=method), tmp_path / f"{method}_{name}")
+        sup = engine.synthesize(model)
+        out = tmp_path / f"{engine.name}_{name}"
+        if engine.name == "symbolic-autoref":
+            reference = cudd.synthesize(model)
+            assert sup.controlled_states == reference.controlled_states, name
+            write_controlled(model, sup, out)
+            write_controlled(model, reference, tmp_path / f"{cudd.name}_{name}")
+            if out.read_text() == (tmp_path / f"{cudd.name}_{name}").read_text():
+                checked += 1
+                continue
+        problem = check_written_guards(model, sup, out)
         assert problem is None, f"{name}: {problem}"
         checked += 1
     assert checked == len(rows)
@@ -162,11 +183,11 @@ def test_the_supervisor_text_is_stable(tmp_path: Path) -> None:
     path = tmp_path / "golden.cif"
     path.write_text(GOLDEN_MODEL)
     model = load(path)
-    for method in ("symbolic", "explicit"):
-        sup = synthesize(model, method=method)
-        if method == "symbolic":
-            assert supervisor_automaton(model, sup) == GOLDEN_SUPERVISOR
-        assert check_written_guards(model, sup, tmp_path / f"{method}.cif") is None
+    for engine in ENGINES:
+        sup = engine.synthesize(model)
+        if engine.method == "symbolic":
+            assert supervisor_automaton(model, sup) == GOLDEN_SUPERVISOR, engine.name
+        assert check_written_guards(model, sup, tmp_path / f"{engine.name}.cif") is None
 
 
 @pytest.mark.parametrize("folder", ["src", 's"r\\c'])
@@ -384,21 +405,21 @@ requirement invariant r.n < 3;
 """
 
 
-@pytest.mark.parametrize("method", ["explicit", "symbolic"])
-def test_a_split_channel_gets_one_edge_guarded_per_pair(tmp_path: Path, method: str) -> None:
+@pytest.mark.parametrize("engine", ENGINES, ids=ENGINE_IDS)
+def test_a_split_channel_gets_one_edge_guarded_per_pair(tmp_path: Path, engine: Engine) -> None:
     """The split channel (c!s1?r, c!s2?r) is written as one edge for c: the disjunction over the pairs of "this
     pair can communicate and its guard holds" (here both pairs are restricted on r.n, one in each location of
     turn); the observer oracle checks that the written guards alone produce the controlled states."""
     src = tmp_path / "channel.cif"
     src.write_text(CHANNEL)
     model = load(src)
-    sup = synthesize(model, method=method)
+    sup = engine.synthesize(model)
     out = tmp_path / "channel.ctrlsys.cif"
     assert check_written_guards(model, sup, out) is None
     edges = [ln for ln in out.read_text().split("supervisor automaton")[1].splitlines() if "edge" in ln]
     assert len(edges) == 1 and edges[0].startswith("    edge c when ((") and " or " in edges[0]
     assert "turn.A" in edges[0] and "turn.B" in edges[0] and "r.n" in edges[0]
-    assert synthesize(load(out), method=method).controlled_states == sup.controlled_states
+    assert engine.synthesize(load(out)).controlled_states == sup.controlled_states
 
 
 @pytest.mark.parametrize("variant, edge", [
