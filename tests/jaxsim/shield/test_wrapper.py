@@ -90,6 +90,8 @@ def test_shield_masks_the_disabled_event_and_baseline_violates(sup):
     assert float(u.metrics["violations"]) == 1.0 and int(u.info["violations_total"]) == 1
     assert float(u.metrics["violated"]) == 1.0 and float(u.metrics["interventions"]) == 0.0
     assert float(u.reward) == -2.5
+    legal = unshielded.step(unshielded.reset(jax.random.PRNGKey(0)), scores(env, ["a1"]))
+    assert float(legal.metrics["violations"]) == 0.0 and float(legal.reward) == 0.0   # no violation: no penalty
     plain = SupervisorWrapper(env, env.tables, shielded=False)                   # no penalty unless asked for
     assert float(plain.step(plain.reset(jax.random.PRNGKey(0)), a).reward) == 0.0
     for flag, event in ((np.int32(1), "a1"), (np.int32(0), "a2")):              # a 0/1 flag, as from a batch
