@@ -4,12 +4,22 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from symsup.cli import main
 from symsup.examples.textbook import small_factory
 from symsup.io.gen import read_gen, write_gen
+
+sys.path.insert(0, str(Path(__file__).parent / "engines"))  # the suite's engine list, under --import-mode=importlib
+from engines import ENGINES, Engine  # noqa: E402
+
+
+def engine_flags(engine: Engine) -> list[str]:
+    """An engine of tests/engines/engines.py as command-line flags: --method and its options (--backend ...)."""
+    return ["--method", engine.method, *(x for k, v in engine.options.items()
+                                         for x in (f"--{k.replace('_', '-')}", str(v)))]
 
 
 @pytest.fixture
@@ -178,17 +188,19 @@ COMMON_KEYS = {"plant_states", "method", "controlled_states", "controlled_transi
                "product_states", "iterations", "phase_seconds"}
 
 
-@pytest.mark.parametrize("method", ["explicit", "symbolic"])
-def test_json_keys_same_for_engines_and_inputs(capsys, factory_files, shared_dir, method):
-    """One schema (docs/cli.md): the common keys for both engines, for .gen problems and CIF models alike."""
+@pytest.mark.parametrize("engine", ENGINES, ids=[e.name for e in ENGINES])
+def test_json_keys_same_for_engines_and_inputs(capsys, factory_files, shared_dir, engine):
+    """One schema (docs/cli.md): the common keys for every engine and BDD backend, for .gen problems and CIF
+    models alike."""
     plants, specs = factory_files
     cif = str(shared_dir / "models" / "cif" / "benchmarks" / "dining_philosophers" / "dining_philosophers.cif")
     for argv, counts in ((["--plant", *plants, "--spec", *specs], (9, 12, 24)), ([cif], (243, 241, 935))):
-        code, out, _ = run(capsys, "synth", *argv, "--method", method, "--json", "-q")
+        code, out, _ = run(capsys, "synth", *argv, *engine_flags(engine), "--json", "-q")
         assert code == 0
         result = json.loads(out)
         assert COMMON_KEYS <= set(result), COMMON_KEYS - set(result)
-        assert result["method"] == method and isinstance(result["iterations"]["supc"], int)
+        assert result["method"] == engine.method and isinstance(result["iterations"]["supc"], int)
+        assert result.get("backend") == engine.options.get("backend")  # symbolic only, the one asked for
         assert (result["plant_states"], result["controlled_states"], result["controlled_transitions"]) == counts
 
 

@@ -1,17 +1,21 @@
 """Explanations on CIF models: a hand-made model with known answers, consistency of the per-state analysis
-with the enumerated graph, both engines' supervisors, the dining-philosophers benchmark, the CLI."""
+with the enumerated graph, every engine's supervisor (explicit, symbolic with each BDD backend), the
+dining-philosophers benchmark, the CLI."""
 from __future__ import annotations
 
 import json
 import shutil
+import sys
 from pathlib import Path
 
 import pytest
 
-import symsup
 from symsup.cli import main
 from symsup.cif.minimal import load_model
 from symsup.explain.cif import CifExplainer, CifSystem, why_blocking_cif
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "engines"))  # the suite's engine list (tests/engines/engines.py)
+from engines import ENGINES  # noqa: E402
 
 MODEL = """
 controllable start, stop;
@@ -82,10 +86,10 @@ def dp(tmp_path_factory):
 
 
 def _explainers(path, names=None):
+    """(system, minimal automata, {engine name: explainer}) for every engine of the suite, the explicit first."""
     model, automata = load_model(path, names)
     system = CifSystem(model)
-    return system, automata, {m: CifExplainer(model, symsup.synthesize(model, method=m), system)
-                              for m in ("explicit", "symbolic")}
+    return system, automata, {e.name: CifExplainer(model, e.synthesize(model), system) for e in ENGINES}
 
 
 def _check_run(system, trace):
@@ -130,7 +134,7 @@ def test_handmade_answers(hand):
         r = x.why_removed("M=busy,C.n=3,R=first")
         assert r.violation["event"] == "done" and "range" in r.violation["specifications"][0]
         answers[m] = [a.to_dict(), b.to_dict(), r.to_dict()]
-    assert answers["explicit"] == answers["symbolic"]
+    assert all(a == answers["explicit"] for a in answers.values()), answers
 
 
 def test_handmade_minimal(hand):
@@ -152,7 +156,7 @@ def test_handmade_minimal(hand):
 def test_engines_agree_and_paths_are_real(dp):
     system, automata, ex = _explainers(dp)
     contains = {m: x.regions.in_supervisor for m, x in ex.items()}
-    assert all(contains["explicit"](q) == contains["symbolic"](q) for q in system.rows)
+    assert all(len({c(q) for c in contains.values()}) == 1 for q in system.rows)
     n = 0
     for q in system.rows:
         if not contains["explicit"](q):
@@ -160,8 +164,8 @@ def test_engines_agree_and_paths_are_real(dp):
         for e, d in system.successors(q):
             if system.events[e].controllable and not contains["explicit"](d):
                 label = system.label(q)
-                a, b = (x.why_disabled(label, system.events[e].name) for x in ex.values())
-                assert a.to_dict() == b.to_dict() and a.kind == "blocking"
+                a, *others = (x.why_disabled(label, system.events[e].name) for x in ex.values())
+                assert all(b.to_dict() == a.to_dict() for b in others) and a.kind == "blocking"
                 end = _check_run(system, a.trace)
                 assert not ex["explicit"].regions.coreachable(end) or not ex["explicit"].regions.in_fixpoint(end)
                 n += 1

@@ -2,12 +2,23 @@
 from __future__ import annotations
 
 import json
+import sys
+from pathlib import Path
 
 import pytest
 from explain_helpers import CTRL, handmade, sequence
 
 from symsup.cli import main
 from symsup.io.gen import write_gen
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "engines"))  # the suite's engine list (tests/engines/engines.py)
+from engines import ENGINES, Engine  # noqa: E402
+
+
+def engine_flags(engine: Engine) -> list[str]:
+    """An engine as command-line flags: --method and its options (--backend ...)."""
+    return ["--method", engine.method, *(x for k, v in engine.options.items()
+                                         for x in (f"--{k.replace('_', '-')}", str(v)))]
 
 
 @pytest.fixture()
@@ -26,9 +37,9 @@ def _run(capsys, argv):
     return rc, out.out, out.err
 
 
-@pytest.mark.parametrize("method", ["explicit", "symbolic"])
-def test_synth_minimal_json(files, capsys, method):
-    base = ["synth", "--plant", files["G"], "--spec", files["E"], "--method", method, "--json", "-q"]
+@pytest.mark.parametrize("engine", ENGINES, ids=[e.name for e in ENGINES])
+def test_synth_minimal_json(files, capsys, engine):
+    base = ["synth", "--plant", files["G"], "--spec", files["E"], *engine_flags(engine), "--json", "-q"]
     rc, out, _ = _run(capsys, base + ["--minimal", files["A_ok"]])
     res = json.loads(out)
     assert rc == 0 and res["minimal_admitted"] is True and res["counterexample"] is None

@@ -5,20 +5,22 @@ A mutant deletes, duplicates or swaps tokens, renames a state or event to anothe
 index, or exchanges a section tag or an attribute for a sibling (InitStates/MarkedStates, +C+/+O+ …). Each must
 be rejected with a clean :class:`InputError` or read; a read one must write and read back to the same automaton
 (states, events, controllability, marking, transitions), and as a plant on its own give the same supervisor
-counts on both engines. Seeded: derandomised under CI.
+counts on every engine (tests/engines/engines.py: explicit, symbolic with each BDD backend). Seeded:
+derandomised under CI.
 """
 from __future__ import annotations
 
 import os
 import re
+import sys
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import symsup
 from symsup.errors import InputError
 from symsup.examples.random_models import random_automaton
 from symsup.io.faudes_bridge import to_faudes
@@ -27,6 +29,9 @@ from symsup.model.automaton import Event
 from symsup.model.problem import Problem
 
 import fuzzing
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "engines"))  # the suite's engine list (tests/engines/engines.py)
+from engines import ENGINES  # noqa: E402
 
 TOKEN = re.compile(r'"(?:[^"\\\n]|\\.)*"|</?[A-Za-z]+[^>]*>|\+[A-Za-z]+\+|-?\d+|[^\s"<]+')
 SIBLINGS = [("<InitStates>", "<MarkedStates>", "<States>"), ("</InitStates>", "</MarkedStates>", "</States>"),
@@ -66,7 +71,7 @@ def check(text: str, tally: Counter) -> None:
     assert set(b.transitions) == set(a.transitions)
     if a.num_states:
         counts = {(s.controlled_states, s.controlled_transitions)
-                  for s in (symsup.synthesize(Problem([a]), method=m) for m in ("explicit", "symbolic"))}
+                  for s in (e.synthesize(Problem([a])) for e in ENGINES)}
         assert len(counts) == 1, counts
         tally["engines agree"] += 1
 

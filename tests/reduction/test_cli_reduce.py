@@ -3,6 +3,8 @@ CIF models, and bad input (exit 2, one line, no traceback)."""
 from __future__ import annotations
 
 import json
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -11,6 +13,15 @@ from symsup.cli import main
 from symsup.examples.textbook import small_factory
 from symsup.io.gen import read_gen, write_gen
 from symsup.reduction import control_equivalent, reduce
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "engines"))  # the suite's engine list (tests/engines/engines.py)
+from engines import ENGINES, Engine  # noqa: E402
+
+
+def engine_flags(engine: Engine) -> list[str]:
+    """An engine as command-line flags: --method and its options (--backend ...)."""
+    return ["--method", engine.method, *(x for k, v in engine.options.items()
+                                         for x in (f"--{k.replace('_', '-')}", str(v)))]
 
 
 @pytest.fixture
@@ -30,14 +41,19 @@ def _run(capsys, *argv) -> tuple[int, str, str]:
     return code, out, err
 
 
-@pytest.mark.parametrize("method", ["explicit", "symbolic"])
-def test_reduce_json_and_output(method, factory_files, tmp_path, capsys):
+@pytest.mark.parametrize("engine", ENGINES, ids=[e.name for e in ENGINES])
+def test_reduce_json_and_output(engine, factory_files, tmp_path, capsys):
     problem, plants, specs = factory_files
     out_path = tmp_path / "RED.gen"
-    code, out, _ = _run(capsys, "synth", "--plant", *plants, "--spec", *specs, "--method", method, "--reduce",
+    code, out, _ = _run(capsys, "synth", "--plant", *plants, "--spec", *specs, *engine_flags(engine), "--reduce",
                         "--json", "-q", "-o", str(out_path))
     assert code == 0
     result = json.loads(out)
+    assert result["method"] == engine.method and result.get("backend") == engine.options.get("backend")
+    if engine.method == "symbolic":  # the reduced guards of the symbolic route: never larger (docs/reduction.md)
+        nodes, variables = result["guard_nodes"], result["guard_variables"]
+        assert 0 < nodes["reduced"] <= nodes["restricted"] <= nodes["full"]
+        assert variables["reduced"] <= variables["full"]
     sup = synthesize(problem, method="explicit")
     assert result["controlled_states"] == sup.controlled_states
     assert result["reduced_states"] == reduce(sup).num_states < sup.controlled_states

@@ -7,6 +7,7 @@ model states, must be exactly X, and the fired transitions exactly ξ, without v
 from __future__ import annotations
 
 import functools
+import sys
 from importlib.resources import files
 from pathlib import Path
 
@@ -20,6 +21,11 @@ from symsup import synthesize
 from symsup.cif import load
 from symsup.examples.manipulation import manipulation_problem
 from symsup.examples.textbook import dining_philosophers, small_factory, small_factory_chain, transfer_line
+
+sys.path.insert(0, str(Path(__file__).parents[2] / "engines"))  # the suite's engine list (tests/engines/engines.py)
+from engines import ENGINES  # noqa: E402
+
+ENGINE_IDS = [e.name for e in ENGINES]
 
 OFFSET = """
 controllable inc, dec, up, down;
@@ -146,18 +152,18 @@ def check_closed_loop(sup, form: str, care: str, sample: int = 5000) -> None:
     assert np.array_equal(_rows(np.concatenate([x[src], ev[:, None], x[dst]], axis=1)), _rows(fired))
 
 
-@pytest.mark.parametrize("method", ["explicit", "symbolic"])
+@pytest.mark.parametrize("engine", ENGINES, ids=ENGINE_IDS)
 @pytest.mark.parametrize("model,form,care", CASES)
-def test_cif_closed_loop_reaches_exactly_x_and_xi(model, form, care, method, cif):
-    sup = synthesize(cif(model), method=method)
+def test_cif_closed_loop_reaches_exactly_x_and_xi(model, form, care, engine, cif):
+    sup = engine.synthesize(cif(model))
     assert not sup.empty
     check_closed_loop(sup, form, care)
 
 
-@pytest.mark.parametrize("method", ["explicit", "symbolic"])
+@pytest.mark.parametrize("engine", ENGINES, ids=ENGINE_IDS)
 @pytest.mark.parametrize("form", ["dense", "nodes"])
-def test_plain_cif_components_are_plants_then_requirements(method, form, cif):
-    sup = synthesize(cif("mutex"), method=method)
+def test_plain_cif_components_are_plants_then_requirements(engine, form, cif):
+    sup = engine.synthesize(cif("mutex"))
     comps = D.des_components(sup.model, sup)
     assert comps.names == ("M1", "M2", "MUTEX") and comps.plant.tolist() == [True, True, False]
     assert [v.name for v in sup.model.variables][0] == "MUTEX"
@@ -168,15 +174,15 @@ def test_plain_cif_components_are_plants_then_requirements(method, form, cif):
     check_closed_loop(sup, form, "controlled")
 
 
-@pytest.mark.parametrize("method", ["explicit", "symbolic"])
+@pytest.mark.parametrize("engine", ENGINES, ids=ENGINE_IDS)
 @pytest.mark.parametrize("model, care", [("mutex", "controlled"), ("mutex", "all"), ("offset", "controlled"),
                                          ("offset", "all")])
-def test_cif_psi_at_every_des_state(model, care, method, cif, des):
+def test_cif_psi_at_every_des_state(model, care, engine, cif, des):
     """Ψ as compiled, at every DES state, is sup.psi at its model state: on X, and with care="all" Σc disabled
     off X, for both forms and both kinds of components. MUTEX's requirement comes first, so component c is
     model variable ``variables[c]`` (plants first), not c; OFFSET runs as G and G‖E, whose 25 states hold 6
     off X (the closed-loop walks above never visit them)."""
-    sup = synthesize(cif(model), method=method)
+    sup = engine.synthesize(cif(model))
     comps = D.des_components(sup.model, sup)
     grid = des.all_states(comps.sizes)
     q = grid[(comps.des_states(comps.model_states(grid)) == grid).all(axis=1)]  # the DES states
@@ -254,12 +260,27 @@ PROBLEMS = {"small_factory": small_factory, "transfer_line": transfer_line,
             "manipulation_4": lambda: manipulation_problem(4)}
 
 
-@pytest.mark.parametrize("model", sorted(PROBLEMS))
-def test_problem_tables_identical_across_engines(model, des):
-    """The location components of a problem are bit-identical for both engines' supervisors and are the
+AUTOREF_SLOW = {"manipulation_4"}
+"""Problems whose autoref run is slow (manipulation_4: enumerating its 277,830 states of X through autoref adds
+about 7 s): the default run compares the explicit and CUDD supervisors, the slow run all three."""
+
+
+def _problem_cases():
+    for model in sorted(PROBLEMS):
+        if model in AUTOREF_SLOW:
+            yield pytest.param(model, [e for e in ENGINES if e.options.get("backend") != "autoref"], id=model)
+            yield pytest.param(model, ENGINES, id=f"{model}-with-autoref", marks=pytest.mark.slow)
+        else:
+            yield pytest.param(model, ENGINES, id=model)
+
+
+@pytest.mark.parametrize("model, engines", list(_problem_cases()))
+def test_problem_tables_identical_across_engines(model, engines, des):
+    """The location components of a problem are bit-identical for every engine's supervisor and are the
     problem's automata; Ψ agrees on X wherever the plant enables σ (the care set of its contract)."""
     problem = PROBLEMS[model]()
-    sups = [synthesize(problem, method=m) for m in ("explicit", "symbolic")]
+    sups = [e.synthesize(problem) for e in engines]
+    assert sups[0].method == "explicit"  # the reference below (des.explicit_psi) reads the explicit supervisor
     tables = [D.compile_supervisor(s, form="nodes") for s in sups]
     assert D.des_components(problem.efa).names == tuple(a.name for a in problem.components)
     for field, value in des.problem_arrays(problem).items():
@@ -267,15 +288,15 @@ def test_problem_tables_identical_across_engines(model, des):
             got = np.asarray(getattr(t, field))
             assert got.dtype == value.dtype and got.shape == value.shape and (got == value).all(), field
     x = sups[0].state_tuples()
-    assert np.array_equal(_rows(x), _rows(sups[1].state_tuples(max_states=len(x))))
+    assert all(np.array_equal(_rows(x), _rows(s.state_tuples(max_states=len(x)))) for s in sups[1:])
     care = des.plant_enabled(problem, x)
     psi = [des.jax_psi(t, x) for t in tables]
-    assert (psi[0][care] == psi[1][care]).all()
+    assert all((p[care] == psi[0][care]).all() for p in psi[1:])
     assert (psi[0] == des.explicit_psi(sups[0], x)).all()
     controllable = np.array([e.controllable for e in problem.events])
     assert (~psi[0][care & controllable]).any(), "Ψ disables nothing on X: the check could not fail"
 
 
-@pytest.mark.parametrize("method", ["explicit", "symbolic"])
-def test_problem_closed_loop_reaches_exactly_x_and_xi(method):
-    check_closed_loop(synthesize(small_factory_chain(3, 2), method=method), "dense", "controlled")
+@pytest.mark.parametrize("engine", ENGINES, ids=ENGINE_IDS)
+def test_problem_closed_loop_reaches_exactly_x_and_xi(engine):
+    check_closed_loop(engine.synthesize(small_factory_chain(3, 2)), "dense", "controlled")
