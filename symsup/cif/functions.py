@@ -118,8 +118,9 @@ class Call:
                     raise error("unsupported: tuple assignment in a function", st.pos)
                 values = [self._const(v) for v in st.values]
                 for t, v in zip(st.targets, values):
-                    if t.name not in self.types or t.name in {n for _t, n in self.decl.params}:
-                        raise error(f"cannot assign {t.name!r}: not a local variable of {self.decl.name!r}", t.pos)
+                    if t.name not in self.types:  # a local variable or a parameter (its value in this call only)
+                        raise error(f"cannot assign {t.name!r}: not a local variable or parameter of "
+                                    f"{self.decl.name!r}", t.pos)
                     self.env[t.name] = _fits(v, self.types[t.name], f"value for {t.name!r}", t.pos)
             elif isinstance(st, ast.FReturn):
                 if len(st.values) != 1:

@@ -181,7 +181,37 @@ class Resolver:
 
     # -- values -------------------------------------------------------------------------------------------------
     def typer(self, scope: Scope) -> Typer:
-        return Typer(lambda ref: self.value(ref, scope), call=lambda node, args: self.call(node, args, scope))
+        return Typer(lambda ref: self.value(ref, scope), call=lambda node, args: self.call(node, args, scope),
+                     automaton=lambda ref: self.switch_automaton(ref, scope))
+
+    def switch_automaton(self, ref: ast.NameRef, scope: Scope) -> Any:
+        """For ``switch ref: ...`` in ``scope``: None when ``ref`` is not a component (a value: the cases are
+        values), else, for an automaton, the function from a case key to "the automaton is in that location"
+        (values/if-and-switch.asciidoc: the cases have to be locations of that automaton). A key is a location
+        name of the automaton, or a name that refers to one of its locations from ``scope``."""
+        sym = self.lookup(ref.name, scope, ref.pos)
+        if sym.what != "scope":
+            return None
+        aut: Scope = sym.node
+        if aut.kind != "automaton":
+            raise error(f"cannot switch on {ref.name!r}: a group, not a value or an automaton", ref.pos)
+
+        def at(key: ast.Expr) -> Expr:
+            loc = None
+            if isinstance(key, ast.NameRef):
+                own = aut.symbols.get(key.name)
+                if own is not None:
+                    loc = self.deref(own, key.pos)
+                if loc is None or loc.what != "location" or loc.scope is not aut:
+                    try:
+                        loc = self.lookup(key.name, scope, key.pos)
+                    except InputError:
+                        loc = None
+            if loc is None or loc.what != "location" or loc.scope is not aut:
+                raise error(f"switch case is not a location of automaton {aut.name!r} (a switch on an automaton "
+                            f"has its locations as cases)", key.pos)
+            return self._at(aut, loc.node)
+        return at
 
     def call(self, node: ast.FuncCall, args: list[Expr], scope: Scope, depth: int = 0) -> Expr:
         """A call of an internal function, evaluated statically (:mod:`symsup.cif.functions`)."""
@@ -393,7 +423,7 @@ class Resolver:
                 if "?" in e.comms:
                     ev = self.event_of(e.events[e.comms.index("?")], s)
                     received = self._received(ev, e.events[e.comms.index("?")])
-                utyper = typer if received is None else Typer(typer.lookup, received)
+                utyper = typer if received is None else Typer(typer.lookup, received, typer.call, typer.automaton)
                 if e.target is None:
                     tgt = li
                 elif e.target in loc_names:

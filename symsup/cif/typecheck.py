@@ -10,6 +10,9 @@ from symsup.model.efa import (BOOL, BoolT, Const, Expr, IntT, ListT, Op, Type, c
 from symsup.errors import InputError
 
 Lookup = Callable[[ast.NameRef], Expr]
+# For the control value of a switch: None when it is not an automaton, else a function from a case key (naming
+# one of the automaton's locations) to the predicate "the automaton is in that location".
+AutomatonLookup = Callable[[ast.NameRef], "Callable[[ast.Expr], Expr] | None"]
 
 INT_MIN, INT_MAX = -2 ** 31, 2 ** 31 - 1  # CIF's int
 _CMP = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge", "=": "eq", "!=": "ne"}
@@ -90,10 +93,12 @@ class Typer:
     """Converts AST expressions of one scope; ``lookup`` binds a name to an IR expression."""
 
     def __init__(self, lookup: Lookup, received: Expr | None = None,
-                 call: Callable[[ast.FuncCall, list[Expr]], Expr] | None = None) -> None:
+                 call: Callable[[ast.FuncCall, list[Expr]], Expr] | None = None,
+                 automaton: AutomatonLookup | None = None) -> None:
         self.lookup = lookup
         self.received = received  # what ``?`` stands for (the updates of a receiving edge), else None
         self.call = call  # evaluates a call of an internal function (symsup.cif.functions)
+        self.automaton = automaton  # a switch on an automaton: its cases are locations (see AutomatonLookup)
 
     def predicate(self, e: ast.Expr) -> Expr:
         ir = self.expr(e)
@@ -158,22 +163,7 @@ class Typer:
                 result = fold("ite", (cond, v, result), _join(v.type, result.type))
             return result
         if isinstance(e, ast.Switch):
-            ctrl = self.expr(e.control)
-            if e.otherwise is None and not e.cases:
-                raise error("switch without cases", e.pos)
-            result = self.expr(e.otherwise) if e.otherwise is not None else None
-            for key, value in reversed(e.cases):
-                k = self.expr(key)
-                if not compatible(k.type, ctrl.type):
-                    raise error(f"type error: switch case of type {k.type} for a value of type {ctrl.type}",
-                                key.pos)
-                v = self.expr(value)
-                if result is None:  # the last case without else: taken whenever the others are not
-                    result = v
-                    continue
-                self._same(v, result, value)
-                result = fold("ite", (fold("eq", (ctrl, k), BOOL), v, result), _join(v.type, result.type))
-            return result  # type: ignore[return-value]
+            return self._switch(e)
         if isinstance(e, ast.Call):
             args = tuple(self.expr(a) for a in e.args)
             want = 1 if e.function == "abs" else 2
@@ -217,6 +207,34 @@ class Typer:
         if isinstance(e, ast.SetLit):
             raise error("unsupported: set value (only as the right side of 'in')", e.pos)
         raise error(f"unsupported: expression {type(e).__name__}", e.pos)
+
+    def _switch(self, e: ast.Switch) -> Expr:
+        """``switch v: case k: x ... [else y] end`` as nested ``ite``s on ``v = k``; on an automaton (values/if-and-
+        switch.asciidoc) the cases are its locations and ``v = k`` is "the automaton is in location k"."""
+        at = None
+        if self.automaton is not None and isinstance(e.control, ast.NameRef):
+            at = self.automaton(e.control)
+        if at is None:
+            ctrl = self.expr(e.control)
+        if e.otherwise is None and not e.cases:
+            raise error("switch without cases", e.pos)
+        result = self.expr(e.otherwise) if e.otherwise is not None else None
+        for key, value in reversed(e.cases):
+            if at is not None:
+                cond = at(key)
+            else:
+                k = self.expr(key)
+                if not compatible(k.type, ctrl.type):
+                    raise error(f"type error: switch case of type {k.type} for a value of type {ctrl.type}",
+                                key.pos)
+                cond = fold("eq", (ctrl, k), BOOL)
+            v = self.expr(value)
+            if result is None:  # the last case without else: taken whenever the others are not
+                result = v
+                continue
+            self._same(v, result, value)
+            result = fold("ite", (cond, v, result), _join(v.type, result.type))
+        return result  # type: ignore[return-value]
 
     def _binary(self, e: ast.Binary) -> Expr:
         if e.op == "in":

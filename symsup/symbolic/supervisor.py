@@ -13,7 +13,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from symsup.errors import SymsupError
+from symsup.errors import BudgetExceeded, SymsupError
 from symsup.model.efa import Efa
 from symsup.model.problem import Problem
 from symsup.supervisor import MAX_EXPLICIT_STATES, Cube, PsiNodes, State, Supervisor
@@ -148,10 +148,14 @@ class SymbolicSupervisor(Supervisor):
         return list(self.backend.bdd.pick_iter(u, care_vars=set(variables)))
 
     def _check_size(self, max_states: int) -> None:
+        """A resource limit (:class:`BudgetExceeded`, exit status 3), not bad input: S is fine, only too large to
+        enumerate (its states, transitions, an automaton such as a ``.gen`` file) within ``max_states``."""
         n = self.controlled_states
         if n > max_states:
-            raise SymsupError(f"the supervisor has {n} states, more than the {max_states} that can be "
-                              f"converted to an explicit automaton; raise max_states or keep it symbolic")
+            raise BudgetExceeded(f"the supervisor has {n} states, more than the limit of {max_states} for listing "
+                                 "it explicitly (states, transitions, a .gen automaton); keep it symbolic (for a "
+                                 "CIF model, -o writes the controlled system as CIF), synthesize with "
+                                 "the explicit engine (--method explicit), or, from Python, pass a larger max_states")
 
     @cached_property
     def _rows(self) -> np.ndarray:

@@ -14,11 +14,11 @@ controllable ``c`` computes ``y := e(n)`` and sets ``done``; the reachable state
 
 Not covered, because ``docs/cif.md`` documents them as unsupported: ``div``/``mod`` by a non-positive value
 (also in static computations), calls of functions on arguments that depend on the state, tuple-valued and partial
-assignments in functions, conditional (``if``) updates. Two constructs the reference allows and the front end
-rejects are strict xfails naming the bug: a switch on an automaton, an assignment to a function parameter.
+assignments in functions, conditional (``if``) updates.
 """
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -274,8 +274,6 @@ def test_switch_computed_statically(engine, tmp_path, call, v) -> None:
     assert rows(model, sup, "p.x")[0] == (v,)
 
 
-@pytest.mark.xfail(strict=True, raises=InputError, reason="bug: a switch on an automaton (cases are its locations, "
-                   "values/if-and-switch.asciidoc) is rejected: \"'ctl' is a scope, not a value\"")
 def test_switch_on_an_automaton(engine, tmp_path) -> None:
     """The reference's controller: acc = 5, -3, 0 in accelerate, decelerate, steady; go cycles the locations and
     sets q.a := acc of the source location. From (accelerate, 5): (decelerate, 5), (steady, -3),
@@ -295,6 +293,82 @@ end
     model, plant_count, sup = run(engine, text, tmp_path)
     assert (plant_count, sup.controlled_states) == (4, 4)
     assert rows(model, sup, "ctl", "q.a") == [(0, 0), (0, 5), (1, 5), (2, -3)]
+
+
+def test_switch_on_an_automaton_with_else_paths_and_instances(engine, tmp_path) -> None:
+    """A case key names a location of the automaton, also where an outer declaration has the same name (the
+    constant ``steady``) and as a path (``ctl.decelerate``); else takes the other locations. From
+    (accelerate, 9): a := 3 (else), 1 (decelerate), 2 (steady) of the source location: (decelerate, 3),
+    (steady, 1), (accelerate, 2), then (decelerate, 3) again: 4 states."""
+    text = """controllable go;
+const int steady = 7;
+plant automaton ctl:
+  location accelerate: initial; marked; edge go goto decelerate;
+  location decelerate: marked; edge go goto steady;
+  location steady: marked; edge go goto accelerate;
+end
+plant automaton q:
+  disc int[0..9] a = 9;
+  location: initial; marked;
+    edge go do a := switch ctl: case ctl.decelerate: 1 case steady: 2 else 3 end;
+end
+"""
+    model, plant_count, sup = run(engine, text, tmp_path)
+    assert (plant_count, sup.controlled_states) == (4, 4)
+    assert rows(model, sup, "ctl", "q.a") == [(0, 2), (0, 9), (1, 3), (2, 1)]
+
+
+SWITCH_ON_AN_INSTANCE = """controllable go;
+plant automaton def Toggle():
+  location off: initial; marked; edge go goto on;
+  location on: marked; edge go goto off;
+end
+t: Toggle();
+plant automaton r:
+  disc int[0..3] n = 0;
+  location: initial; marked;
+    edge go when (switch t: case off: n < 3 else true end) do n := n + switch t: case off: 1 case on: 0 end;
+end
+"""
+
+
+def test_switch_on_an_instantiated_automaton_in_guards_and_requirements(engine, tmp_path) -> None:
+    """The instance ``t`` toggles off/on with go; r.n counts the go's taken in off, and the guard stops the 4th:
+    (off, 0), (on, 1), (off, 1), (on, 2), (off, 2), (on, 3), (off, 3): 7 states. The requirement "in on, n != 2"
+    (a switch in a state predicate) makes the controllable go from (off, 1) unsafe: 3 controlled states."""
+    model, plant_count, sup = run(engine, SWITCH_ON_AN_INSTANCE, tmp_path)
+    assert (plant_count, sup.controlled_states) == (7, 7)
+    assert rows(model, sup, "t", "r.n") == [(0, 0), (0, 1), (0, 2), (0, 3), (1, 1), (1, 2), (1, 3)]
+    model, plant_count, sup = run(engine, SWITCH_ON_AN_INSTANCE + "requirement invariant switch t: case on: r.n != 2 "
+                                  "else true end;\n", tmp_path)
+    assert (plant_count, sup.controlled_states) == (7, 3)
+    assert rows(model, sup, "t", "r.n") == [(0, 0), (0, 1), (1, 1)]
+
+
+@pytest.mark.parametrize("switch, message", [
+    ("switch ctl: case 1: 5 else 0 end", "switch case is not a location of automaton 'ctl'"),
+    ("switch ctl: case other.there: 5 else 0 end", "switch case is not a location of automaton 'ctl'"),
+    ("switch ctl: case nowhere: 5 else 0 end", "switch case is not a location of automaton 'ctl'"),
+    ("switch g: case here: 5 else 0 end", "cannot switch on 'g': a group, not a value or an automaton"),
+])
+def test_switch_on_an_automaton_rejects_other_cases(tmp_path, switch, message) -> None:
+    """The cases of a switch on an automaton are its locations; a group is neither a value nor an automaton."""
+    path = tmp_path / "m.cif"
+    path.write_text(f"""controllable go;
+plant automaton ctl:
+  location here: initial; marked; edge go goto there;
+  location there: marked; edge go goto here;
+end
+plant automaton other:
+  location here: initial; marked;
+  location there: marked;
+end
+group g:
+end
+alg int v = {switch};
+""")
+    with pytest.raises(InputError, match=re.escape(message)):
+        load(path)
 
 
 # -- div and mod --------------------------------------------------------------------------------------------------
@@ -431,11 +505,50 @@ def test_loops_and_recursion_in_functions(engine, tmp_path, call, v) -> None:
     assert rows(model, sup, "p.x")[0] == (v,)
 
 
-@pytest.mark.xfail(strict=True, raises=InputError, reason="bug: assigning a function parameter is rejected "
-                   "(\"cannot assign 'n': not a local variable\"); functions/statements.asciidoc: \"it is also "
-                   "allowed to assign new values to the parameters\"")
 def test_assignment_to_a_parameter(engine, tmp_path) -> None:
     """inc(2) = 3 (the parameter is changed inside the function only): counter(3, 0..9), 7 states."""
     model, plant_count, sup = run(engine, counter("inc(2)", 0, 9, "func int inc(int n): n := n + 1; return n; end"),
                                   tmp_path)
     assert plant_count == sup.controlled_states == 7
+
+
+PARAMETERS = """func int count_down(int n):
+  while n > 0:
+    n := n - 1;
+  end
+  return n;
+end
+func int keep(int n):
+  int m = count_down(n);
+  return n + m;
+end
+func int twice(int n):
+  n := n + n;
+  return n;
+end
+func int shift(int a; int b):
+  a, b := b, a + b;
+  return 10 * a + b;
+end"""
+
+
+@pytest.mark.parametrize("call, v", [
+    ("count_down(5)", 0),
+    ("keep(4)", 4),  # count_down's n is its own: the caller's n stays 4 (and m is 0)
+    ("twice(twice(3))", 12),
+    ("shift(1, 2)", 23),  # a, b := b, a + b reads the old a
+])
+def test_parameters_are_assignable_in_the_body(engine, tmp_path, call, v) -> None:
+    """functions/statements.asciidoc: parameters are assignable like local variables, with effect inside the
+    function only. counter(v, 0..30): 31 - v states."""
+    model, plant_count, sup = run(engine, counter(call, 0, 30, PARAMETERS), tmp_path)
+    assert plant_count == sup.controlled_states == 31 - v
+    assert rows(model, sup, "p.x")[0] == (v,)
+
+
+def test_assignment_to_a_parameter_keeps_its_type(tmp_path) -> None:
+    """A parameter keeps its declared type: a value out of its range is an error, as for a local variable."""
+    path = tmp_path / "m.cif"
+    path.write_text(counter("f(1)", 0, 9, "func int f(int[0..3] n): n := n + 5; return n; end"))
+    with pytest.raises(InputError, match=re.escape("value for 'n' 6 is out of range")):
+        load(path)
