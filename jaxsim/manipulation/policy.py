@@ -33,9 +33,10 @@ from jaxsim.manipulation import control
 @dataclasses.dataclass(frozen=True)
 class ScriptedPolicy:
     """``commandable[e]``: e is controllable and has a physics command; ``want``/``want_comp``: event e is wanted
-    where ``want[e, j, q[want_comp[e, j]]]`` for j = 0, 1, 2; ``priority[e]`` (lower first); ``commands``: the
-    commandable events in order (the environment's action events); ``guide``: the supervisor's closed-loop
-    distances (None: no guide, the closed loop too large to list). ``epsilon``, ``rate``: exploration (static)."""
+    where ``want[e, j, q[want_comp[e, j]]]`` for every condition j (three for the fingers; the fixture has more);
+    ``priority[e]`` (lower first); ``commands``: the commandable events in order (the environment's action
+    events); ``guide``: the supervisor's closed-loop distances (None: no guide, the closed loop too large to
+    list). ``epsilon``, ``rate``: exploration (static)."""
 
     commandable: jax.Array
     want: jax.Array
@@ -52,7 +53,8 @@ class ScriptedPolicy:
         ``plant_ok``: bool[|Σ|] over the commandable events (module docstring)."""
         k1, k2, k3 = jax.random.split(key, 3)
         n = allowed.shape[0]
-        want = jnp.all(self.want[jnp.arange(n)[:, None], jnp.arange(3)[None, :], q[self.want_comp]], axis=1)
+        k = self.want.shape[1]
+        want = jnp.all(self.want[jnp.arange(n)[:, None], jnp.arange(k)[None, :], q[self.want_comp]], axis=1)
         first = lambda m: jnp.argmin(jnp.where(m, self.priority, 1 << 20))  # noqa: E731
         scripted_ok = allowed & want
         held = want & plant_ok & ~allowed

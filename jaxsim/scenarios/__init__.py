@@ -21,6 +21,7 @@ from typing import Any, Callable
 
 _FACTORIES: dict[str, tuple[str, str]] = {
     "fingers": ("jaxsim.manipulation.scenario", "fingers"),
+    "fixture": ("jaxsim.fixture.scenario", "fixture"),
 }
 _REGISTERED: dict[str, Callable[..., Any]] = {}
 
