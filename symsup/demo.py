@@ -1,4 +1,6 @@
-"""``symsup demo``: the seed's N-agent manipulation example end to end, as the ``fingers`` scenario simulates it.
+"""``symsup demo``: the seed's N-agent manipulation example end to end, as the ``fingers`` scenario simulates it
+(``--scenario fixture``: the fixture's model for ``--clamps`` clamps, :func:`symsup.examples.fixture.fixture_problem`,
+simulated by :func:`jaxsim.fixture.demo.run_demo`, the same steps and summary keys).
 
 1. build the scenario's DES model, :func:`symsup.examples.bundled.load_manipulation` with ``lift_hold=True``
    (the seed's plant and specifications (i)–(iv): the bundled ``.gen`` files for four agents, built for other
@@ -58,17 +60,19 @@ def run(args: argparse.Namespace) -> int:
     check_outputs(args)
     console = Console(stderr=True)
     out = Console()
-    problem = load_manipulation(args.agents, lift_hold=True)
+    problem = scenario_problem(args)
     t0 = time.perf_counter()
     sup = synthesize(problem, args.method, console)
     seconds = time.perf_counter() - t0
-    summary: dict[str, Any] = {"scenario": args.scenario, "agents": args.agents,
+    summary: dict[str, Any] = {"scenario": args.scenario,
+                               "agents": args.agents if args.scenario == "fingers" else 3 + args.clamps,
                                "specifications": [a.name for a in problem.specs],
                                "plant_components": len(problem.plants),
                                "spec_components": len(problem.specs), "events": len(problem.events),
                                "controllable_events": sum(e.controllable for e in problem.events),
                                **sup.summary(), "synthesis_seconds": round(seconds, 3)}
-    table = Table(title=f"supC for the {args.agents}-agent manipulation example (with LIFT_HOLD)")
+    table = Table(title=f"supC for the {args.agents}-agent manipulation example (with LIFT_HOLD)"
+                  if args.scenario == "fingers" else f"supC for the fixture with {args.clamps} clamps")
     table.add_column("quantity")
     table.add_column("value", justify="right")
     for k in ("events", "controllable_events", "plant_components", "spec_components", "method",
@@ -100,7 +104,18 @@ def host_devices() -> None:
         os.environ["XLA_FLAGS"] = f"{flags} --xla_force_host_platform_device_count={os.cpu_count() or 1}".strip()
 
 
+def scenario_problem(args: argparse.Namespace) -> Problem:
+    """The DES model of ``--scenario``: the fingers' (``--agents``, with LIFT_HOLD) or the fixture's
+    (``--clamps``)."""
+    if args.scenario == "fixture":
+        from symsup.examples.fixture import fixture_problem
+        return fixture_problem(args.clamps)
+    return load_manipulation(args.agents, lift_hold=True)
+
+
 def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
+    if args.scenario == "fixture":
+        return _simulate_fixture(sup, args, console)
     if args.agents > MAX_SIMULATED_AGENTS:
         console.print(f"note: simulation skipped: the {args.scenario} scene has at most {MAX_SIMULATED_AGENTS} "
                       f"fingers, not {args.agents} (synthesis only)", highlight=False, markup=False,
@@ -116,9 +131,28 @@ def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> 
                     plot_dir=args.out_dir)
 
 
+def _simulate_fixture(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
+    if args.clamps > MAX_FIXTURE_CLAMPS:
+        console.print(f"note: simulation skipped: the fixture scene has at most {MAX_FIXTURE_CLAMPS} clamps, not "
+                      f"{args.clamps} (synthesis only)", highlight=False, markup=False, soft_wrap=True)
+        return {"simulation": f"at most {MAX_FIXTURE_CLAMPS} clamps"}
+    host_devices()
+    try:
+        from jaxsim.fixture.demo import run_demo
+    except ImportError as exc:
+        console.print(f"[yellow]simulation skipped: {exc} (install the 'sim' extra)[/yellow]")
+        return {"simulation": "unavailable"}
+    return run_demo(clamps=args.clamps, supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed,
+                    plot_dir=args.out_dir)
+
+
 def simulates(args: argparse.Namespace) -> bool:
     """Whether this invocation runs the rollouts (and so writes to ``--out-dir``)."""
-    return not args.no_sim and args.agents <= MAX_SIMULATED_AGENTS
+    if args.no_sim:
+        return False
+    if args.scenario == "fixture":
+        return args.clamps <= MAX_FIXTURE_CLAMPS
+    return args.agents <= MAX_SIMULATED_AGENTS
 
 
 def check_outputs(args: argparse.Namespace) -> None:
@@ -143,9 +177,11 @@ def _int_at_least(low: int, what: str, high: int | None = None) -> Any:
     return parse
 
 
+MAX_FIXTURE_CLAMPS = 4
+"""The fixture scene has 1 … 4 clamps (two per clamping face)."""
 MAX_SIMULATED_AGENTS = 8
 """The fingers scene has 3 … 8 fingers (two per face of the square): larger ``--agents`` are synthesis only."""
-SCENARIOS = ("fingers",)
+SCENARIOS = ("fingers", "fixture")
 """The scenarios ``--scenario`` takes: those of :func:`jaxsim.scenarios.names` that this demo drives (listed
 here so that parsing the options imports no jaxsim)."""
 MIN_AGENTS = 3
@@ -161,7 +197,11 @@ def add_arguments(m: argparse.ArgumentParser) -> None:
                         f"simulated, larger N are synthesis only (said on stderr)")
     m.add_argument("--scenario", choices=SCENARIOS, default=SCENARIOS[0],
                    help="the simulated scenario (jaxsim.make's name): fingers, N fingers lifting and turning a "
-                        "square under gravity")
+                        "square under gravity; fixture, three locators and --clamps clamps holding a part through "
+                        "a machining load sequence")
+    m.add_argument("--clamps", type=_int_at_least(1, "the fixture needs at least 1 clamp"), default=2, metavar="C",
+                   help=f"the fixture's clamps, C ≥ 1 (C = 1 … {MAX_FIXTURE_CLAMPS} simulated, larger C synthesis "
+                        "only; --agents is the fingers')")
     m.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
     m.add_argument("--json", metavar="OUT", help="also write the summary as JSON to OUT (atomically; OUT's "
                    "directory must exist and be writable, checked before any work)")

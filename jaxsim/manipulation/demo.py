@@ -28,10 +28,7 @@ printed to stdout when it is imported without the optional ``warp`` package, are
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
-import platform
-import subprocess
 import time
 from typing import Any
 
@@ -41,88 +38,9 @@ import numpy as np
 
 from jaxsim.cache import cache_dir
 from jaxsim.manipulation.failures import KINDS as FAILURE_KINDS
-from symsup.io.atomic import write_text_atomic
+from jaxsim.scenarios.demo import (Run, compare, consequence_cell, failure_summary, guide_bytes, machine,  # noqa: F401
+                                   per_spec, roll_arms, segment_count, write_json)
 from symsup.supervisor import Supervisor
-
-
-
-def per_spec(supervised, unsupervised, order: tuple[str, ...]) -> dict[str, dict[str, Any]]:
-    """Per specification (in the model's ``order``; outcomes: :class:`jaxsim.manipulation.brax_env.Outcome` or
-    anything with its ``spec_violations`` and ``failed_after``, name → int[n]): its violations and the
-    environments violating it in both runs, the physical failures that followed one of its violations within K
-    steps (both runs; unsupervised also the environments with one) and ``physical_consequence``: true when an
-    unsupervised failure followed a violation of it within K, false when the unsupervised run violated it but no
-    failure followed (no measured consequence), None when the unsupervised run never violated it."""
-    out = {}
-    for name in (n for n in order if n in supervised.spec_violations):
-        su, un = supervised.spec_violations[name], unsupervised.spec_violations[name]
-        fs = np.asarray(supervised.failed_after.get(name, np.zeros_like(su)))
-        fu = np.asarray(unsupervised.failed_after.get(name, np.zeros_like(un)))
-        violated, followed = int((un > 0).sum()), int(fu.sum())
-        out[name] = {"supervised_violations": int(su.sum()), "supervised_envs_violating": int((su > 0).sum()),
-                     "unsupervised_violations": int(un.sum()), "unsupervised_envs_violating": violated,
-                     "unsupervised_failures_within_k": followed,
-                     "unsupervised_envs_failed_within_k": int((fu > 0).sum()),
-                     "supervised_failures_within_k": int(fs.sum()),
-                     "physical_consequence": (followed > 0) if violated else None}
-    return out
-
-
-def failure_summary(outcome) -> tuple[int, dict[str, int]]:
-    """The environments with at least one physical failure and the failures of each kind (:data:`FAILURE_KINDS`,
-    totals over the environments) of an outcome (``failures``: kind → int[n])."""
-    counts = {k: np.asarray(outcome.failures[k]) for k in FAILURE_KINDS}
-    n = len(next(iter(counts.values())))
-    return int((sum(counts.values(), np.zeros(n, np.int64)) > 0).sum()), {k: int(v.sum()) for k, v in counts.items()}
-
-
-def consequence_cell(row: dict[str, Any]) -> str:
-    """The per-specification table's "failures within K steps (envs)" cell of a :func:`per_spec` row."""
-    numbers = f"{row['unsupervised_failures_within_k']} ({row['unsupervised_envs_failed_within_k']})"
-    if row["physical_consequence"] is None:
-        return f"{numbers}, not violated"
-    return numbers if row["physical_consequence"] else f"{numbers}, none measured"
-
-
-def guide_bytes(policy) -> int:
-    """Bytes of the policy's closed-loop guide (0: no guide, the closed loop too large to list)."""
-    from jaxsim.des import table_bytes
-
-    return 0 if policy.guide is None else table_bytes(policy.guide)
-
-
-def segment_count(steps: int, most: int) -> int:
-    """The number of rollout segments: the largest divisor of ``steps`` that is at most ``most``."""
-    return max(d for d in range(1, max(1, min(most, steps)) + 1) if steps % d == 0)
-
-
-def write_json(path: str, summary: dict[str, Any]) -> None:
-    """Write ``summary`` to ``path`` atomically (readers see the old file or the whole new one)."""
-    write_text_atomic(path, json.dumps(summary, indent=2, default=str) + "\n")
-
-
-def machine() -> dict[str, Any]:
-    """Commit, package versions, CPU model, cores and load average of this run."""
-    from importlib import metadata
-
-    info: dict[str, Any] = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-                            "load_average": [round(x, 2) for x in os.getloadavg()], "python": platform.python_version()}
-    try:
-        with open("/proc/cpuinfo") as fh:
-            info["cpu"] = next(ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    git = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
-    info["commit"] = git.stdout.strip() or None
-    versions = {}
-    for m in ("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax"):
-        try:
-            versions[m] = metadata.version(m)
-        except metadata.PackageNotFoundError:
-            versions[m] = None
-    info["versions"] = versions
-    return info
 
 
 @jax.tree_util.register_dataclass
@@ -141,15 +59,6 @@ def frame(state) -> Frame:
 
     return Frame(trace=brax_env.trace(state),
                  failed=jnp.stack([state.metrics[k] > 0 for k in FAILURE_KINDS]))
-
-
-@dataclasses.dataclass(frozen=True)
-class Run:
-    """One arm of the demo: its outcome (the padding dropped), frames (numpy, env × step) and rollout seconds."""
-
-    outcome: Any
-    frames: Frame
-    seconds: float
 
 
 def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str | None = None,
@@ -188,7 +97,6 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     from jaxsim.manipulation.brax_env import Outcome
     from jaxsim.manipulation.model import Params
     from jaxsim.manipulation.scenario import fingers
-    from jaxsim.shield import SupervisorWrapper
 
     Params(agents=agents)                                     # 3 … 8 fingers, else ValueError before any work
     wall = time.perf_counter()
@@ -204,7 +112,6 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     summary: dict[str, Any] = {"scenario": "fingers", "agents": agents, "n_envs": n_envs, "simulated_envs": n_sim,
                                "steps": steps, "segments": segments, "seed": seed, "epsilon": epsilon,
                                "machine": machine()}
-    results: dict[str, Run] = {}
     columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
     with Progress(*columns, console=console, transient=True) as prog:
@@ -224,54 +131,10 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
                        table_form=type(tables.psi).__name__, failure_window=int(env.failure_window))
         keys = jax.random.split(jax.random.PRNGKey(seed), n_sim)
         prog.update(stage, description=f"3/4 compiling the rollout ({n_sim} envs, both runs)")
-        t0 = time.perf_counter()
-        seg = steps // segments
-        arms = {label: SupervisorWrapper(env, tables, shielded=label == "supervised")
-                for label in ("unsupervised", "supervised")}
-        progs = rollout.programs(arms["supervised"], policy, keys, seg, trace_fn=frame,
-                                 cache=cache or "")
-        summary["compile_seconds"] = time.perf_counter() - t0
-        summary["programs_loaded"] = list(progs.loaded)
-        prog.remove_task(stage)
-        for label, wrapped in arms.items():
-            bar = prog.add_task(f"4/4 rolling out, {label}", total=segments)
-            t0 = time.perf_counter()
-            carry = progs.start(wrapped, policy, keys)
-            placed, placed_policy = progs.place(wrapped, policy)
-            pieces = []
-            for k in range(segments):
-                carry, fr = progs.segment(placed, placed_policy, carry, jnp.int32(k * seg))
-                pieces.append(fr)
-                jax.block_until_ready(carry)
-                prog.advance(bar)
-            seconds = time.perf_counter() - t0
-            m = Outcome.of(carry.totals, n_envs)                                         # the padding dropped
-            frames = jax.tree_util.tree_map(lambda *x: np.concatenate([np.asarray(a)[:n_envs] for a in x], axis=1),
-                                            *pieces)
-            results[label] = Run(m, frames, seconds)
-            prog.remove_task(bar)
-    summary["env_steps_per_second"] = n_envs * steps / results["supervised"].seconds
-    summary["unsupervised_env_steps_per_second"] = n_envs * steps / results["unsupervised"].seconds
-    ms, mu = results["supervised"].outcome, results["unsupervised"].outcome
-    rate = lambda m: float(m.mismatches.sum() / max(int(m.detections.sum()), 1))  # noqa: E731
-    failed_s, kinds_s = failure_summary(ms)
-    failed_u, kinds_u = failure_summary(mu)
-    summary.update(
-        supervised_violations=int(ms.violations.sum()), unsupervised_violations=int(mu.violations.sum()),
-        supervised_envs_violating=int((ms.violations > 0).sum()),
-        unsupervised_envs_violating=int((mu.violations > 0).sum()),
-        envs_failed=failed_s, unsupervised_envs_failed=failed_u,
-        physical_failures=kinds_s, unsupervised_physical_failures=kinds_u,
-        success_rate=float(ms.reached.mean()), unsupervised_success_rate=float(mu.reached.mean()),
-        model_mismatches=int(ms.mismatches.sum()), unsupervised_model_mismatches=int(mu.mismatches.sum()),
-        detections=int(ms.detections.sum()), unsupervised_detections=int(mu.detections.sum()),
-        mismatch_rate=rate(ms), unsupervised_mismatch_rate=rate(mu),
-        resynchronised=int(ms.resynced.sum()), unsupervised_resynchronised=int(mu.resynced.sum()),
-        guided_commands=int(ms.guided.sum()), supervised_env_steps=n_envs * steps,
-        blocked=int(ms.blocked.sum()), unsupervised_blocked=int(mu.blocked.sum()),
-        completed_rate=float((ms.steps > 0).mean()), unsupervised_completed_rate=float((mu.steps > 0).mean()),
-        device=str(jax.devices()[0].platform), devices=len(jax.devices()),
-        per_spec=per_spec(ms, mu, comps.names))
+        results, info = roll_arms(env, tables, policy, keys, steps, segments, Outcome.of, n_envs, prog, stage,
+                                  trace_fn=frame, cache=cache or "")
+        summary.update(info)
+    summary.update(compare(results, n_envs, steps, comps.names))
     for t in results_tables(summary):
         out.print(t)
     out.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs; compile "

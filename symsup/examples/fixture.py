@@ -7,8 +7,10 @@ normal) and a contact sensor.
 
 Plant components (Σc: commands, Σu: detections from the physics; * = marked)
   LOCATOR_i  Retracted* -advance_i-> Moving -located_i-> AtStop -contact_i-> Touching -lost_i-> AtStop;
-             Moving -contact_i-> Touching (the part met before the stop), Touching -located_i-> Touching;
-             retract_i: Moving, AtStop → Retracted, Touching → Leaving -lost_i-> Retracted.
+             Moving -contact_i-> Pressing (the part met before the stop; the locator pushes it there)
+             -located_i-> Touching, Pressing -lost_i-> Moving; retract_i: Moving, AtStop → Retracted, Pressing,
+             Touching → Leaving -lost_i-> Retracted. AtStop and Touching are the locator at its stop: they are
+             entered by located_i only.
   CLAMP_j    Retracted* -advance_j-> Approaching -contact_j-> Touching -clamp_j-> Clamped -release_j-> Touching;
              Touching -lost_j-> Approaching; retract_j: Approaching → Retracted, Touching → Leaving -lost_j->
              Retracted.
@@ -23,6 +25,8 @@ Specifications
   CLAMPED    the number of closed clamps; a locator retracts only while no clamp is closed, and the job starts
              only with every clamp closed;
   START_FC   the job starts only in force closure;
+  SEATED     the job starts only with the part on every locator (contact_i since its last lost_i): force
+             closure alone holds a part that friction stopped short of a locator, and the passes then creep it;
   HOLD_JOB   no clamp releases and no agent retracts while the job runs (start … job_done);
   RECLAMP    at most ``reclamps`` clamp releases before the job (re-clamping wears the part's surface).
 Uncontrollable: located_i, contact_*, lost_*, closure, no_closure, load_on, load_off, job_done.
@@ -45,12 +49,13 @@ def locator(i: int) -> Automaton:
     """LOCATOR_i (module docstring)."""
     adv, ret, loc, con, lost = (f"{k}_{i}" for k in ("advance", "retract", "located", "contact", "lost"))
     ev = {adv: True, ret: True, loc: False, con: False, lost: False}
-    t = [("Retracted", adv, "Moving"), ("Moving", loc, "AtStop"), ("Moving", con, "Touching"),
-         ("AtStop", con, "Touching"), ("Touching", lost, "AtStop"), ("Touching", loc, "Touching"),
-         ("Moving", ret, "Retracted"), ("AtStop", ret, "Retracted"), ("Touching", ret, "Leaving"),
-         ("Leaving", lost, "Retracted")]
+    t = [("Retracted", adv, "Moving"), ("Moving", loc, "AtStop"), ("Moving", con, "Pressing"),
+         ("Pressing", lost, "Moving"), ("Pressing", loc, "Touching"),
+         ("AtStop", con, "Touching"), ("Touching", lost, "AtStop"),
+         ("Moving", ret, "Retracted"), ("AtStop", ret, "Retracted"), ("Pressing", ret, "Leaving"),
+         ("Touching", ret, "Leaving"), ("Leaving", lost, "Retracted")]
     return Automaton.build(f"LOCATOR_{i}", ev, t, "Retracted", ["Retracted"],
-                           states=["Retracted", "Moving", "AtStop", "Touching", "Leaving"])
+                           states=["Retracted", "Moving", "Pressing", "AtStop", "Touching", "Leaving"])
 
 
 def clamp(j: int) -> Automaton:
@@ -114,6 +119,22 @@ def start_spec() -> Automaton:
                            ["Open", "Closed"])
 
 
+def seated_spec() -> Automaton:
+    """SEATED: start only while every locator touches the part (the set of touching locators, by contact_i and
+    lost_i)."""
+    import itertools
+
+    ids = range(1, LOCATORS + 1)
+    subsets = [frozenset(c) for k in range(LOCATORS + 1) for c in itertools.combinations(ids, k)]
+    name = lambda s: "".join(str(i) for i in sorted(s)) or "none"  # noqa: E731
+    t = [(name(s), f"contact_{i}", name(s | {i})) for s in subsets for i in ids if i not in s]
+    t += [(name(s), f"lost_{i}", name(s - {i})) for s in subsets for i in ids if i in s]
+    t.append((name(frozenset(ids)), "start", name(frozenset(ids))))
+    ev = {**{f"contact_{i}": False for i in ids}, **{f"lost_{i}": False for i in ids}, "start": True}
+    states = [name(s) for s in subsets]
+    return Automaton.build("SEATED", ev, t, "none", states, states=states)
+
+
 def hold_spec(clamps: int) -> Automaton:
     """HOLD_JOB: no release_j and no retract_* between start and job_done."""
     leave = [f"release_{j}" for j in clamp_ids(clamps)]
@@ -142,5 +163,5 @@ def fixture_problem(clamps: int = 2, reclamps: int = 2) -> Problem:
     plants = [locator(i) for i in range(1, LOCATORS + 1)] + [clamp(j) for j in clamp_ids(clamps)]
     plants += [closure(), job()]
     specs = [locate_spec(i, clamps) for i in range(1, LOCATORS + 1)]
-    specs += [clamped_spec(clamps), start_spec(), hold_spec(clamps), reclamp_spec(clamps, reclamps)]
+    specs += [clamped_spec(clamps), start_spec(), seated_spec(), hold_spec(clamps), reclamp_spec(clamps, reclamps)]
     return Problem(plants, specs)
