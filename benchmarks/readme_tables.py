@@ -17,6 +17,7 @@ script replaces the inside of each block from ``benchmarks/results/``:
   no forward reachability), one row per model that ran;
 * ``reduction``: ``reduction.json`` (symsup.reduce against TCT's supreduce and libFAUDES' SupReduce) and, where
   present, ``reduction_guards.json`` (guard BDD sizes before/after), by ``benchmarks/reduction.py``'s renderers;
+* ``fixture``: ``fixture.json`` (``benchmarks/fixture.py``: supC's size per number of clamps, rollouts per C);
 * ``shielded-rl``: ``shielded_rl.json`` (``benchmarks/shielded_rl.py``: PPO shielded and unshielded per task, the
   last evaluation, the optimum, every training step's violations, the wrapper overhead).
 
@@ -259,6 +260,35 @@ def fingers_agents(data: dict) -> str:
     return "\n".join(lines)
 
 
+def fixture(data: dict) -> str:
+    """The fixture's supervisor sizes for growing C and its rollouts per C (``benchmarks/fixture.py``)."""
+    lines = [f"From `benchmarks/results/fixture.json` (`{data['command']}`; {machine_line(data['machine'])}); "
+             f"cap {data['cap']:g} s per engine and size:", "",
+             "| clamps C | components | events | supC states | symbolic s | explicit s |", "|---:|---:|---:|---:|---:|---:|"]
+    for r in data["sizes"]:
+        sym, exp = r["symbolic"], r.get("explicit")
+        cell = lambda m: "—" if m is None else (f"{m['seconds']:.2f}" if m["status"] == "ok"  # noqa: E731
+                                                else f"> {data['cap']:g}")
+        states = f"{sym['controlled_states']:,}" if sym["status"] == "ok" else "—"
+        lines.append(f"| {r['clamps']} | {r['components']} | {r['events']} | {states} | {cell(sym)} | {cell(exp)} |")
+    if data["rollouts"]:
+        r0 = data["rollouts"][0]
+        lines += ["", f"Rollouts, per C: {r0['envs']:,} environments × {r0['steps']} steps, ε = {data['epsilon']}, "
+                      "the same seeds both ways (supervised, unsupervised in parentheses):", "",
+                  "| C | job held | violations | envs failed | failures (out of tolerance / lost) | "
+                  "largest deviation mm | mismatches / detections | supervised env-steps/s |",
+                  "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in data["rollouts"]:
+            s, u = r["supervised"], r["unsupervised"]
+            fail = lambda m: f"{m['physical_failures']['out_of_tolerance']} / {m['physical_failures']['lost']}"  # noqa
+            lines.append(f"| {r['clamps']} | {100 * s['reached']:.1f}% ({100 * u['reached']:.1f}%) | "
+                         f"**{s['violations']}** ({u['violations']:,}) | **{s['envs_failed']}** "
+                         f"({u['envs_failed']:,}) | {fail(s)} ({fail(u)}) | {s['max_deviation_mm']:.2f} "
+                         f"({u['max_deviation_mm']:.1f}) | {s['mismatches']} / {s['detections']:,} | "
+                         f"{s['env_steps_per_second']:,.0f} |")
+    return "\n".join(lines)
+
+
 def blocks() -> dict[str, str]:
     out = {}
     if (RESULTS / "orders.json").exists():
@@ -289,6 +319,8 @@ def blocks() -> dict[str, str]:
                            json.loads(bench.read_text()) if bench.exists() else None)
     if (RESULTS / "fingers_agents.json").exists():
         out["fingers-agents"] = fingers_agents(json.loads((RESULTS / "fingers_agents.json").read_text()))
+    if (RESULTS / "fixture.json").exists():
+        out["fixture"] = fixture(json.loads((RESULTS / "fixture.json").read_text()))
     if (RESULTS / "shielded_rl.json").exists():
         out["shielded-rl"] = shielded_rl(json.loads((RESULTS / "shielded_rl.json").read_text()))
     return out

@@ -114,35 +114,24 @@ def scenario_problem(args: argparse.Namespace) -> Problem:
 
 
 def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
-    if args.scenario == "fixture":
-        return _simulate_fixture(sup, args, console)
-    if args.agents > MAX_SIMULATED_AGENTS:
-        console.print(f"note: simulation skipped: the {args.scenario} scene has at most {MAX_SIMULATED_AGENTS} "
-                      f"fingers, not {args.agents} (synthesis only)", highlight=False, markup=False,
-                      soft_wrap=True)
-        return {"simulation": f"at most {MAX_SIMULATED_AGENTS} fingers"}
+    fixture = args.scenario == "fixture"
+    count, most, unit = ((args.clamps, MAX_FIXTURE_CLAMPS, "clamps") if fixture
+                         else (args.agents, MAX_SIMULATED_AGENTS, "fingers"))
+    if count > most:
+        console.print(f"note: simulation skipped: the {args.scenario} scene has at most {most} {unit}, not {count} "
+                      "(synthesis only)", highlight=False, markup=False, soft_wrap=True)
+        return {"simulation": f"at most {most} {unit}"}
     host_devices()
     try:
-        from jaxsim.manipulation.demo import run_demo
+        if fixture:
+            from jaxsim.fixture.demo import run_demo
+        else:
+            from jaxsim.manipulation.demo import run_demo
     except ImportError as exc:
         console.print(f"[yellow]simulation skipped: {exc} (install the 'sim' extra)[/yellow]")
         return {"simulation": "unavailable"}
-    return run_demo(agents=args.agents, supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed,
-                    plot_dir=args.out_dir)
-
-
-def _simulate_fixture(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
-    if args.clamps > MAX_FIXTURE_CLAMPS:
-        console.print(f"note: simulation skipped: the fixture scene has at most {MAX_FIXTURE_CLAMPS} clamps, not "
-                      f"{args.clamps} (synthesis only)", highlight=False, markup=False, soft_wrap=True)
-        return {"simulation": f"at most {MAX_FIXTURE_CLAMPS} clamps"}
-    host_devices()
-    try:
-        from jaxsim.fixture.demo import run_demo
-    except ImportError as exc:
-        console.print(f"[yellow]simulation skipped: {exc} (install the 'sim' extra)[/yellow]")
-        return {"simulation": "unavailable"}
-    return run_demo(clamps=args.clamps, supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed,
+    size = {"clamps": args.clamps} if fixture else {"agents": args.agents}
+    return run_demo(**size, supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed,
                     plot_dir=args.out_dir)
 
 

@@ -47,7 +47,8 @@ def test_help_states_the_constraints(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert exc.value.code == 0
     assert "manipulating agents, N ≥ 3" in text and "N = 3 … 8 are simulated, larger N are synthesis only" in text
-    assert "--scenario {fingers}" in text and "lifting and turning a square under gravity" in text
+    assert "--scenario {fingers,fixture}" in text and "lifting and turning a square under gravity" in text
+    assert "the fixture's clamps, C ≥ 1 (C = 1 … 4 simulated, larger C synthesis only" in text
     assert "simulated environments, N ≥ 1" in text and "padded up to a multiple of the XLA device count" in text
     assert "per rollout, N ≥ 1" in text and "largest divisor of N that is ≤ 8" in text
 
@@ -90,6 +91,31 @@ def test_more_than_eight_agents_synthesize_only_and_say_so(tmp_path):
     s = json.loads(out.read_text())
     assert s["simulation"] == "at most 8 fingers" and s["agents"] == 9 and s["controlled_states"] > 0
     assert "n_envs" not in s and not (tmp_path / "figs").exists()
+
+
+def test_fixture_synthesizes_its_model_and_more_than_four_clamps_only_synthesize(tmp_path):
+    """--scenario fixture --clamps 5: the fixture's model (its specifications, 3 + C agents, supC of the library's
+    problem), synthesis only with a one-line note, no jaxsim imported."""
+    import symsup
+    from symsup.examples.fixture import fixture_problem
+
+    out = tmp_path / "s.json"
+    code = ("import sys; from symsup.cli import main; rc = main(['demo', '--scenario', 'fixture', '--clamps', '5', "
+            "'--json', sys.argv[1], '--out-dir', sys.argv[2]]); "
+            "print('jaxsim imported' if 'jaxsim' in sys.modules else 'no jaxsim'); sys.exit(rc)")
+    r = subprocess.run([sys.executable, "-c", code, str(out), str(tmp_path / "figs")], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    notes = [ln for ln in r.stderr.splitlines() if "simulation skipped" in ln]
+    assert notes == ["note: simulation skipped: the fixture scene has at most 4 clamps, not 5 (synthesis only)"]
+    assert r.stdout.strip().splitlines()[-1] == "no jaxsim"
+    assert "supC for the fixture with 5 clamps" in " ".join(r.stdout.split())
+    s = json.loads(out.read_text())
+    problem = fixture_problem(5)
+    assert s["scenario"] == "fixture" and s["agents"] == 8 and s["simulation"] == "at most 4 clamps"
+    assert s["specifications"] == [a.name for a in problem.specs] and "SEATED" in s["specifications"]
+    assert s["controlled_states"] == symsup.synthesize(problem).controlled_states
+    assert not (tmp_path / "figs").exists()
 
 
 # --- 2. output paths checked before any work; the JSON written atomically ---------------------------------------

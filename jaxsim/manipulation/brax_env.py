@@ -45,6 +45,7 @@ from jaxsim.des import Components, DESTables
 from jaxsim.manipulation import contacts, control, detect, failures
 from jaxsim.manipulation.env import ManipulationEnv, State as SimState
 from jaxsim.manipulation.model import Params
+from jaxsim.scenarios import base
 from jaxsim.scenarios.base import EventEnv, EventMap, apply_detections, is_fresh
 
 
@@ -219,47 +220,18 @@ def trace(state: State) -> Trace:
 
 
 @dataclasses.dataclass(frozen=True)
-class Outcome:
-    """Per environment of a rollout (numpy, from :class:`jaxsim.rollout.Totals`): task reached (orientation),
-    violations, model mismatches (each disagreement with the physics once), detections (of model events),
-    resynchronised detections (dropped echoes of refused ones), blocked (ever: nothing the loop allows in a state
-    that is not marked), steps until done (reached and marked; −1: never), commands issued and how many followed
-    the supervisor's paths (``guided``), the deepest finger-object penetration (m), the violations of each
-    specification (name → int[n]), the physical failures of each kind (:data:`jaxsim.manipulation.failures.KINDS`
-    → int[n]) and, per specification, the failures that followed one of its violations within the env's
-    ``failure_window`` steps (name → int[n])."""
+class Outcome(base.Outcome):
+    """:class:`jaxsim.scenarios.base.Outcome` of the fingers (orientation reached; failures
+    :data:`jaxsim.manipulation.failures.KINDS`) with the deepest finger-object penetration (m)."""
 
-    reached: np.ndarray
-    violations: np.ndarray
-    mismatches: np.ndarray
-    detections: np.ndarray
-    resynced: np.ndarray
-    blocked: np.ndarray
-    steps: np.ndarray
-    commands: np.ndarray
-    guided: np.ndarray
     penetration: np.ndarray
-    spec_violations: dict[str, np.ndarray]
-    failures: dict[str, np.ndarray]
-    failed_after: dict[str, np.ndarray]
-
-    @property
-    def failed(self) -> np.ndarray:
-        """bool[n]: the environments with at least one physical failure."""
-        return sum(self.failures.values()) > 0
+    KINDS = failures.KINDS
 
     @classmethod
     def of(cls, totals, n: int | None = None) -> "Outcome":
         """The outcome of the first ``n`` environments (all: None) of a rollout's totals."""
-        t = jax.tree_util.tree_map(lambda a: np.asarray(a)[:n], totals)
-        count = lambda k: t.sums[k].astype(np.int64)  # noqa: E731
-        return cls(reached=t.maxes["reached"] > 0, violations=count("violations"), mismatches=count("mismatches"),
-                   detections=count("detections"), resynced=count("resynchronised"), blocked=t.maxes["blocked"] > 0,
-                   steps=t.firsts["completed"], commands=count("commanded"), guided=count("guided"),
-                   penetration=t.maxes["penetration"],
-                   spec_violations={k[len(SPEC_METRIC):]: count(k) for k in t.sums if k.startswith(SPEC_METRIC)},
-                   failures={k: count(k) for k in failures.KINDS},
-                   failed_after={k[len(AFTER_METRIC):]: count(k) for k in t.sums if k.startswith(AFTER_METRIC)})
+        fields, t = cls.common(totals, n)
+        return cls(**fields, penetration=t.maxes["penetration"])
 
 
 def make_env(**kwargs) -> tuple[Env, DESTables]:

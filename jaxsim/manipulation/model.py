@@ -181,11 +181,6 @@ def mjcf_xml(p: Params) -> str:
 def load_system(p: Params):
     """The Brax ``System`` of the scene (MJX backend); mujoco.mjx's warp notice kept off stdout
     (:mod:`jaxsim._quiet`)."""
-    import warnings
+    from jaxsim.scenarios.base import mjcf_system
 
-    import jaxsim._quiet  # noqa: F401
-    from brax.io import mjcf
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return mjcf.loads(mjcf_xml(p))
+    return mjcf_system(mjcf_xml(p))

@@ -12,39 +12,22 @@ from __future__ import annotations
 from typing import Any
 
 import jax
-import numpy as np
 
 from jaxsim import des
-from jaxsim.cache import cached, source_digest
 from jaxsim.manipulation import brax_env
 from jaxsim.manipulation.model import Params
 from jaxsim.manipulation.policy import ScriptedPolicy, scripted_policy
+from jaxsim.scenarios.base import ScenarioModel, compile_tables, synthesized
 from symsup.examples.bundled import load_manipulation
 from symsup.model.problem import Problem
 from symsup.supervisor import Supervisor
-
-
-def compile_tables(sup: Supervisor) -> tuple[des.Components, des.DESTables, dict[str, Any]]:
-    """The supervisor's DES components, lookup tables (numpy leaves) and summary."""
-    comps = des.des_components(sup.model, sup)
-    tables = jax.tree_util.tree_map(np.asarray, des.compile_supervisor(sup, components=comps))
-    return comps, tables, sup.summary()
-
-
-def _synthesized(problem: Problem, method: str,
-                 cache: str | None = None) -> tuple[des.Components, des.DESTables, dict[str, Any]]:
-    import symsup
-    from symsup.cif.problem import problem_cif
-
-    key = f"fingers|{source_digest('symsup', 'jaxsim.des')}|{method}|{problem_cif(problem)}"
-    return cached("supervisors", key, lambda: compile_tables(symsup.synthesize(problem, method=method)), cache)
 
 
 GUIDE_MAX_STATES = 1 << 20
 """The largest closed loop the policy's guide lists (N = 4: 277,830 states; N = 5: 2,982,042)."""
 
 
-class Fingers(brax_env.Env):
+class Fingers(ScenarioModel, brax_env.Env):
     """The fingers task with its model: ``problem``, ``cif()``, ``components``, ``tables``, ``synthesis``
     (the supervisor's summary), ``policy(epsilon, rate)`` and ``trace``."""
 
@@ -53,15 +36,7 @@ class Fingers(brax_env.Env):
     def __init__(self, problem: Problem, comps: des.Components, tables: des.DESTables, synthesis: dict[str, Any],
                  **env_kwargs: Any):
         super().__init__(comps, jax.tree_util.tree_map(jax.numpy.asarray, tables), **env_kwargs)
-        self.problem = problem
-        self.components = comps
-        self.synthesis = synthesis
-
-    def fingerprint_fields(self) -> dict[str, Any]:
-        """What the env's compiled programs are made from (:func:`jaxsim.cache.fingerprint`): its fields less the
-        DES model and the synthesis summary (its times differ in every run) it was built from, which no program
-        reads."""
-        return {k: v for k, v in vars(self).items() if k not in ("problem", "synthesis")}
+        self.attach(problem, comps, synthesis)
 
     def cif(self) -> str:
         """The DES model as CIF text."""
@@ -90,7 +65,7 @@ def fingers(agents: int = 4, supervisor: Supervisor | None = None, method: str =
         raise ValueError(f"params are for {params.agents} agents, not {agents}")
     problem = fingers_problem(agents)
     comps, tables, synthesis = (compile_tables(supervisor) if supervisor is not None
-                                else _synthesized(problem, method, cache))
+                                else synthesized("fingers", problem, method, cache))
     return Fingers(problem, comps, tables, synthesis, params=params, **env_kwargs)
 
 

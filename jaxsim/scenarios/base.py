@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+from typing import Any, ClassVar
 
 import jax
 import jax.numpy as jnp
@@ -117,3 +118,104 @@ def apply_detections(tables: DESTables, events: EventMap, d: runtime.DESState, d
 
     hits = jnp.zeros(d.q.shape, jnp.int32)
     return jax.lax.fori_loop(0, detected.shape[0], one, (d, pending, jnp.int32(0), hits))
+
+
+def mjcf_system(xml: str):
+    """The Brax ``System`` (MJX backend) of an MJCF model, MuJoCo's warnings and mujoco.mjx's warp notice kept
+    off the streams (:mod:`jaxsim._quiet`)."""
+    import warnings
+
+    from brax.io import mjcf
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return mjcf.loads(xml)
+
+
+class ScenarioModel:
+    """What a scenario environment carries beside its physics: its DES model ``problem`` (a
+    :class:`symsup.Problem`), the DES ``components`` and the supervisor's ``synthesis`` summary; its compiled
+    programs are made from everything else (:meth:`fingerprint_fields`)."""
+
+    problem: Any
+    components: Any
+    synthesis: dict[str, Any]
+
+    def attach(self, problem, comps, synthesis: dict[str, Any]) -> None:
+        self.problem, self.components, self.synthesis = problem, comps, synthesis
+
+    def fingerprint_fields(self) -> dict[str, Any]:
+        """What the env's compiled programs are made from (:func:`jaxsim.cache.fingerprint`): its fields less the
+        DES model and the synthesis summary (its times differ in every run), which no program reads."""
+        return {k: v for k, v in vars(self).items() if k not in ("problem", "synthesis")}
+
+
+def synthesized(scenario: str, problem, method: str, cache: str | None):
+    """supC of ``problem`` by ``method``, compiled to the DES components, lookup tables (numpy leaves) and summary;
+    kept in the user cache (:func:`jaxsim.cache.cached`, keyed by the scenario, the model's CIF text, the engine and
+    a digest of the sources of symsup and jaxsim.des; ``cache``: the folder, None the default, "" none)."""
+    import symsup
+    from jaxsim.cache import cached, source_digest
+    from symsup.cif.problem import problem_cif
+
+    key = f"{scenario}|{source_digest('symsup', 'jaxsim.des')}|{method}|{problem_cif(problem)}"
+    return cached("supervisors", key, lambda: compile_tables(symsup.synthesize(problem, method=method)), cache)
+
+
+def compile_tables(sup) -> tuple[Any, DESTables, dict[str, Any]]:
+    """The supervisor's DES components, lookup tables (numpy leaves) and summary."""
+    import numpy as np
+
+    from jaxsim import des
+
+    comps = des.des_components(sup.model, sup)
+    tables = jax.tree_util.tree_map(np.asarray, des.compile_supervisor(sup, components=comps))
+    return comps, tables, sup.summary()
+
+
+@dataclasses.dataclass(frozen=True)
+class Outcome:
+    """Per environment of a rollout (numpy, from :class:`jaxsim.rollout.Totals`), what every scenario reports: task
+    reached, violations, model mismatches, detections, resynchronised detections (dropped echoes of refused ones),
+    blocked (ever: nothing the loop allows where the DES is not marked), steps until done (reached and marked; −1:
+    never), commands issued and how many followed the supervisor's paths (``guided``), and per specification and
+    failure kind (:attr:`KINDS`) the counts (name → int[n]); ``failed_after``: the failures that followed a
+    violation of the specification within the env's ``failure_window`` steps. Scenarios subclass it with their
+    failure kinds and extra maxima."""
+
+    reached: Any
+    violations: Any
+    mismatches: Any
+    detections: Any
+    resynced: Any
+    blocked: Any
+    steps: Any
+    commands: Any
+    guided: Any
+    spec_violations: dict[str, Any]
+    failures: dict[str, Any]
+    failed_after: dict[str, Any]
+
+    KINDS: ClassVar[tuple[str, ...]] = ()
+    SPEC_METRIC: ClassVar[str] = "violations:"
+    AFTER_METRIC: ClassVar[str] = "failed_after:"
+
+    @property
+    def failed(self):
+        """bool[n]: the environments with at least one physical failure."""
+        return sum(self.failures.values()) > 0
+
+    @classmethod
+    def common(cls, totals, n: int | None = None) -> dict[str, Any]:
+        """The base fields of the first ``n`` environments (all: None) of a rollout's totals, and the totals."""
+        import numpy as np
+
+        t = jax.tree_util.tree_map(lambda a: np.asarray(a)[:n], totals)
+        count = lambda k: t.sums[k].astype(np.int64)  # noqa: E731
+        spec, after = cls.SPEC_METRIC, cls.AFTER_METRIC
+        return dict(reached=t.maxes["reached"] > 0, violations=count("violations"), mismatches=count("mismatches"),
+                    detections=count("detections"), resynced=count("resynchronised"), blocked=t.maxes["blocked"] > 0,
+                    steps=t.firsts["completed"], commands=count("commanded"), guided=count("guided"),
+                    spec_violations={k[len(spec):]: count(k) for k in t.sums if k.startswith(spec)},
+                    failures={k: count(k) for k in cls.KINDS},
+                    failed_after={k[len(after):]: count(k) for k in t.sums if k.startswith(after)}), t
