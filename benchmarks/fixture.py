@@ -5,7 +5,7 @@
 1. **Sizes.** For C = 1, 2, … clamps: supC of :func:`symsup.examples.fixture.fixture_problem` with the symbolic
    engine (and the explicit one while it finishes within ``--cap`` seconds, both counts compared), until the
    symbolic engine needs more than ``--cap`` seconds or C reaches ``--max-clamps``.
-2. **Rollouts.** For each C of ``--rollout-clamps`` (the scene's 1 … 4): ``--envs`` environments × ``--steps``
+2. **Rollouts.** For each C of ``--rollout-clamps`` (the scene's 2 … 4): ``--envs`` environments × ``--steps``
    steps, supervised and unsupervised with the same seeds and the scripted policy (ε = ``--epsilon``), through
    :func:`jaxsim.rollout.run` over :class:`jaxsim.shield.SupervisorWrapper`; one compiled program per C serves
    both arms. Records per arm: the job held to its end, violations, environments with a physical failure,
@@ -91,7 +91,7 @@ def main() -> None:
     ap.add_argument("--cap", type=float, default=60.0, help="seconds per engine and size")
     ap.add_argument("--max-clamps", type=int, default=64)
     ap.add_argument("--explicit-up-to", type=int, default=5, help="the explicit engine for C up to this")
-    ap.add_argument("--rollout-clamps", type=int, nargs="*", default=[1, 2, 3, 4])
+    ap.add_argument("--rollout-clamps", type=int, nargs="*", default=[2, 3, 4])
     ap.add_argument("--envs", type=int, default=4096)
     ap.add_argument("--steps", type=int, default=400)
     ap.add_argument("--epsilon", type=float, default=0.3)

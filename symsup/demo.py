@@ -115,12 +115,13 @@ def scenario_problem(args: argparse.Namespace) -> Problem:
 
 def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
     fixture = args.scenario == "fixture"
-    count, most, unit = ((args.clamps, MAX_FIXTURE_CLAMPS, "clamps") if fixture
-                         else (args.agents, MAX_SIMULATED_AGENTS, "fingers"))
-    if count > most:
-        console.print(f"note: simulation skipped: the {args.scenario} scene has at most {most} {unit}, not {count} "
+    count, least, most, unit = ((args.clamps, MIN_FIXTURE_CLAMPS, MAX_FIXTURE_CLAMPS, "clamps") if fixture
+                                else (args.agents, MIN_AGENTS, MAX_SIMULATED_AGENTS, "fingers"))
+    if not least <= count <= most:
+        bound = f"at most {most}" if count > most else f"at least {least}"
+        console.print(f"note: simulation skipped: the {args.scenario} scene has {bound} {unit}, not {count} "
                       "(synthesis only)", highlight=False, markup=False, soft_wrap=True)
-        return {"simulation": f"at most {most} {unit}"}
+        return {"simulation": f"{bound} {unit}"}
     host_devices()
     try:
         if fixture:
@@ -140,7 +141,7 @@ def simulates(args: argparse.Namespace) -> bool:
     if args.no_sim:
         return False
     if args.scenario == "fixture":
-        return args.clamps <= MAX_FIXTURE_CLAMPS
+        return MIN_FIXTURE_CLAMPS <= args.clamps <= MAX_FIXTURE_CLAMPS
     return args.agents <= MAX_SIMULATED_AGENTS
 
 
@@ -166,8 +167,8 @@ def _int_at_least(low: int, what: str, high: int | None = None) -> Any:
     return parse
 
 
-MAX_FIXTURE_CLAMPS = 4
-"""The fixture scene has 1 … 4 clamps (two per clamping face)."""
+MIN_FIXTURE_CLAMPS, MAX_FIXTURE_CLAMPS = 2, 4
+"""The fixture scene has 2 … 4 clamps: one for each locating face at least, two at most (any C synthesizes)."""
 MAX_SIMULATED_AGENTS = 8
 """The fingers scene has 3 … 8 fingers (two per face of the square): larger ``--agents`` are synthesis only."""
 SCENARIOS = ("fingers", "fixture")
@@ -189,8 +190,8 @@ def add_arguments(m: argparse.ArgumentParser) -> None:
                         "square under gravity; fixture, three locators and --clamps clamps holding a part through "
                         "a machining load sequence")
     m.add_argument("--clamps", type=_int_at_least(1, "the fixture needs at least 1 clamp"), default=2, metavar="C",
-                   help=f"the fixture's clamps, C ≥ 1 (C = 1 … {MAX_FIXTURE_CLAMPS} simulated, larger C synthesis "
-                        "only; --agents is the fingers')")
+                   help=f"the fixture's clamps, C ≥ 1 (C = {MIN_FIXTURE_CLAMPS} … {MAX_FIXTURE_CLAMPS} simulated, "
+                        "other C synthesis only; --agents is the fingers')")
     m.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
     m.add_argument("--json", metavar="OUT", help="also write the summary as JSON to OUT (atomically; OUT's "
                    "directory must exist and be writable, checked before any work)")

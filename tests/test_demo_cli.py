@@ -48,7 +48,7 @@ def test_help_states_the_constraints(capsys):
     assert exc.value.code == 0
     assert "manipulating agents, N ≥ 3" in text and "N = 3 … 8 are simulated, larger N are synthesis only" in text
     assert "--scenario {fingers,fixture}" in text and "lifting and turning a square under gravity" in text
-    assert "the fixture's clamps, C ≥ 1 (C = 1 … 4 simulated, larger C synthesis only" in text
+    assert "the fixture's clamps, C ≥ 1 (C = 2 … 4 simulated, other C synthesis only" in text
     assert "simulated environments, N ≥ 1" in text and "padded up to a multiple of the XLA device count" in text
     assert "per rollout, N ≥ 1" in text and "largest divisor of N that is ≤ 8" in text
 
