@@ -8,7 +8,8 @@ time (the child's whole life, set-up included for ``scripts/demo.sh``) and the d
 run gets a fresh, empty cache folder (``SYMSUP_CACHE_DIR``), the warm run the same folder again. The baseline runs
 ``python -m symsup demo`` from a temporary ``git worktree`` of the given commit with this checkout's virtual
 environment (its tree first on ``PYTHONPATH``, this checkout's built native kernel copied in).
-``--figures DIR`` is where the warm run writes its plots.
+``--figures DIR`` is where the warm run writes its plots; ``--scenario NAME`` (and ``--clamps C``) run the demo of
+another scenario (``python benchmarks/demo.py --scenario fixture --out benchmarks/results/fixture_demo.json``).
 """
 from __future__ import annotations
 
@@ -35,7 +36,7 @@ KEYS = ("success_rate", "unsupervised_success_rate", "supervised_violations", "u
         "env_steps_per_second", "unsupervised_env_steps_per_second", "compile_seconds", "first_run_seconds",
         "synthesis_seconds", "wall_seconds", "completed_rate", "blocked", "devices", "n_envs", "steps", "agents",
         "envs_failed", "unsupervised_envs_failed", "physical_failures", "unsupervised_physical_failures",
-        "failure_window", "per_spec")
+        "failure_window", "per_spec", "scenario", "clamps", "max_deviation_mm", "programs_loaded")
 
 
 def run(argv: list[str], cwd: Path, env: dict[str, str], json_path: Path) -> dict:
@@ -61,8 +62,12 @@ def main() -> None:
     ap.add_argument("--baseline", help="a commit to measure first (git worktree)")
     ap.add_argument("--figures", default=str(ROOT / "docs" / "figures"))
     ap.add_argument("--out", default=str(HERE / "results" / "demo.json"))
+    ap.add_argument("--scenario", default="fingers", help="the demo's --scenario")
+    ap.add_argument("--clamps", type=int, help="the fixture demo's --clamps")
     args = ap.parse_args()
-    out: dict = {"machine": machine_info(MODULES), "runs": {}}
+    scenario = ["--scenario", args.scenario] + (["--clamps", str(args.clamps)] if args.clamps else [])
+    out: dict = {"command": " ".join(["python benchmarks/demo.py", *sys.argv[1:]]), "machine": machine_info(MODULES),
+                 "runs": {}}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         base_env = {k: v for k, v in os.environ.items() if k not in ("XLA_FLAGS", "SYMSUP_CACHE_DIR")}
@@ -83,10 +88,11 @@ def main() -> None:
                                capture_output=True)
         env = dict(base_env, SYMSUP_CACHE_DIR=str(tmp / "cache"))
         for name, figures in (("cold", str(tmp / "cold")), ("warm", args.figures)):
-            out["runs"][name] = run(["bash", "scripts/demo.sh", "--json", str(tmp / f"{name}.json"), "--out-dir",
-                                     figures], ROOT, env, tmp / f"{name}.json")
+            out["runs"][name] = run(["bash", "scripts/demo.sh", *scenario, "--json", str(tmp / f"{name}.json"),
+                                     "--out-dir", figures], ROOT, env, tmp / f"{name}.json")
             print(name, json.dumps(out["runs"][name]), flush=True)
-    Path(args.out).write_text(json.dumps(out, indent=2) + "\n")
+    from symsup.io.atomic import write_text_atomic
+    write_text_atomic(args.out, json.dumps(out, indent=2) + "\n")
     print(json.dumps(out))
 
 

@@ -122,7 +122,7 @@ def main() -> None:
         sym = rec["symbolic"]
         print(f"C={c}: symbolic {sym['status']} in {sym['seconds']:.2f} s, "
               f"{sym.get('controlled_states', '-')} states", flush=True)
-        if sym["status"] != "ok":
+        if sym["status"] != "ok" or sym["seconds"] > args.cap:
             break
     for c in args.rollout_clamps:
         rec = rollouts(c, args.envs, args.steps, args.epsilon, args.seed)

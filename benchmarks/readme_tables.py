@@ -17,6 +17,7 @@ script replaces the inside of each block from ``benchmarks/results/``:
   no forward reachability), one row per model that ran;
 * ``reduction``: ``reduction.json`` (symsup.reduce against TCT's supreduce and libFAUDES' SupReduce) and, where
   present, ``reduction_guards.json`` (guard BDD sizes before/after), by ``benchmarks/reduction.py``'s renderers;
+* ``fixture-demo``: ``fixture_demo.json`` (``benchmarks/demo.py --scenario fixture``), as ``demo``;
 * ``fixture``: ``fixture.json`` (``benchmarks/fixture.py``: supC's size per number of clamps, rollouts per C);
 * ``shielded-rl``: ``shielded_rl.json`` (``benchmarks/shielded_rl.py``: PPO shielded and unshielded per task, the
   last evaluation, the optimum, every training step's violations, the wrapper overhead).
@@ -142,26 +143,30 @@ def orders(data: dict) -> str:
             f"{min(fires):,}–{max(fires):,} cluster firings, {min(secs):.1f}–{max(secs):.1f} s")
 
 
-def demo(data: dict, bench: dict | None) -> str:
+def demo(data: dict, bench: dict | None, source: str = "demo.json",
+         reached: str = "orientation reached (lifted, turned, held at rest)",
+         done: str = "done (reached, released, marked)") -> str:
     """The demo's table (the warm run of ``benchmarks/demo.py``), its wall times cold and warm, the baseline's
-    figures of the same run and, if measured, the rollout benchmark (``benchmarks/rollout.py``)."""
+    figures of the same run and, if measured, the rollout benchmark (``benchmarks/rollout.py``); ``source``: the
+    results file, ``reached`` and ``done``: the scenario's words for its task rows."""
     runs = data["runs"]
     w = runs["warm"]["summary"]
     pct = lambda x: f"{100 * x:.1f}%"  # noqa: E731
-    command = "python benchmarks/demo.py" + (f" --baseline {runs['baseline']['commit']}" if "baseline" in runs else "")
-    lines = [f"From `benchmarks/results/demo.json` (`{command}`; {machine_line(data['machine'])}); the table is the "
+    command = data.get("command") or ("python benchmarks/demo.py" + (
+        f" --baseline {runs['baseline']['commit']}" if "baseline" in runs else ""))
+    lines = [f"From `benchmarks/results/{source}` (`{command}`; {machine_line(data['machine'])}); the table is the "
              f"warm run of `{runs['warm']['command'].split(' --json')[0]}` ({w['n_envs']:,} environments × "
              f"{w['steps']} steps, the same seeds and policy both ways):", "",
              "| | supervised | unsupervised |", "|---|---:|---:|",
              f"| specification violations | **{w['supervised_violations']:,}** | {w['unsupervised_violations']:,} "
              f"(in {w['unsupervised_envs_violating']:,} envs) |",
-             f"| orientation reached (lifted, turned, held at rest) | **{pct(w['success_rate'])}** | "
+             f"| {reached} | **{pct(w['success_rate'])}** | "
              f"{pct(w['unsupervised_success_rate'])} |",
              f"| envs with a physical failure | **{w['envs_failed']:,}** | {w['unsupervised_envs_failed']:,} "
              f"({w['unsupervised_envs_failed'] / w['n_envs']:.1%}) |",
              *(f"| … {kind.replace('_', ' ')} | {w['physical_failures'][kind]:,} | "
                f"{w['unsupervised_physical_failures'][kind]:,} |" for kind in w['physical_failures']),
-             f"| done (reached, released, marked) | {pct(w['completed_rate'])} | "
+             f"| {done} | {pct(w['completed_rate'])} | "
              f"{pct(w['unsupervised_completed_rate'])} |",
              f"| model mismatches (of detections) | {w['model_mismatches']:,} of {w['detections']:,} "
              f"({w['mismatch_rate']:.3%}) | {w['unsupervised_model_mismatches']:,} of "
@@ -180,7 +185,8 @@ def demo(data: dict, bench: dict | None) -> str:
                  f"{b['model_mismatches']:,} model mismatches, {b['env_steps_per_second']:,.0f} env-steps/s.")
     lines.append(text)
     window = w["failure_window"]
-    lines += ["", f"Per specification, unsupervised (supervised: 0 violations): the environments that violated it "
+    lines += ["", f"Per specification, unsupervised (supervised: {w['supervised_violations']:,} violations): the "
+              f"environments that violated it "
               f"and those of them in which a physical failure followed within {window} steps "
               f"({window * 0.005:.1f} s; a failure counts for every specification violated before it, so the rows "
               f"overlap):", "",
@@ -317,6 +323,10 @@ def blocks() -> dict[str, str]:
         bench = RESULTS / "rollout.json"
         out["demo"] = demo(json.loads((RESULTS / "demo.json").read_text()),
                            json.loads(bench.read_text()) if bench.exists() else None)
+    fixture_demo = RESULTS / "fixture_demo.json"
+    if fixture_demo.exists() and "runs" in json.loads(fixture_demo.read_text()):
+        out["fixture-demo"] = demo(json.loads(fixture_demo.read_text()), None, "fixture_demo.json",
+                                   "job held in tolerance to its end", "done (held, every agent retracted)")
     if (RESULTS / "fingers_agents.json").exists():
         out["fingers-agents"] = fingers_agents(json.loads((RESULTS / "fingers_agents.json").read_text()))
     if (RESULTS / "fixture.json").exists():

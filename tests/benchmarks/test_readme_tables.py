@@ -110,3 +110,44 @@ def test_demo_block_shows_failures_and_what_each_specification_buys():
     assert "| A | 40 | 25 |" in lines
     assert "| B | 10 | 0: none measured |" in lines
     assert "| C | 0 | – (not violated) |" in lines
+
+
+def test_demo_block_takes_the_scenarios_words_and_counts_supervised_violations():
+    warm = {"n_envs": 10, "steps": 400, "supervised_violations": 3, "unsupervised_violations": 50,
+            "unsupervised_envs_violating": 4, "success_rate": 0.9, "unsupervised_success_rate": 0.1,
+            "envs_failed": 0, "unsupervised_envs_failed": 5, "physical_failures": {"lost": 0},
+            "unsupervised_physical_failures": {"lost": 7}, "completed_rate": 0.8, "unsupervised_completed_rate": 0.1,
+            "model_mismatches": 0, "detections": 10, "mismatch_rate": 0.0, "unsupervised_model_mismatches": 0,
+            "unsupervised_detections": 20, "unsupervised_mismatch_rate": 0.0, "devices": 2,
+            "env_steps_per_second": 1.0, "unsupervised_env_steps_per_second": 1.0, "compile_seconds": 1.0,
+            "failure_window": 50, "per_spec": {}}
+    data = {"command": "python benchmarks/demo.py --scenario fixture", "machine": {"cpu": "X", "cores": 2},
+            "runs": {"warm": {"command": "bash scripts/demo.sh --scenario fixture --json x", "wall_seconds": 3.0,
+                              "summary": warm}}}
+    text = readme_tables.demo(data, None, "fixture_demo.json", "job held in tolerance to its end", "done (held)")
+    lines = text.splitlines()
+    assert "| job held in tolerance to its end | **90.0%** | 10.0% |" in lines
+    assert "| done (held) | 80.0% | 10.0% |" in lines
+    assert "`benchmarks/results/fixture_demo.json` (`python benchmarks/demo.py --scenario fixture`" in text
+    assert "(supervised: 3 violations)" in text
+
+
+def test_fixture_block_lists_sizes_to_the_cap_and_both_arms_per_clamp_count():
+    arm = lambda held, v, failed, oot, lost: {  # noqa: E731
+        "reached": held, "violations": v, "envs_failed": failed, "mismatches": 1, "detections": 2000,
+        "physical_failures": {"out_of_tolerance": oot, "lost": lost}, "max_deviation_mm": 0.25,
+        "env_steps_per_second": 30000.0}
+    data = {"command": "python benchmarks/fixture.py", "cap": 60.0, "epsilon": 0.3,
+            "machine": {"cpu": "X", "cores": 2},
+            "sizes": [{"clamps": 1, "components": 12, "events": 30,
+                       "symbolic": {"status": "ok", "seconds": 0.02, "controlled_states": 7008},
+                       "explicit": {"status": "ok", "seconds": 0.6, "controlled_states": 7008}},
+                      {"clamps": 30, "components": 41, "events": 200,
+                       "symbolic": {"status": "over the cap", "seconds": 61.0}}],
+            "rollouts": [{"clamps": 2, "envs": 4096, "steps": 400, "supervised": arm(0.995, 0, 0, 0, 0),
+                          "unsupervised": arm(0.116, 5000, 3645, 4000, 1700)}]}
+    lines = readme_tables.fixture(data).splitlines()
+    assert "| 1 | 12 | 30 | 7,008 | 0.02 | 0.60 |" in lines
+    assert "| 30 | 41 | 200 | — | > 60 | — |" in lines
+    assert ("| 2 | 99.5% (11.6%) | **0** (5,000) | **0** (3,645) | 0 / 0 (4000 / 1700) | 0.25 (0.2) | 1 / 2,000 | "
+            "30,000 |") in lines
