@@ -1,6 +1,7 @@
 """The fixture scenario: its supervisor's size for growing C, and rollouts under it and without it.
 
-    python benchmarks/fixture.py --out benchmarks/results/fixture.json
+    python benchmarks/fixture.py --part sizes --out benchmarks/results/fixture_sizes.json
+    python benchmarks/fixture.py --part rollouts --out benchmarks/results/fixture.json
 
 1. **Sizes.** For C = 1, 2, … clamps: supC of :func:`symsup.examples.fixture.fixture_problem` with the symbolic
    engine (and the explicit one while it finishes within ``--cap`` seconds, both counts compared), until the
@@ -97,6 +98,7 @@ def main() -> None:
     ap.add_argument("--epsilon", type=float, default=0.3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--devices", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--part", choices=("sizes", "rollouts", "both"), default="both")
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     if args.devices > 1:
@@ -115,7 +117,7 @@ def main() -> None:
         if args.out:
             write_text_atomic(args.out, json.dumps(out, indent=2) + "\n")
 
-    for c in range(1, args.max_clamps + 1):
+    for c in range(1, args.max_clamps + 1 if args.part != "rollouts" else 1):
         rec = size(c, args.cap, c <= args.explicit_up_to)
         out["sizes"].append(rec)
         save()
@@ -124,7 +126,7 @@ def main() -> None:
               f"{sym.get('controlled_states', '-')} states", flush=True)
         if sym["status"] != "ok" or sym["seconds"] > args.cap:
             break
-    for c in args.rollout_clamps:
+    for c in (args.rollout_clamps if args.part != "sizes" else ()):
         rec = rollouts(c, args.envs, args.steps, args.epsilon, args.seed)
         out["rollouts"].append(rec)
         save()

@@ -266,21 +266,25 @@ def fingers_agents(data: dict) -> str:
     return "\n".join(lines)
 
 
-def fixture(data: dict) -> str:
-    """The fixture's supervisor sizes for growing C and its rollouts per C (``benchmarks/fixture.py``)."""
-    lines = [f"From `benchmarks/results/fixture.json` (`{data['command']}`; {machine_line(data['machine'])}); "
-             f"cap {data['cap']:g} s per engine and size:", "",
+def fixture(data: dict, sizes: dict | None = None) -> str:
+    """The fixture's supervisor sizes for growing C (``sizes``: ``fixture_sizes.json``, else ``data``'s own) and
+    its rollouts per C (``data``: ``fixture.json``; ``benchmarks/fixture.py``)."""
+    src, name = (sizes, "fixture_sizes.json") if sizes is not None else (data, "fixture.json")
+    lines = [f"From `benchmarks/results/{name}` (`{src['command']}`; {machine_line(src['machine'])}); "
+             f"cap {src['cap']:g} s per engine and size:", "",
              "| clamps C | components | events | supC states | symbolic s | explicit s |", "|---:|---:|---:|---:|---:|---:|"]
-    for r in data["sizes"]:
+    for r in src["sizes"]:
         sym, exp = r["symbolic"], r.get("explicit")
         cell = lambda m: "—" if m is None else (f"{m['seconds']:.2f}" if m["status"] == "ok"  # noqa: E731
-                                                else f"> {data['cap']:g}")
+                                                else f"> {src['cap']:g}")
         states = f"{sym['controlled_states']:,}" if sym["status"] == "ok" else "—"
         lines.append(f"| {r['clamps']} | {r['components']} | {r['events']} | {states} | {cell(sym)} | {cell(exp)} |")
     if data["rollouts"]:
         r0 = data["rollouts"][0]
-        lines += ["", f"Rollouts, per C: {r0['envs']:,} environments × {r0['steps']} steps, ε = {data['epsilon']}, "
-                      "the same seeds both ways (supervised, unsupervised in parentheses):", "",
+        head = "" if sizes is None else (f"From `benchmarks/results/fixture.json` (`{data['command']}`; "
+                                         f"{machine_line(data['machine'])}). ")
+        lines += ["", f"{head}Rollouts, per C: {r0['envs']:,} environments × {r0['steps']} steps, ε = "
+                      f"{data['epsilon']}, the same seeds both ways (supervised, unsupervised in parentheses):", "",
                   "| C | job held | violations | envs failed | failures (out of tolerance / lost) | "
                   "largest deviation mm | mismatches / detections | supervised env-steps/s |",
                   "|---:|---:|---:|---:|---:|---:|---:|---:|"]
@@ -330,7 +334,9 @@ def blocks() -> dict[str, str]:
     if (RESULTS / "fingers_agents.json").exists():
         out["fingers-agents"] = fingers_agents(json.loads((RESULTS / "fingers_agents.json").read_text()))
     if (RESULTS / "fixture.json").exists():
-        out["fixture"] = fixture(json.loads((RESULTS / "fixture.json").read_text()))
+        data = json.loads((RESULTS / "fixture.json").read_text())
+        sizes = RESULTS / "fixture_sizes.json"
+        out["fixture"] = fixture(data, json.loads(sizes.read_text()) if sizes.exists() else None)
     if (RESULTS / "shielded_rl.json").exists():
         out["shielded-rl"] = shielded_rl(json.loads((RESULTS / "shielded_rl.json").read_text()))
     return out
