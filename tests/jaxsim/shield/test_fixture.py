@@ -19,7 +19,7 @@ pytestmark = pytest.mark.timeout(900)
 
 @pytest.fixture(scope="module")
 def env():
-    return jaxsim.make("fixture", clamps=1, cache="")
+    return jaxsim.make("fixture", clamps=2, cache="")
 
 
 def _rollout(w, n: int, steps: int, episode_length: int, seed: int):
