@@ -46,7 +46,7 @@ from jaxsim.manipulation import contacts, control, detect, failures
 from jaxsim.manipulation.env import ManipulationEnv, State as SimState
 from jaxsim.manipulation.model import Params
 from jaxsim.scenarios import base
-from jaxsim.scenarios.base import EventEnv, EventMap, apply_detections, is_fresh
+from jaxsim.scenarios.base import EventMap, PhysicsEventEnv, apply_detections, is_fresh
 
 
 def channel_partners(n: int) -> np.ndarray:
@@ -81,7 +81,7 @@ NEVER = 1 << 30
 """Steps since a violation that never happened."""
 
 
-class Env(EventEnv):
+class Env(PhysicsEventEnv):
     """N fingers lifting and turning a square under DES events (module docstring)."""
 
     def __init__(self, comps: Components, tables: DESTables, params: Params = Params(), n_frames: int = 1,
@@ -92,42 +92,18 @@ class Env(EventEnv):
         self.tables = tables
         self.events = event_map(comps, params.agents)
         self.failure_window = int(failure_window)
-        ctrl = np.asarray(comps.controllable) & (np.asarray(self.events.command) > 0)
-        self.action_events = jnp.asarray(np.flatnonzero(ctrl), jnp.int32)
-        self.idle = True
-        self.event_names = tuple(comps.events)
-        self.component_names = tuple(comps.names)
-        self._specs = tuple(int(c) for c in np.flatnonzero(~np.asarray(comps.plant)))
-        self.sizes = np.asarray(comps.sizes, np.int64)
-        self._offsets = jnp.asarray(np.concatenate([[0], np.cumsum(self.sizes)[:-1]]), jnp.int32)
+        self.index_model(comps)
         self.progress_scale = float(progress_scale)
         self.bonus = float(bonus)
         self._reoriented = self.channels.index("reoriented")
 
     @property
-    def sys(self):
-        """The MJX ``System`` (settable: Brax's domain randomisation swaps it in and out)."""
-        return self.sim.sys
-
-    @sys.setter
-    def sys(self, value) -> None:
-        self.sim.sys = value
-
-    @property
     def observation_size(self) -> int:
         return 3 + 3 + 6 * self.params.agents + int(self.sizes.sum()) + self.num_action_events
 
-    @property
-    def backend(self) -> str:
-        return self.sim.backend
-
-    @property
-    def dt(self):
-        return self.sim.dt
-
     def observe(self, tables: DESTables, ps, con: contacts.Contacts, q: jax.Array) -> jax.Array:
         obj = ps.q[:3] - jnp.array([0.0, 0.0, self.params.goal_angle])
-        hot = jnp.zeros(int(self.sizes.sum()), jnp.float32).at[self._offsets + q].set(1.0)
+        hot = self.one_hot(q)
         end = 3 + 2 * self.params.agents
         return jnp.concatenate([obj, ps.qd[:3], ps.q[3:end], ps.qd[3:end], con.f_n, con.f_t, hot,
                                 self.plant_mask(tables, q).astype(jnp.float32)]).astype(jnp.float32)

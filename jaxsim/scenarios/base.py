@@ -219,3 +219,46 @@ class Outcome:
                     spec_violations={k[len(spec):]: count(k) for k in t.sums if k.startswith(spec)},
                     failures={k: count(k) for k in cls.KINDS},
                     failed_after={k[len(after):]: count(k) for k in t.sums if k.startswith(after)}), t
+
+
+class PhysicsEventEnv(EventEnv):
+    """An :class:`EventEnv` over a physics simulation ``sim`` (a Brax ``PipelineEnv``, whose ``sys``, ``backend``
+    and ``dt`` it exposes: Brax's domain randomisation swaps ``sys`` in and out) and the DES ``components``
+    matched to it by ``events`` (:class:`EventMap`): :meth:`index_model` sets the action events (the
+    controllable events with a physics command), the names, the specifications and the one-hot layout of q."""
+
+    sim: Any
+    events: EventMap
+
+    def index_model(self, comps) -> None:
+        import numpy as np
+
+        ctrl = np.asarray(comps.controllable) & (np.asarray(self.events.command) > 0)
+        self.action_events = jnp.asarray(np.flatnonzero(ctrl), jnp.int32)
+        self.idle = True
+        self.event_names = tuple(comps.events)
+        self.component_names = tuple(comps.names)
+        self._specs = tuple(int(c) for c in np.flatnonzero(~np.asarray(comps.plant)))
+        self.sizes = np.asarray(comps.sizes, np.int64)
+        self._offsets = jnp.asarray(np.concatenate([[0], np.cumsum(self.sizes)[:-1]]), jnp.int32)
+
+    def one_hot(self, q: jax.Array) -> jax.Array:
+        """float32[Σ sizes]: q_c one-hot per DES component, concatenated."""
+        return jnp.zeros(int(self.sizes.sum()), jnp.float32).at[self._offsets + q].set(1.0)
+
+    @property
+    def sys(self):
+        """The MJX ``System`` (settable: Brax's domain randomisation swaps it in and out)."""
+        return self.sim.sys
+
+    @sys.setter
+    def sys(self, value) -> None:
+        self.sim.sys = value
+
+    @property
+    def backend(self) -> str:
+        return self.sim.backend
+
+    @property
+    def dt(self):
+        return self.sim.dt
