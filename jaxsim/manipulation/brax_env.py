@@ -73,12 +73,6 @@ def event_map(comps: Components, n: int) -> EventMap:
 METRICS = ("violations", "mismatches", "reoriented", "fired", "commanded", "detections", "resynchronised",
            "reached", "completed", "penetration") + failures.KINDS + ("failed",)
 """Per-step metrics (module docstring)."""
-SPEC_METRIC = "violations:"
-"""Prefix of the per-specification violation metrics (``violations:RELOC_4``): Brax's wrappers take scalars."""
-AFTER_METRIC = "failed_after:"
-"""Prefix of the per-specification failure-attribution metrics (``failed_after:ROTATE_FC``)."""
-NEVER = 1 << 30
-"""Steps since a violation that never happened."""
 
 
 class Env(PhysicsEventEnv):
@@ -112,7 +106,7 @@ class Env(PhysicsEventEnv):
         s = self.sim.initial(ps)
         return {"ctrl": s.ctrl, "levels": s.levels, "contact": s.contact, "failing": s.failing, "aloft": s.aloft,
                 "pending": jnp.zeros(len(self.channels), bool), "des": des.init(tables), "detected": s.detected,
-                "since": jnp.full(len(self._specs), NEVER, jnp.int32)}
+                "since": self.never_since()}
 
     def reset(self, rng: jax.Array) -> State:
         s = self.sim.reset(rng)
@@ -120,10 +114,7 @@ class Env(PhysicsEventEnv):
         z = jnp.zeros(())
         return State(pipeline_state=s.pipeline_state,
                      obs=self.observe(self.tables, s.pipeline_state, info["contact"], info["des"].q), reward=z,
-                     done=z, metrics={**{k: z for k in METRICS},
-                                      **{f"{SPEC_METRIC}{self.component_names[c]}": z for c in self._specs},
-                                      **{f"{AFTER_METRIC}{self.component_names[c]}": z for c in self._specs}},
-                     info=info)
+                     done=z, metrics={**{k: z for k in METRICS}, **self.spec_metric_zeros()}, info=info)
 
     def begin(self, state: State, tables: DESTables) -> State:
         fresh = is_fresh(state.pipeline_state.time)
@@ -137,9 +128,7 @@ class Env(PhysicsEventEnv):
         state = self.begin(state, t)
         info = state.info
         d0 = info["des"]
-        d1 = des.apply(t, d0, event)
-        accepted = (event >= 0) & (d1.mismatches == d0.mismatches)
-        cmd = self.events.command[jnp.maximum(event, 0)] * accepted
+        d1, accepted, cmd = self.fire(t, d0, event)
         sim = SimState(pipeline_state=state.pipeline_state, ctrl=info["ctrl"], levels=info["levels"],
                        failing=info["failing"], aloft=info["aloft"], detected=info["detected"],
                        failed=jnp.zeros(len(failures.KINDS), bool), contact=info["contact"])
@@ -161,12 +150,8 @@ class Env(PhysicsEventEnv):
         metrics.update({k: failed_now[j] for j, k in enumerate(failures.KINDS)})
         failed = jnp.sum(failed_now)
         metrics["failed"] = failed
-        per_spec = des.violated(t, d0, event) + detected_hits
-        specs = jnp.asarray(self._specs, jnp.int32)
-        since = jnp.where(per_spec[specs] > 0, 0, jnp.minimum(info["since"] + 1, NEVER))
-        after = failed * (since <= self.failure_window)
-        metrics.update({f"{SPEC_METRIC}{self.component_names[c]}": per_spec[c] for c in self._specs})
-        metrics.update({f"{AFTER_METRIC}{self.component_names[c]}": after[j] for j, c in enumerate(self._specs)})
+        spec_metrics, since = self.spec_metrics(des.violated(t, d0, event) + detected_hits, info["since"], failed)
+        metrics.update(spec_metrics)
         metrics = {k: jnp.asarray(v, jnp.float32) for k, v in metrics.items()}
         info = dict(info, ctrl=s.ctrl, levels=s.levels, contact=s.contact, failing=s.failing, aloft=s.aloft,
                     pending=pending, des=d, detected=s.detected, since=since)

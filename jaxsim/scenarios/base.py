@@ -173,6 +173,14 @@ def compile_tables(sup) -> tuple[Any, DESTables, dict[str, Any]]:
     return comps, tables, sup.summary()
 
 
+SPEC_METRIC = "violations:"
+"""Metric ``violations:NAME``: this step's violations of specification NAME."""
+AFTER_METRIC = "failed_after:"
+"""Metric ``failed_after:NAME``: this step's failures within ``failure_window`` steps of a violation of NAME."""
+NEVER = 1 << 30
+"""Steps since a violation that never happened."""
+
+
 @dataclasses.dataclass(frozen=True)
 class Outcome:
     """Per environment of a rollout (numpy, from :class:`jaxsim.rollout.Totals`), what every scenario reports: task
@@ -197,8 +205,8 @@ class Outcome:
     failed_after: dict[str, Any]
 
     KINDS: ClassVar[tuple[str, ...]] = ()
-    SPEC_METRIC: ClassVar[str] = "violations:"
-    AFTER_METRIC: ClassVar[str] = "failed_after:"
+    SPEC_METRIC: ClassVar[str] = SPEC_METRIC
+    AFTER_METRIC: ClassVar[str] = AFTER_METRIC
 
     @property
     def failed(self):
@@ -229,6 +237,7 @@ class PhysicsEventEnv(EventEnv):
 
     sim: Any
     events: EventMap
+    failure_window: int
 
     def index_model(self, comps) -> None:
         import numpy as np
@@ -245,6 +254,40 @@ class PhysicsEventEnv(EventEnv):
     def one_hot(self, q: jax.Array) -> jax.Array:
         """float32[Σ sizes]: q_c one-hot per DES component, concatenated."""
         return jnp.zeros(int(self.sizes.sum()), jnp.float32).at[self._offsets + q].set(1.0)
+
+    def fire(self, tables: DESTables, d: runtime.DESState, event: jax.Array
+             ) -> tuple[runtime.DESState, jax.Array, jax.Array]:
+        """Fire controllable ``event`` (−1: none) in the DES: (the new DES state, whether the plant accepted it, the
+        physics command to run: the event's where accepted, else 0)."""
+        d1 = runtime.apply(tables, d, event)
+        accepted = (event >= 0) & (d1.mismatches == d.mismatches)
+        return d1, accepted, self.events.command[jnp.maximum(event, 0)] * accepted
+
+    def spec_names(self) -> tuple[str, ...]:
+        """The specifications' component names, in the order of the ``since`` counters."""
+        return tuple(self.component_names[c] for c in self._specs)
+
+    def spec_metric_zeros(self) -> dict[str, jax.Array]:
+        """The per-specification metrics (``violations:NAME``, ``failed_after:NAME``), zero."""
+        z = jnp.zeros(())
+        return {prefix + n: z for prefix in (SPEC_METRIC, AFTER_METRIC) for n in self.spec_names()}
+
+    def never_since(self) -> jax.Array:
+        """int32[#specs]: the ``since`` counters of a fresh episode (no violation yet: :data:`NEVER`)."""
+        return jnp.full(len(self._specs), NEVER, jnp.int32)
+
+    def spec_metrics(self, per_spec: jax.Array, since: jax.Array, failed: jax.Array
+                     ) -> tuple[dict[str, jax.Array], jax.Array]:
+        """This step's per-specification metrics and the new ``since`` counters: ``per_spec`` (int32[C], the
+        violations of each component this step), ``since`` (steps since each specification's last violation),
+        ``failed`` (this step's failures). A failure counts after NAME when NAME was violated within
+        ``failure_window`` steps (this one included)."""
+        since = jnp.where(per_spec[jnp.asarray(self._specs, jnp.int32)] > 0, 0, jnp.minimum(since + 1, NEVER))
+        after = failed * (since <= self.failure_window)
+        names = self.spec_names()
+        metrics = {SPEC_METRIC + n: per_spec[c] for n, c in zip(names, self._specs)}
+        metrics.update({AFTER_METRIC + n: after[j] for j, n in enumerate(names)})
+        return metrics, since
 
     @property
     def sys(self):
