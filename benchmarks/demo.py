@@ -8,8 +8,8 @@ time (the child's whole life, set-up included for ``scripts/demo.sh``) and the d
 run gets a fresh, empty cache folder (``SYMSUP_CACHE_DIR``), the warm run the same folder again. The baseline runs
 ``python -m symsup demo`` from a temporary ``git worktree`` of the given commit with this checkout's virtual
 environment (its tree first on ``PYTHONPATH``, this checkout's built native kernel copied in).
-``--figures DIR`` is where the warm run writes its plots; ``--scenario NAME`` (and ``--clamps C``) run the demo of
-another scenario (``python benchmarks/demo.py --scenario fixture --out benchmarks/results/fixture_demo.json``).
+``--figures DIR`` is where the warm run writes its plots; ``--scenario NAME`` (and ``--size N``, the scenario's size
+option) run the demo of another scenario (``python benchmarks/demo.py --scenario fixture --out benchmarks/results/fixture_demo.json``).
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ KEYS = ("success_rate", "unsupervised_success_rate", "supervised_violations", "u
         "env_steps_per_second", "unsupervised_env_steps_per_second", "compile_seconds", "first_run_seconds",
         "synthesis_seconds", "wall_seconds", "completed_rate", "blocked", "devices", "n_envs", "steps", "agents",
         "envs_failed", "unsupervised_envs_failed", "physical_failures", "unsupervised_physical_failures",
-        "failure_window", "per_spec", "scenario", "clamps", "max_deviation_mm", "programs_loaded")
+        "failure_window", "per_spec", "scenario", "clamps", "fences", "robots", "max_deviation_mm", "programs_loaded")
 
 
 def run(argv: list[str], cwd: Path, env: dict[str, str], json_path: Path) -> dict:
@@ -63,9 +63,13 @@ def main() -> None:
     ap.add_argument("--figures", default=str(ROOT / "docs" / "figures"))
     ap.add_argument("--out", default=str(HERE / "results" / "demo.json"))
     ap.add_argument("--scenario", default="fingers", help="the demo's --scenario")
-    ap.add_argument("--clamps", type=int, help="the fixture demo's --clamps")
+    ap.add_argument("--size", type=int, help="the scenario's size option (its --agents, --clamps, …)")
+    ap.add_argument("--clamps", type=int, help="the fixture demo's --clamps (as --size)")
     args = ap.parse_args()
-    scenario = ["--scenario", args.scenario] + (["--clamps", str(args.clamps)] if args.clamps else [])
+    from symsup.demo import SCENARIOS
+
+    size = args.size if args.size is not None else args.clamps
+    scenario = ["--scenario", args.scenario] + ([f"--{SCENARIOS[args.scenario].size}", str(size)] if size else [])
     out: dict = {"command": " ".join(["python benchmarks/demo.py", *sys.argv[1:]]), "machine": machine_info(MODULES),
                  "runs": {}}
     with tempfile.TemporaryDirectory() as tmp:

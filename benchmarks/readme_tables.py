@@ -1,8 +1,8 @@
-"""Regenerate the README's result tables from the results files (never hand-copied).
+"""Regenerate the README's and the docs' result tables from the results files (never hand-copied).
 
     .venv/bin/python benchmarks/readme_tables.py [--check]
 
-The README marks each generated block with ``<!-- generated: NAME -->`` … ``<!-- /generated -->``; this
+The README and the pages of ``docs/`` mark each generated block with ``<!-- generated: NAME -->`` … ``<!-- /generated -->``; this
 script replaces the inside of each block from ``benchmarks/results/``:
 
 * ``scoreboard``: per scalable family, from ``synthesis.json``: the largest size libFAUDES finished within the
@@ -19,10 +19,12 @@ script replaces the inside of each block from ``benchmarks/results/``:
   present, ``reduction_guards.json`` (guard BDD sizes before/after), by ``benchmarks/reduction.py``'s renderers;
 * ``fixture-demo``: ``fixture_demo.json`` (``benchmarks/demo.py --scenario fixture``), as ``demo``;
 * ``fixture``: ``fixture.json`` (``benchmarks/fixture.py``: supC's size per number of clamps, rollouts per C);
+* ``part_feeder``, ``transport`` (and ``NAME-demo``): ``NAME.json`` and ``NAME_sizes.json`` (``benchmarks/NAME.py``)
+  as ``fixture`` (:data:`SCENARIO_BLOCKS`), ``NAME_demo.json`` as ``demo``;
 * ``shielded-rl``: ``shielded_rl.json`` (``benchmarks/shielded_rl.py``: PPO shielded and unshielded per task, the
   last evaluation, the optimum, every training step's violations, the wrapper overhead).
 
-``--check`` exits 1 if the README is not up to date (nothing is written).
+``--check`` exits 1 if a document is not up to date (nothing is written; the stale ones named on stderr).
 """
 from __future__ import annotations
 
@@ -266,37 +268,55 @@ def fingers_agents(data: dict) -> str:
     return "\n".join(lines)
 
 
-def fixture(data: dict, sizes: dict | None = None) -> str:
-    """The fixture's supervisor sizes for growing C (``sizes``: ``fixture_sizes.json``, else ``data``'s own) and
-    its rollouts per C (``data``: ``fixture.json``; ``benchmarks/fixture.py``)."""
-    src, name = (sizes, "fixture_sizes.json") if sizes is not None else (data, "fixture.json")
-    lines = [f"From `benchmarks/results/{name}` (`{src['command']}`; {machine_line(src['machine'])}); "
+def scenario(data: dict, sizes: dict | None, name: str, size_key: str, size_label: str, task: str,
+             extra: tuple[str, str, str] | None = None) -> str:
+    """A scenario's supervisor sizes for growing size (``sizes``: ``NAME_sizes.json``, else ``data``'s own) and its
+    rollouts per size (``data``: ``NAME.json``, ``benchmarks/NAME.py``); ``task``: the task column's heading;
+    ``extra``: one more rollout column (heading, the arm's key, its format)."""
+    src, file = (sizes, f"{name}_sizes.json") if sizes is not None else (data, f"{name}.json")
+    lines = [f"From `benchmarks/results/{file}` (`{src['command']}`; {machine_line(src['machine'])}); "
              f"cap {src['cap']:g} s per engine and size:", "",
-             "| clamps C | components | events | supC states | symbolic s | explicit s |", "|---:|---:|---:|---:|---:|---:|"]
+             f"| {size_label} | components | events | supC states | symbolic s | explicit s |",
+             "|---:|---:|---:|---:|---:|---:|"]
     for r in src["sizes"]:
         sym, exp = r["symbolic"], r.get("explicit")
         cell = lambda m: "—" if m is None else (f"{m['seconds']:.2f}" if m["status"] == "ok"  # noqa: E731
                                                 else f"> {src['cap']:g}")
         states = f"{sym['controlled_states']:,}" if sym["status"] == "ok" else "—"
-        lines.append(f"| {r['clamps']} | {r['components']} | {r['events']} | {states} | {cell(sym)} | {cell(exp)} |")
+        lines.append(f"| {r[size_key]} | {r['components']} | {r['events']} | {states} | {cell(sym)} | "
+                     f"{cell(exp)} |")
     if data["rollouts"]:
         r0 = data["rollouts"][0]
-        head = "" if sizes is None else (f"From `benchmarks/results/fixture.json` (`{data['command']}`; "
+        kinds = tuple(r0["supervised"]["physical_failures"])
+        head = "" if sizes is None else (f"From `benchmarks/results/{name}.json` (`{data['command']}`; "
                                          f"{machine_line(data['machine'])}). ")
-        lines += ["", f"{head}Rollouts, per C: {r0['envs']:,} environments × {r0['steps']} steps, ε = "
-                      f"{data['epsilon']}, the same seeds both ways (supervised, unsupervised in parentheses):", "",
-                  "| C | job held | violations | envs failed | failures (out of tolerance / lost) | "
-                  "largest deviation mm | mismatches / detections | supervised env-steps/s |",
-                  "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        lines += ["", f"{head}Rollouts, per {size_label.split()[-1]}: {r0['envs']:,} environments × "
+                      f"{r0['steps']} steps, ε = {data['epsilon']}, the same seeds both ways (supervised, "
+                      "unsupervised in parentheses):", "",
+                  f"| {size_label.split()[-1]} | {task} | violations | envs failed | failures "
+                  f"({' / '.join(k.replace('_', ' ') for k in kinds)}) | "
+                  + (f"{extra[0]} | " if extra else "") + "mismatches / detections | supervised env-steps/s |",
+                  "|---:|---:|---:|---:|---:|---:|---:|" + ("---:|" if extra else "")]
         for r in data["rollouts"]:
             s, u = r["supervised"], r["unsupervised"]
-            fail = lambda m: f"{m['physical_failures']['out_of_tolerance']} / {m['physical_failures']['lost']}"  # noqa
-            lines.append(f"| {r['clamps']} | {100 * s['reached']:.1f}% ({100 * u['reached']:.1f}%) | "
+            fail = lambda m: " / ".join(str(m["physical_failures"][k]) for k in kinds)  # noqa: E731
+            more = f"{s[extra[1]]:{extra[2]}} ({u[extra[1]]:{extra[2]}}) | " if extra else ""
+            lines.append(f"| {r[size_key]} | {100 * s['reached']:.1f}% ({100 * u['reached']:.1f}%) | "
                          f"**{s['violations']}** ({u['violations']:,}) | **{s['envs_failed']}** "
-                         f"({u['envs_failed']:,}) | {fail(s)} ({fail(u)}) | {s['max_deviation_mm']:.2f} "
-                         f"({u['max_deviation_mm']:.1f}) | {s['mismatches']} / {s['detections']:,} | "
-                         f"{s['env_steps_per_second']:,.0f} |")
+                         f"({u['envs_failed']:,}) | {fail(s)} ({fail(u)}) | {more}{s['mismatches']} / "
+                         f"{s['detections']:,} | {s['env_steps_per_second']:,.0f} |")
     return "\n".join(lines)
+
+
+def fixture(data: dict, sizes: dict | None = None) -> str:
+    """The fixture's :func:`scenario` block (per number of clamps C, with the largest deviation from the datum)."""
+    return scenario(data, sizes, "fixture", "clamps", "clamps C", "job held", ("largest deviation mm",
+                                                                               "max_deviation_mm", ".2f"))
+
+
+SCENARIO_BLOCKS = {"part_feeder": ("fences", "fences N", "parts oriented"),
+                   "transport": ("robots", "robots N", "object at the goal")}
+"""The other scenarios' :func:`scenario` blocks: name → (size key, size heading, task heading)."""
 
 
 def blocks() -> dict[str, str]:
@@ -337,6 +357,15 @@ def blocks() -> dict[str, str]:
         data = json.loads((RESULTS / "fixture.json").read_text())
         sizes = RESULTS / "fixture_sizes.json"
         out["fixture"] = fixture(data, json.loads(sizes.read_text()) if sizes.exists() else None)
+    for name, (key, label, task) in SCENARIO_BLOCKS.items():
+        if (RESULTS / f"{name}.json").exists():
+            sizes = RESULTS / f"{name}_sizes.json"
+            out[name] = scenario(json.loads((RESULTS / f"{name}.json").read_text()),
+                                 json.loads(sizes.read_text()) if sizes.exists() else None, name, key, label, task)
+        demo_file = RESULTS / f"{name}_demo.json"
+        if demo_file.exists() and "runs" in json.loads(demo_file.read_text()):
+            out[f"{name}-demo"] = demo(json.loads(demo_file.read_text()), None, demo_file.name, task,
+                                       "done (task reached, DES marked)")
     if (RESULTS / "shielded_rl.json").exists():
         out["shielded-rl"] = shielded_rl(json.loads((RESULTS / "shielded_rl.json").read_text()))
     return out
@@ -358,16 +387,26 @@ def render(text: str, generated: dict[str, str]) -> str:
     return re.sub(r"<!-- generated: ([\w-]+) -->\n.*?<!-- /generated -->", replace, text, flags=re.S)
 
 
+def documents() -> list[pathlib.Path]:
+    """The files with generated blocks: the README and the pages of ``docs/``."""
+    return [README, *sorted((ROOT / "docs").glob("*.md"))]
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true")
     args = ap.parse_args()
-    old = README.read_text()
-    new = render(old, blocks())
-    if args.check:
-        return 0 if new == old else 1
-    README.write_text(new)
-    return 0
+    generated, stale = blocks(), []
+    for path in documents():
+        old = path.read_text()
+        new = render(old, generated)
+        if new != old:
+            stale.append(path)
+            if not args.check:
+                path.write_text(new)
+    if args.check and stale:
+        print("out of date: " + ", ".join(str(p.relative_to(ROOT)) for p in stale), file=sys.stderr)
+    return 1 if args.check and stale else 0
 
 
 if __name__ == "__main__":

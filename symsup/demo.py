@@ -1,18 +1,17 @@
-"""``symsup demo``: the seed's N-agent manipulation example end to end, as the ``fingers`` scenario simulates it
-(``--scenario fixture``: the fixture's model for ``--clamps`` clamps, :func:`symsup.examples.fixture.fixture_problem`,
-simulated by :func:`jaxsim.fixture.demo.run_demo`, the same steps and summary keys).
+"""``symsup demo``: a simulated scenario end to end under its synthesized supervisor: by default the seed's N-agent
+manipulation example as the ``fingers`` scenario simulates it; ``--scenario`` picks another of :data:`SCENARIOS`
+(each with its size option, e.g. ``--clamps`` for the fixture).
 
-1. build the scenario's DES model, :func:`symsup.examples.bundled.load_manipulation` with ``lift_hold=True``
-   (the seed's plant and specifications (i)–(iv): the bundled ``.gen`` files for four agents, built for other
-   N; and (v) LIFT_HOLD, which the simulated lift needs), and synthesize supC with the chosen engine;
+1. build the scenario's DES model for its size (the fingers': :func:`symsup.examples.bundled.load_manipulation`
+   with ``lift_hold=True``, the seed's plant and specifications (i)–(iv) and (v) LIFT_HOLD, which the simulated
+   lift needs) and synthesize supC with the chosen engine;
 2. print the supervisor's summary (states, transitions, what Ψ disables);
-3. unless ``--no-sim``, and for 3 … 8 agents (the fingers scene's range; more: synthesis only, said on stderr),
-   hand the supervisor to the JAX simulator through its documented entry point
-   :func:`jaxsim.manipulation.demo.run_demo` (present with the ``sim`` extra; symsup itself never imports
-   jaxsim otherwise): unsupervised and supervised rollouts of the scenario (``--scenario``: ``fingers``, the one
-   this demo drives), sharded over one XLA device per CPU core (:func:`host_devices`), their physical failures
-   and the specifications they follow, plots, an animated GIF and a JSON summary (``wall_seconds``: this whole
-   command).
+3. unless ``--no-sim``, and for the sizes the scene simulates (others: synthesis only, said on stderr), hand the
+   supervisor to the JAX simulator through the scenario's documented entry point (``run_demo``, present with the
+   ``sim`` extra; symsup itself never imports jaxsim otherwise): unsupervised and supervised rollouts with the same
+   policy and seeds, sharded over one XLA device per CPU core (:func:`host_devices`), their physical failures and
+   the specifications they follow, plots, an animated GIF and a JSON summary with the same keys for every scenario
+   (``wall_seconds``: this whole command).
 
 Streams: the results (the supervisor's tables, the rollouts' tables and throughput) go to stdout; progress, notes
 (a padded batch, a skipped simulation) and the paths written (plots, GIF, JSON) go to stderr. Options are checked
@@ -22,12 +21,13 @@ before any work: numbers in the parser (exit status 2, argparse's message), the 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
 import time
 from collections import Counter
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import symsup
 from symsup.errors import SymsupError
@@ -64,15 +64,14 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     sup = synthesize(problem, args.method, console)
     seconds = time.perf_counter() - t0
-    summary: dict[str, Any] = {"scenario": args.scenario,
-                               "agents": args.agents if args.scenario == "fingers" else 3 + args.clamps,
+    sc = SCENARIOS[args.scenario]
+    summary: dict[str, Any] = {"scenario": args.scenario, "agents": sc.agents(sc.count(args)),
                                "specifications": [a.name for a in problem.specs],
                                "plant_components": len(problem.plants),
                                "spec_components": len(problem.specs), "events": len(problem.events),
                                "controllable_events": sum(e.controllable for e in problem.events),
                                **sup.summary(), "synthesis_seconds": round(seconds, 3)}
-    table = Table(title=f"supC for the {args.agents}-agent manipulation example (with LIFT_HOLD)"
-                  if args.scenario == "fingers" else f"supC for the fixture with {args.clamps} clamps")
+    table = Table(title=sc.title.format(n=sc.count(args)))
     table.add_column("quantity")
     table.add_column("value", justify="right")
     for k in ("events", "controllable_events", "plant_components", "spec_components", "method",
@@ -104,45 +103,98 @@ def host_devices() -> None:
         os.environ["XLA_FLAGS"] = f"{flags} --xla_force_host_platform_device_count={os.cpu_count() or 1}".strip()
 
 
+@dataclasses.dataclass(frozen=True)
+class DemoScenario:
+    """A scenario ``symsup demo`` drives: its size option ``--<size>`` (metavar ``metavar``, ≥ ``least``;
+    ``low`` … ``high`` simulated, other sizes synthesis only), the DES model of a size (``problem``,
+    ``"module:function"``), the simulation's entry point (``demo``, ``"module:function"`` taking ``<size>=n``), the
+    summary's agent count of a size, the supC table's title (``{n}``: the size), the size option's help
+    (``what``, then ``note``) and the scenario's one-line description (``--scenario``'s help)."""
+
+    name: str
+    size: str
+    metavar: str
+    unit: str
+    least: int
+    low: int
+    high: int
+    default: int
+    problem: str
+    demo: str
+    agents: Callable[[int], int]
+    title: str
+    what: str
+    note: str
+    describe: str
+
+    def count(self, args: argparse.Namespace) -> int:
+        return getattr(args, self.size)
+
+    def help(self) -> str:
+        m = self.metavar
+        return (f"{self.what}, {m} ≥ {self.least} ({m} = {self.low} … {self.high} simulated, other {m} synthesis "
+                f"only, said on stderr{'; ' + self.note if self.note else ''})")
+
+
+def _call(path: str, *args: Any) -> Any:
+    """``module:function`` called with ``args``."""
+    import importlib
+
+    module, name = path.split(":")
+    return getattr(importlib.import_module(module), name)(*args)
+
+
+def _fingers_problem(n: int) -> Problem:
+    return load_manipulation(n, lift_hold=True)
+
+
+SCENARIOS: dict[str, DemoScenario] = {s.name: s for s in (
+    DemoScenario("fingers", "agents", "N", "fingers", 3, 3, 8, 4, "symsup.demo:_fingers_problem",
+                 "jaxsim.manipulation.demo:run_demo", lambda n: n,
+                 "supC for the {n}-agent manipulation example (with LIFT_HOLD)",
+                 "manipulating agents", "force closure needs 3 contacts; 4: the bundled .gen files, others built; "
+                 "the model has the scenario's LIFT_HOLD; two fingers per face of the square at most",
+                 "fingers, N fingers lifting and turning a square under gravity"),
+    DemoScenario("fixture", "clamps", "C", "clamps", 1, 2, 4, 2, "symsup.examples.fixture:fixture_problem",
+                 "jaxsim.fixture.demo:run_demo", lambda n: 3 + n, "supC for the fixture with {n} clamps",
+                 "the fixture's clamps", "one for each locating face at least, two at most",
+                 "fixture, three locators and --clamps clamps holding a part through a machining load sequence"),
+)}
+"""The scenarios ``--scenario`` takes (those of :func:`jaxsim.scenarios.names` that this demo drives, listed here
+so that parsing the options imports no jaxsim)."""
+
+
 def scenario_problem(args: argparse.Namespace) -> Problem:
-    """The DES model of ``--scenario``: the fingers' (``--agents``, with LIFT_HOLD) or the fixture's
-    (``--clamps``)."""
-    if args.scenario == "fixture":
-        from symsup.examples.fixture import fixture_problem
-        return fixture_problem(args.clamps)
-    return load_manipulation(args.agents, lift_hold=True)
+    """The DES model of ``--scenario`` for its size option (the fingers': with LIFT_HOLD)."""
+    sc = SCENARIOS[args.scenario]
+    return _call(sc.problem, sc.count(args))
 
 
 def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
-    fixture = args.scenario == "fixture"
-    count, least, most, unit = ((args.clamps, MIN_FIXTURE_CLAMPS, MAX_FIXTURE_CLAMPS, "clamps") if fixture
-                                else (args.agents, MIN_AGENTS, MAX_SIMULATED_AGENTS, "fingers"))
-    if not least <= count <= most:
-        bound = f"at most {most}" if count > most else f"at least {least}"
-        console.print(f"note: simulation skipped: the {args.scenario} scene has {bound} {unit}, not {count} "
+    sc = SCENARIOS[args.scenario]
+    count = sc.count(args)
+    if not sc.low <= count <= sc.high:
+        bound = f"at most {sc.high}" if count > sc.high else f"at least {sc.low}"
+        console.print(f"note: simulation skipped: the {sc.name} scene has {bound} {sc.unit}, not {count} "
                       "(synthesis only)", highlight=False, markup=False, soft_wrap=True)
-        return {"simulation": f"{bound} {unit}"}
+        return {"simulation": f"{bound} {sc.unit}"}
     host_devices()
+    module, name = sc.demo.split(":")
     try:
-        if fixture:
-            from jaxsim.fixture.demo import run_demo
-        else:
-            from jaxsim.manipulation.demo import run_demo
+        import importlib
+
+        run_demo = getattr(importlib.import_module(module), name)
     except ImportError as exc:
         console.print(f"[yellow]simulation skipped: {exc} (install the 'sim' extra)[/yellow]")
         return {"simulation": "unavailable"}
-    size = {"clamps": args.clamps} if fixture else {"agents": args.agents}
-    return run_demo(**size, supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed,
+    return run_demo(**{sc.size: count}, supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed,
                     plot_dir=args.out_dir)
 
 
 def simulates(args: argparse.Namespace) -> bool:
     """Whether this invocation runs the rollouts (and so writes to ``--out-dir``)."""
-    if args.no_sim:
-        return False
-    if args.scenario == "fixture":
-        return MIN_FIXTURE_CLAMPS <= args.clamps <= MAX_FIXTURE_CLAMPS
-    return args.agents <= MAX_SIMULATED_AGENTS
+    sc = SCENARIOS[args.scenario]
+    return not args.no_sim and sc.low <= sc.count(args) <= sc.high
 
 
 def check_outputs(args: argparse.Namespace) -> None:
@@ -167,31 +219,15 @@ def _int_at_least(low: int, what: str, high: int | None = None) -> Any:
     return parse
 
 
-MIN_FIXTURE_CLAMPS, MAX_FIXTURE_CLAMPS = 2, 4
-"""The fixture scene has 2 … 4 clamps: one for each locating face at least, two at most (any C synthesizes)."""
-MAX_SIMULATED_AGENTS = 8
-"""The fingers scene has 3 … 8 fingers (two per face of the square): larger ``--agents`` are synthesis only."""
-SCENARIOS = ("fingers", "fixture")
-"""The scenarios ``--scenario`` takes: those of :func:`jaxsim.scenarios.names` that this demo drives (listed
-here so that parsing the options imports no jaxsim)."""
-MIN_AGENTS = 3
-"""Force closure needs three contacts (:func:`symsup.examples.manipulation.manipulation_problem`)."""
-
-
 def add_arguments(m: argparse.ArgumentParser) -> None:
     """The ``symsup demo`` options (numbers checked here: a bad value exits with status 2)."""
-    m.add_argument("--agents", type=_int_at_least(MIN_AGENTS, f"needs at least {MIN_AGENTS} agents (force closure "
-                                                  "needs 3 contacts)"), default=4, metavar="N",
-                   help=f"manipulating agents, N ≥ {MIN_AGENTS} (4: the bundled .gen files, others built; "
-                        f"the model has the scenario's LIFT_HOLD); N = {MIN_AGENTS} … {MAX_SIMULATED_AGENTS} are "
-                        f"simulated, larger N are synthesis only (said on stderr)")
-    m.add_argument("--scenario", choices=SCENARIOS, default=SCENARIOS[0],
-                   help="the simulated scenario (jaxsim.make's name): fingers, N fingers lifting and turning a "
-                        "square under gravity; fixture, three locators and --clamps clamps holding a part through "
-                        "a machining load sequence")
-    m.add_argument("--clamps", type=_int_at_least(1, "the fixture needs at least 1 clamp"), default=2, metavar="C",
-                   help=f"the fixture's clamps, C ≥ 1 (C = {MIN_FIXTURE_CLAMPS} … {MAX_FIXTURE_CLAMPS} simulated, "
-                        "other C synthesis only; --agents is the fingers')")
+    m.add_argument("--scenario", choices=tuple(SCENARIOS), default="fingers",
+                   help="the simulated scenario (jaxsim.make's name): "
+                        + "; ".join(sc.describe for sc in SCENARIOS.values()))
+    for sc in SCENARIOS.values():
+        m.add_argument(f"--{sc.size}", type=_int_at_least(sc.least, f"the {sc.name} scenario needs at least "
+                                                           f"{sc.least} {sc.unit}"),
+                       default=sc.default, metavar=sc.metavar, help=f"--scenario {sc.name}: {sc.help()}")
     m.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
     m.add_argument("--json", metavar="OUT", help="also write the summary as JSON to OUT (atomically; OUT's "
                    "directory must exist and be writable, checked before any work)")
@@ -200,8 +236,8 @@ def add_arguments(m: argparse.ArgumentParser) -> None:
                    help="simulated environments, N ≥ 1 (the batch is padded up to a multiple of the XLA device "
                         "count, one per core, said on stderr; only the N requested count in the results)")
     m.add_argument("--steps", type=_int_at_least(1, "needs at least 1 step"), default=400, metavar="N",
-                   help="physics steps (5 ms each) per rollout, N ≥ 1 (run in up to 8 equal segments: the largest "
-                        "divisor of N that is ≤ 8)")
+                   help="env-steps (one physics step of the scene each) per rollout, N ≥ 1 (run in up to 8 equal "
+                        "segments: the largest divisor of N that is ≤ 8)")
     m.add_argument("--seed", type=_int_at_least(-2 ** 63, "a seed fits in a signed 64-bit integer", 2 ** 63),
                    default=0, help="random seed of the rollouts")
     m.add_argument("--out-dir", default="demo_out", metavar="DIR",

@@ -46,7 +46,7 @@ def test_help_states_the_constraints(capsys):
         main(["demo", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert exc.value.code == 0
-    assert "manipulating agents, N ≥ 3" in text and "N = 3 … 8 are simulated, larger N are synthesis only" in text
+    assert "manipulating agents, N ≥ 3 (N = 3 … 8 simulated, other N synthesis only" in text
     assert "--scenario {fingers,fixture}" in text and "lifting and turning a square under gravity" in text
     assert "the fixture's clamps, C ≥ 1 (C = 2 … 4 simulated, other C synthesis only" in text
     assert "simulated environments, N ≥ 1" in text and "padded up to a multiple of the XLA device count" in text

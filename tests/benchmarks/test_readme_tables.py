@@ -149,5 +149,29 @@ def test_fixture_block_lists_sizes_to_the_cap_and_both_arms_per_clamp_count():
     lines = readme_tables.fixture(data).splitlines()
     assert "| 1 | 12 | 30 | 7,008 | 0.02 | 0.60 |" in lines
     assert "| 30 | 41 | 200 | — | > 60 | — |" in lines
-    assert ("| 2 | 99.5% (11.6%) | **0** (5,000) | **0** (3,645) | 0 / 0 (4000 / 1700) | 0.25 (0.2) | 1 / 2,000 | "
+    assert ("| 2 | 99.5% (11.6%) | **0** (5,000) | **0** (3,645) | 0 / 0 (4000 / 1700) | 0.25 (0.25) | 1 / 2,000 | "
             "30,000 |") in lines
+
+
+def test_scenario_block_takes_the_size_key_and_the_failure_kinds_of_its_results():
+    arm = lambda ok, v, failed, jam, out: {  # noqa: E731
+        "reached": ok, "violations": v, "envs_failed": failed, "mismatches": 3, "detections": 1500,
+        "physical_failures": {"jam": jam, "ejected": out}, "env_steps_per_second": 21000.0}
+    data = {"command": "python benchmarks/part_feeder.py", "cap": 60.0, "epsilon": 0.2,
+            "machine": {"cpu": "X", "cores": 2},
+            "sizes": [{"fences": 3, "components": 9, "events": 40,
+                       "symbolic": {"status": "ok", "seconds": 0.5, "controlled_states": 1234}}],
+            "rollouts": [{"fences": 3, "envs": 2048, "steps": 500, "supervised": arm(0.95, 0, 0, 0, 0),
+                          "unsupervised": arm(0.4, 900, 700, 600, 150)}]}
+    lines = readme_tables.scenario(data, None, "part_feeder", "fences", "fences N", "parts oriented").splitlines()
+    assert lines[0].startswith("From `benchmarks/results/part_feeder.json` (`python benchmarks/part_feeder.py`")
+    assert "| 3 | 9 | 40 | 1,234 | 0.50 | — |" in lines
+    assert "| N | parts oriented | violations | envs failed | failures (jam / ejected) | mismatches / detections | "\
+           "supervised env-steps/s |" in lines
+    assert "| 3 | 95.0% (40.0%) | **0** (900) | **0** (700) | 0 / 0 (600 / 150) | 3 / 1,500 | 21,000 |" in lines
+
+
+def test_documents_are_the_readme_and_the_docs_pages():
+    docs = readme_tables.documents()
+    assert docs[0] == readme_tables.README
+    assert readme_tables.ROOT / "docs" / "fixture.md" in docs and all(p.suffix == ".md" for p in docs)
