@@ -57,6 +57,7 @@ class Resolver:
         self.channels: dict[int, tuple[ast.EventDecl, Scope]] = {}  # event index -> its channel declaration
         self.comm: dict[int, list] = {}  # channel event -> [(kind "!"/"?", automaton, edge, sent value)]
         self.channel_enabling: dict[int, Expr] = {}  # split channel event -> its sender and receiver can move
+        self.channel_pairs: dict[int, list[int]] = {}  # channel event -> the pair events it was split into
 
     # -- phase 1: scopes and names --------------------------------------------------------------------------
     def declare(self, scope: Scope) -> None:
@@ -552,7 +553,9 @@ class Resolver:
                 while (label if k == 1 else f"{label}#{k}") in labels:
                     k += 1
                 labels.append(label if k == 1 else f"{label}#{k}")
+            pairs = self.channel_pairs.setdefault(ev, [])
             for j, (a, e, v, b) in enumerate(variants):
+                pairs.append(ev if j == 0 else len(self.events))
                 if len(variants) > 1:
                     label = labels[j]
                     rb_ = efa.automata[b]
@@ -658,7 +661,8 @@ class Resolver:
         table = efa.plant_needs if inv.kind == "plant" else efa.requirement_needs
         for r in inv.events:
             ev = self.event_of(r, s)
-            table.setdefault(ev, []).append(fold("=>", (at, pred), BOOL))
+            for pair in self.channel_pairs.get(ev, [ev]):  # a split channel: every (sender, receiver) pair
+                table.setdefault(pair, []).append(fold("=>", (at, pred), BOOL))
 
 
 def check_value(v: Expr, declared: Type, src: Any) -> None:

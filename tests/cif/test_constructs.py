@@ -26,6 +26,7 @@ TWINS = {
     "alg_equation": (8, 4),
     "channel_data": (4, 4),
     "channel_multi": (12, 38),
+    "channel_needs": (36, 32),
     "channel_void": (6, 4),
     "channel_params": (5, 3),
     "function": (4, 4),
@@ -58,6 +59,17 @@ def test_channel_variants_are_named_by_sender_and_receiver() -> None:
     assert sorted(n for n in events if n.startswith("put")) == [
         "put!p1?b1", "put!p1?b2", "put!p2?b1", "put!p2?b2"]
     assert [n for n, _ in load(MODELS / "channel_data.cif").efa.events] == ["ch"]  # one pair: the name stays
+
+
+def test_event_requirements_reach_every_pair_of_a_split_channel(tmp_path: Path) -> None:
+    """``needs`` and ``disables`` on a channel constrain each (sender, receiver) pair event, and the written
+    controlled system keeps them: reloaded, it has the same supervisor."""
+    model = load(MODELS / "channel_needs.cif")
+    pairs = [i for i, (n, _) in enumerate(model.efa.events) if n.startswith("put")]
+    assert len(pairs) == 4 and all(len(model.efa.requirement_needs[i]) == 2 for i in pairs)
+    out = tmp_path / "needs.ctrlsys.cif"
+    write_controlled(model, synthesize(model), out)
+    assert synthesize(load(out)).controlled_states == TWINS["channel_needs"][1]
 
 
 def test_channel_value_is_the_senders() -> None:
