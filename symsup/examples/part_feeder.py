@@ -4,7 +4,8 @@ planar rectangular part past N fences, each a one-degree-of-freedom paddle with 
 Fence k (1 … N) is hinged at the belt's side. ``extend_k`` swings it across the belt, where it stops the part and
 the belt turns the part face-flush against it: *oriented* (its long axis along the belt, the target) or
 *misoriented* (across), from its angle mod π. ``retract_k`` swings it back fast and lets the part pass as it is;
-``sweep_k`` swings it back slowly, carrying the part round by a quarter turn before it lets it go.
+``sweep_k`` swings it back slowly, carrying the part most of a quarter turn round; the next fence, extended,
+catches it and the belt finishes the turn there.
 
 Plant components (Σc: commands, Σu: detections from the physics; * = marked)
   FENCE_k  Retracted* -extend_k-> Extended -retract_k-> Retracted, Extended -sweep_k-> Retracted.
@@ -20,8 +21,11 @@ Specifications
   AHEAD_k    fence k extends only while the part has not reached it (Clear -reach_k-> Blocked -passed_N->
              Clear): a paddle swinging across a part knocks it off the belt or pins it;
   RELEASE_k  fence k retracts only while it is free or its part is oriented (a part passes only in the target
-             orientation);
-  SWEEP_k    fence k sweeps only while its part is misoriented (a sweep turns an oriented part away).
+             orientation); the last fence, with no sweep left, also lets a misoriented part go (else the belt
+             would press it there for ever: a jam);
+  SWEEP_k    fence k sweeps only while its part is misoriented (a sweep turns an oriented part away) and fence
+             k + 1 is extended to catch it (a sweep alone leaves the part short of the turn); the last fence
+             never sweeps.
 Uncontrollable: arrive, contact_k, lost_k, oriented_k, misoriented_k, reach_k, passed_k.
 """
 from __future__ import annotations
@@ -79,20 +83,29 @@ def ahead_spec(k: int, fences: int) -> Automaton:
                            states=["Clear", "Blocked"])
 
 
-def release_spec(k: int) -> Automaton:
-    """RELEASE_k: retract_k only in HOLD_k's Free or Oriented."""
+def release_spec(k: int, fences: int) -> Automaton:
+    """RELEASE_k: retract_k only in HOLD_k's Free or Oriented (the last fence: also Misoriented)."""
     ret = f"retract_{k}"
-    t = _hold_transitions(k) + [("Free", ret, "Free"), ("Oriented", ret, "Oriented")]
+    t = _hold_transitions(k) + [(s, ret, s) for s in ("Free", "Oriented") + (("Misoriented",) if k == fences
+                                                                                 else ())]
     states = ["Free", *HOLDING]
     return Automaton.build(f"RELEASE_{k}", {**_hold_events(k), ret: True}, t, "Free", states, states=states)
 
 
-def sweep_spec(k: int) -> Automaton:
-    """SWEEP_k: sweep_k only in HOLD_k's Misoriented."""
+def sweep_spec(k: int, fences: int) -> Automaton:
+    """SWEEP_k: sweep_k only in HOLD_k's Misoriented with FENCE_{k+1} Extended (states: HOLD_k's state, then
+    the next fence's, R or E); the last fence's: one state, sweep_N never."""
     swp = f"sweep_{k}"
-    t = _hold_transitions(k) + [("Misoriented", swp, "Misoriented")]
-    states = ["Free", *HOLDING]
-    return Automaton.build(f"SWEEP_{k}", {**_hold_events(k), swp: True}, t, "Free", states, states=states)
+    if k == fences:
+        return Automaton.build(f"SWEEP_{k}", {swp: True}, [], "Never", ["Never"], states=["Never"])
+    ext, ret, nxt = (f"{e}_{k + 1}" for e in ("extend", "retract", "sweep"))
+    states = [f"{h}.{f}" for h in ("Free", *HOLDING) for f in "RE"]
+    t = [(f"{s}.{f}", e, f"{d}.{f}") for s, e, d in _hold_transitions(k) for f in "RE"]
+    t += [(f"{h}.R", ext, f"{h}.E") for h in ("Free", *HOLDING)]
+    t += [(f"{h}.E", e, f"{h}.R") for h in ("Free", *HOLDING) for e in (ret, nxt)]
+    t.append(("Misoriented.E", swp, "Misoriented.E"))
+    ev = {**_hold_events(k), swp: True, ext: True, ret: True, nxt: True}
+    return Automaton.build(f"SWEEP_{k}", ev, t, "Free.R", states, states=states)
 
 
 def part_feeder_problem(fences: int = 2) -> Problem:
@@ -101,5 +114,6 @@ def part_feeder_problem(fences: int = 2) -> Problem:
         raise ValueError(f"the part feeder needs at least one fence, not {fences}")
     ids = range(1, fences + 1)
     plants = [fence(k) for k in ids] + [hold(k) for k in ids] + [part(fences)]
-    specs = [ahead_spec(k, fences) for k in ids] + [release_spec(k) for k in ids] + [sweep_spec(k) for k in ids]
+    specs = [ahead_spec(k, fences) for k in ids] + [release_spec(k, fences) for k in ids]
+    specs += [sweep_spec(k, fences) for k in ids]
     return Problem(plants, specs)
