@@ -11,7 +11,6 @@ script replaces the inside of each block from ``benchmarks/results/``:
 * ``symbolic-vs-explicit``: the slowest symbolic/explicit ratio over the rows above 10^4 states of G ‖ E;
 * ``orders``: one line from ``orders.json`` (one hard model under every static order);
 * ``scale``: ``scale.md`` (the largest models, ``benchmarks/scale.py``);
-* ``compare-trees``: ``compare_trees.md`` (this tree against a baseline, same run);
 * ``mutants``: ``mutants.md`` (the mutation score of the core, ``scripts/mutants.sh``);
 * ``cif-models``: ``cif_models.json`` (default settings) beside ``cif_models_escet.json`` (ESCET's order chain,
   no forward reachability), one row per model that ran;
@@ -21,6 +20,8 @@ script replaces the inside of each block from ``benchmarks/results/``:
 * ``fixture``: ``fixture.json`` (``benchmarks/fixture.py``: supC's size per number of clamps, rollouts per C);
 * ``part_feeder``, ``transport`` (and ``NAME-demo``): ``NAME.json`` and ``NAME_sizes.json`` (``benchmarks/NAME.py``)
   as ``fixture`` (:data:`SCENARIO_BLOCKS`), ``NAME_demo.json`` as ``demo``;
+* ``scenarios``: one row per scenario, supervised against unsupervised (:data:`SCENARIO_ROWS`: the fingers'
+  ``demo.json``, the others' ``NAME.json``);
 * ``shielded-rl``: ``shielded_rl.json`` (``benchmarks/shielded_rl.py``: PPO shielded and unshielded per task, the
   last evaluation, the optimum, every training step's violations, the wrapper overhead).
 
@@ -319,6 +320,44 @@ SCENARIO_BLOCKS = {"part_feeder": ("fences", "fences N", "parts oriented"),
 """The other scenarios' :func:`scenario` blocks: name → (size key, size heading, task heading)."""
 
 
+SCENARIO_ROWS = (("fingers", "demo.json", "N = {agents} fingers", "orientation reached"),
+                 ("fixture", "fixture.json", "C = {clamps} clamps", "job held"),
+                 ("part_feeder", "part_feeder.json", "N = {fences} fences", "parts oriented"),
+                 ("transport", "transport.json", "N = {robots} robots", "object at the goal"))
+"""The README's scenario summary: name, results file, size and task of each row."""
+
+
+def scenarios(results: dict[str, dict]) -> str:
+    """One row per scenario with results (``results``: file name → record): the supervised run against the
+    unsupervised one (same seeds and policy) — task success, violations, environments with a physical failure,
+    supervised env-steps/s; from the demo's warm run (``demo.json``) or the scenario benchmark's first rollout."""
+    lines = ["| scenario | size | envs × steps | task success | violations | envs with a physical failure | "
+             "supervised env-steps/s | from |", "|---|---|---:|---:|---:|---:|---:|---|"]
+    for name, file, size, task in SCENARIO_ROWS:
+        if file not in results:
+            continue
+        data = results[file]
+        if "runs" in data:
+            s = data["runs"]["warm"]["summary"]
+            n = s["n_envs"]
+            row = (size.format(**s), f"{n:,} × {s['steps']}", s["success_rate"], s["unsupervised_success_rate"],
+                   s["supervised_violations"], s["unsupervised_violations"], s["envs_failed"],
+                   s["unsupervised_envs_failed"], s["env_steps_per_second"])
+        else:
+            r = data["rollouts"][0]
+            sup, uns = r["supervised"], r["unsupervised"]
+            n = r["envs"]
+            row = (size.format(**r), f"{n:,} × {r['steps']}", sup["reached"], uns["reached"], sup["violations"],
+                   uns["violations"], sup["envs_failed"], uns["envs_failed"], sup["env_steps_per_second"])
+        label, shape, ok, ok_u, v, v_u, f, f_u, speed = row
+        lines.append(f"| {name} | {label} | {shape} | {task}: **{100 * ok:.1f}%** ({100 * ok_u:.1f}%) | **{v:,}** "
+                     f"({v_u:,}) | **{f:,}** ({f_u:,} = {f_u / n:.0%}) | {speed:,.0f} | `{file}` |")
+    lines += ["", "Where each row was measured: " + "; ".join(
+        f"`benchmarks/results/{file}` ({machine_line(results[file]['machine'])})"
+        for _, file, _, _ in SCENARIO_ROWS if file in results) + "."]
+    return "\n".join(lines)
+
+
 def blocks() -> dict[str, str]:
     out = {}
     if (RESULTS / "orders.json").exists():
@@ -332,8 +371,6 @@ def blocks() -> dict[str, str]:
         out["scale"] = (RESULTS / "scale.md").read_text().strip()
     if (RESULTS / "mutants.md").exists():
         out["mutants"] = (RESULTS / "mutants.md").read_text().strip()
-    if (RESULTS / "compare_trees.md").exists():
-        out["compare-trees"] = (RESULTS / "compare_trees.md").read_text().strip()
     if (RESULTS / "cif_models.json").exists():
         escet = RESULTS / "cif_models_escet.json"
         out["cif-models"] = cif_models(json.loads((RESULTS / "cif_models.json").read_text()),
@@ -366,6 +403,10 @@ def blocks() -> dict[str, str]:
         if demo_file.exists() and "runs" in json.loads(demo_file.read_text()):
             out[f"{name}-demo"] = demo(json.loads(demo_file.read_text()), None, demo_file.name, task,
                                        "done (task reached, DES marked)")
+    found = {file: json.loads((RESULTS / file).read_text()) for _, file, _, _ in SCENARIO_ROWS
+             if (RESULTS / file).exists()}
+    if found:
+        out["scenarios"] = scenarios(found)
     if (RESULTS / "shielded_rl.json").exists():
         out["shielded-rl"] = shielded_rl(json.loads((RESULTS / "shielded_rl.json").read_text()))
     return out

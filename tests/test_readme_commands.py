@@ -1,4 +1,5 @@
-"""Every README command block marked ``<!-- runnable -->`` runs as written and prints what it shows.
+"""Every command block marked ``<!-- runnable -->`` in the README and the pages of ``docs/`` runs as written and
+prints what it shows; every Python block of the README runs as written.
 
 A block is a ``console`` fence: lines ``$ command`` (a trailing backslash continues a command), each followed by
 the output the README shows. The block runs as one bash script in an empty folder, with the ``symsup`` of this
@@ -16,7 +17,9 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+DOCUMENTS = [README, *sorted((ROOT / "docs").glob("*.md"))]
 MARK = "<!-- runnable -->"
 
 
@@ -27,15 +30,15 @@ class Command:
     shown: str
 
 
-def runnable_blocks(markdown: str) -> list[list[Command]]:
-    """The commands of each marked block, with the output shown after each."""
+def runnable_blocks(markdown: str, name: str = "README.md") -> list[list[Command]]:
+    """The commands of each marked block of document ``name``, with the output shown after each."""
     lines = markdown.splitlines()
     blocks = []
     for i, line in enumerate(lines):
         if line.strip() != MARK:
             continue
         if not lines[i + 1].startswith("```console"):
-            raise ValueError(f"README.md:{i + 1}: {MARK} is not followed by a ```console block")
+            raise ValueError(f"{name}:{i + 1}: {MARK} is not followed by a ```console block")
         commands: list[Command] = []
         k = i + 2
         while not lines[k].startswith("```"):
@@ -71,21 +74,44 @@ def run_block(commands: list[Command], cwd: Path) -> list[tuple[int, str, str]]:
     return [(int(rc), out, err) for (_, out, rc), err in zip(outs, errs)]
 
 
-BLOCKS = runnable_blocks(README.read_text(encoding="utf-8"))
+BLOCKS = [(doc.relative_to(ROOT).as_posix(), b) for doc in DOCUMENTS
+          for b in runnable_blocks(doc.read_text(encoding="utf-8"), doc.relative_to(ROOT).as_posix())]
 
 
-def test_the_readme_has_runnable_blocks() -> None:
-    assert len(BLOCKS) >= 4 and all(BLOCKS)
+def python_blocks(markdown: str) -> list[tuple[int, str]]:
+    """(first line, code) of each ```python block."""
+    return [(markdown[:m.start()].count("\n") + 2, m.group(1))
+            for m in re.finditer(r"^```python\n(.*?)^```", markdown, re.S | re.M)]
 
 
-@pytest.mark.parametrize("block", BLOCKS, ids=[f"README.md:{b[0].line}" for b in BLOCKS])
-def test_readme_block_runs_as_written(block: list[Command], tmp_path: Path) -> None:
+PYTHON = python_blocks(README.read_text(encoding="utf-8"))
+
+
+def test_the_documents_have_runnable_blocks() -> None:
+    assert len(BLOCKS) >= 4 and all(b for _, b in BLOCKS)
+    assert {doc for doc, _ in BLOCKS} >= {"README.md", "docs/explain.md"}
+    assert len(PYTHON) >= 2
+
+
+@pytest.mark.parametrize("doc, block", BLOCKS, ids=[f"{d}:{b[0].line}" for d, b in BLOCKS])
+def test_block_runs_as_written(doc: str, block: list[Command], tmp_path: Path) -> None:
     for command, (rc, out, err) in zip(block, run_block(block, tmp_path)):
-        where = f"README.md:{command.line}: {command.text}"
+        where = f"{doc}:{command.line}: {command.text}"
         assert rc == 0, f"{where}: exit status {rc}\n{err}"
         assert "Traceback" not in err, f"{where}:\n{err}"
         if command.shown.strip():
             assert shown_pattern(command.shown).search(" ".join(out.split())), f"{where}: printed\n{out}"
+
+
+@pytest.mark.parametrize("line, code", [pytest.param(*b, marks=[pytest.mark.slow] if "jaxsim" in b[1] else [])
+                                        for b in PYTHON], ids=[f"README.md:{b[0]}" for b in PYTHON])
+def test_readme_python_block_runs(line: int, code: str, tmp_path: Path) -> None:
+    """A Python block of the README runs in a fresh interpreter and its asserts hold (the simulated ones, which
+    compile a rollout, under ``-m slow``)."""
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=900,
+                          env={**os.environ, "SYMSUP_CACHE_DIR": str(tmp_path / "cache")})
+    assert proc.returncode == 0, f"README.md:{line}:\n{proc.stderr}"
+    assert "assert " in code, f"README.md:{line}: the block checks nothing"
 
 
 def test_the_block_parser_and_the_matcher() -> None:
@@ -98,7 +124,8 @@ def test_the_block_parser_and_the_matcher() -> None:
     pattern = shown_pattern("{\"a\": 1, ...}\n... z")
     assert pattern.search('{"a": 1, "b": 2} y z') and not pattern.search('z {"a": 1, "b": 2}')
     assert not pattern.search('{"a": 2}')
-    with pytest.raises(ValueError, match="README.md:1: "):
-        runnable_blocks(f"{MARK}\n```bash\n$ x\n```")
+    with pytest.raises(ValueError, match="docs/x.md:1: "):
+        runnable_blocks(f"{MARK}\n```bash\n$ x\n```", "docs/x.md")
+    assert python_blocks("a\n```python\nx = 1\n```\n```python\ny\n```\n") == [(3, "x = 1\n"), (6, "y\n")]
     results = run_block([Command(1, "echo out; echo err >&2", ""), Command(2, "(exit 3)", "")], Path("/tmp"))
     assert results[0] == (0, "out\n", "err\n") and results[1][0] == 3

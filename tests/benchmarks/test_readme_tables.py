@@ -175,3 +175,22 @@ def test_documents_are_the_readme_and_the_docs_pages():
     docs = readme_tables.documents()
     assert docs[0] == readme_tables.README
     assert readme_tables.ROOT / "docs" / "fixture.md" in docs and all(p.suffix == ".md" for p in docs)
+
+
+def test_scenario_summary_has_a_row_per_scenario_with_results_from_either_record():
+    machine = {"cpu": "X", "cores": 2}
+    demo = {"machine": machine, "runs": {"warm": {"summary": {
+        "agents": 4, "n_envs": 1024, "steps": 400, "success_rate": 1.0, "unsupervised_success_rate": 0.25,
+        "supervised_violations": 0, "unsupervised_violations": 1200, "envs_failed": 0,
+        "unsupervised_envs_failed": 512, "env_steps_per_second": 60000.0}}}}
+    arm = lambda ok, v, f: {"reached": ok, "violations": v, "envs_failed": f, "env_steps_per_second": 9000.0}  # noqa
+    transport = {"machine": machine, "rollouts": [{"robots": 3, "envs": 2048, "steps": 500,
+                                                   "supervised": arm(0.93, 0, 0), "unsupervised": arm(0.5, 77, 1024)}]}
+    lines = readme_tables.scenarios({"demo.json": demo, "transport.json": transport}).splitlines()
+    rows = [line for line in lines if line.startswith("| fingers") or line.startswith("| transport")]
+    assert rows == [
+        "| fingers | N = 4 fingers | 1,024 × 400 | orientation reached: **100.0%** (25.0%) | **0** (1,200) | "
+        "**0** (512 = 50%) | 60,000 | `demo.json` |",
+        "| transport | N = 3 robots | 2,048 × 500 | object at the goal: **93.0%** (50.0%) | **0** (77) | "
+        "**0** (1,024 = 50%) | 9,000 | `transport.json` |"]
+    assert "`benchmarks/results/demo.json` (" in lines[-1] and "`benchmarks/results/transport.json` (" in lines[-1]
