@@ -18,11 +18,13 @@ Plant components (Σc: commands, Σu: detections from the physics; * = marked)
   A state of the product is marked when the part has gone and every fence is retracted and free.
 
 Specifications
-  AHEAD_k    fence k extends only while the part has not reached it (Clear -reach_k-> Blocked -passed_N->
-             Clear): a paddle swinging across a part knocks it off the belt or pins it;
-  RELEASE_k  fence k retracts only while it is free or its part is oriented (a part passes only in the target
-             orientation); the last fence, with no sweep left, also lets a misoriented part go (else the belt
-             would press it there for ever: a jam);
+  AHEAD_k    fence k extends only while the part has not reached it (Clear -reach_k-> Blocked): a paddle
+             swinging across a part knocks it off the belt or pins it;
+  RELEASE_k  until the part has passed fence k (Coming -passed_k-> Past), fence k retracts only while the part
+             is oriented against it (a part passes only in the target orientation: a fence retracted ahead of it,
+             or under it while it turns, lets it by unchecked); the last fence, with no sweep left, also lets a
+             misoriented part go (else the belt would press it there for ever: a jam); states: HOLD_k's × Coming,
+             Past;
   SWEEP_k    fence k sweeps only while its part is misoriented (a sweep turns an oriented part away) and fence
              k + 1 is extended to catch it (a sweep alone leaves the part short of the turn); the last fence
              never sweeps.
@@ -75,21 +77,26 @@ def part(fences: int) -> Automaton:
     return Automaton.build("PART", ev, t, "Waiting", ["Gone"], states=states)
 
 
-def ahead_spec(k: int, fences: int) -> Automaton:
-    """AHEAD_k: extend_k only before reach_k (and again after passed_N)."""
-    ext, reach, gone = f"extend_{k}", f"reach_{k}", f"passed_{fences}"
-    t = [("Clear", ext, "Clear"), ("Clear", reach, "Blocked"), ("Blocked", gone, "Clear")]
-    return Automaton.build(f"AHEAD_{k}", {ext: True, reach: False, gone: False}, t, "Clear", ["Clear", "Blocked"],
+def ahead_spec(k: int) -> Automaton:
+    """AHEAD_k: extend_k only before reach_k."""
+    ext, reach = f"extend_{k}", f"reach_{k}"
+    t = [("Clear", ext, "Clear"), ("Clear", reach, "Blocked")]
+    return Automaton.build(f"AHEAD_{k}", {ext: True, reach: False}, t, "Clear", ["Clear", "Blocked"],
                            states=["Clear", "Blocked"])
 
 
 def release_spec(k: int, fences: int) -> Automaton:
-    """RELEASE_k: retract_k only in HOLD_k's Free or Oriented (the last fence: also Misoriented)."""
-    ret = f"retract_{k}"
-    t = _hold_transitions(k) + [(s, ret, s) for s in ("Free", "Oriented") + (("Misoriented",) if k == fences
-                                                                                 else ())]
-    states = ["Free", *HOLDING]
-    return Automaton.build(f"RELEASE_{k}", {**_hold_events(k), ret: True}, t, "Free", states, states=states)
+    """RELEASE_k: retract_k once passed_k, before it only in HOLD_k's Oriented (the last fence: also
+    Misoriented); states ``HOLD.Coming`` and ``HOLD.Past``."""
+    ret, passed = f"retract_{k}", f"passed_{k}"
+    holds = ("Free", *HOLDING)
+    t = [(f"{s}.{w}", e, f"{d}.{w}") for s, e, d in _hold_transitions(k) for w in ("Coming", "Past")]
+    t += [(f"{h}.Coming", passed, f"{h}.Past") for h in holds]
+    t += [(f"{h}.Coming", ret, f"{h}.Coming") for h in ("Oriented",) + (("Misoriented",) if k == fences else ())]
+    t += [(f"{h}.Past", ret, f"{h}.Past") for h in holds]
+    states = [f"{h}.{w}" for w in ("Coming", "Past") for h in holds]
+    return Automaton.build(f"RELEASE_{k}", {**_hold_events(k), passed: False, ret: True}, t, "Free.Coming", states,
+                           states=states)
 
 
 def sweep_spec(k: int, fences: int) -> Automaton:
@@ -114,6 +121,6 @@ def part_feeder_problem(fences: int = 2) -> Problem:
         raise ValueError(f"the part feeder needs at least one fence, not {fences}")
     ids = range(1, fences + 1)
     plants = [fence(k) for k in ids] + [hold(k) for k in ids] + [part(fences)]
-    specs = [ahead_spec(k, fences) for k in ids] + [release_spec(k, fences) for k in ids]
+    specs = [ahead_spec(k) for k in ids] + [release_spec(k, fences) for k in ids]
     specs += [sweep_spec(k, fences) for k in ids]
     return Problem(plants, specs)

@@ -32,15 +32,17 @@ def _hold_by_hand(k: int) -> set[tuple[str, str, str]]:
 
 # name: (states, transitions, initial, marked), counted by hand from the module docstring.
 # N = 1: FENCE_1 extend, retract, sweep = 3; HOLD_1 contact + 3 oriented + 3 misoriented + 3 lost = 10;
-# PART arrive, reach_1, passed_1 = 3 (Waiting, Up_1, At_1, Gone); AHEAD_1 extend_1 in Clear, reach_1, passed_1 = 3;
-# RELEASE_1 (the last fence) HOLD_1's 10 and retract_1 in Free, Oriented and Misoriented = 13; SWEEP_1 (the last
+# PART arrive, reach_1, passed_1 = 3 (Waiting, Up_1, At_1, Gone); AHEAD_1 extend_1 in Clear, reach_1 = 2;
+# RELEASE_1 (the last fence) HOLD_1's states × Coming, Past: HOLD_1's 10 edges in both halves, passed_1 from the
+# 4 Coming states, retract_1 in Oriented.Coming, Misoriented.Coming and the 4 Past states = 30; SWEEP_1 (the last
 # fence) one state and no transition.
 ONE_FENCE = {
     "FENCE_1": (2, 3, "Retracted", {"Retracted"}),
     "HOLD_1": (4, 10, "Free", {"Free"}),
     "PART": (4, 3, "Waiting", {"Gone"}),
-    "AHEAD_1": (2, 3, "Clear", {"Clear", "Blocked"}),
-    "RELEASE_1": (4, 13, "Free", {"Free", "Touch", "Oriented", "Misoriented"}),
+    "AHEAD_1": (2, 2, "Clear", {"Clear", "Blocked"}),
+    "RELEASE_1": (8, 30, "Free.Coming", {f"{h}.{w}" for h in ("Free", "Touch", "Oriented", "Misoriented")
+                                         for w in ("Coming", "Past")}),
     "SWEEP_1": (1, 0, "Never", {"Never"}),
 }
 
@@ -57,9 +59,9 @@ def test_one_fence_automata_counted_by_hand():
 
 
 def test_two_fence_automata_by_hand():
-    """N = 2: RELEASE_1 (not the last) has retract_1 in Free and Oriented only (12); SWEEP_1 pairs HOLD_1's state
+    """N = 2: RELEASE_1 (not the last) has retract_1 in Oriented.Coming and the Past states only (29); SWEEP_1 pairs HOLD_1's state
     with FENCE_2's (4 · 2 = 8 states): HOLD_1's 10 edges in both halves, extend_2 in the 4 R states, retract_2 and
-    sweep_2 in the 4 E states, sweep_1 in Misoriented.E alone (20 + 4 + 8 + 1 = 33); AHEAD_k waits for passed_2."""
+    sweep_2 in the 4 E states, sweep_1 in Misoriented.E alone (20 + 4 + 8 + 1 = 33); AHEAD_k stays Blocked."""
     a = _automata(part_feeder_problem(2))
     assert _named(a["FENCE_2"]) == {("Retracted", "extend_2", "Extended"), ("Extended", "retract_2", "Retracted"),
                                     ("Extended", "sweep_2", "Retracted")}
@@ -67,12 +69,13 @@ def test_two_fence_automata_by_hand():
     assert _named(a["PART"]) == {("Waiting", "arrive", "Up_1"), ("Up_1", "reach_1", "At_1"),
                                  ("At_1", "passed_1", "Up_2"), ("Up_2", "reach_2", "At_2"),
                                  ("At_2", "passed_2", "Gone")}
-    assert _named(a["AHEAD_1"]) == {("Clear", "extend_1", "Clear"), ("Clear", "reach_1", "Blocked"),
-                                    ("Blocked", "passed_2", "Clear")}
-    assert _named(a["RELEASE_1"]) == _hold_by_hand(1) | {("Free", "retract_1", "Free"),
-                                                         ("Oriented", "retract_1", "Oriented")}
-    assert _named(a["RELEASE_2"]) == _hold_by_hand(2) | {(s, "retract_2", s) for s in ("Free", "Oriented",
-                                                                                         "Misoriented")}
+    assert _named(a["AHEAD_2"]) == {("Clear", "extend_2", "Clear"), ("Clear", "reach_2", "Blocked")}
+    holds = ("Free", "Touch", "Oriented", "Misoriented")
+    for k, coming in ((1, ("Oriented",)), (2, ("Oriented", "Misoriented"))):
+        halves = {(f"{s}.{w}", e, f"{d}.{w}") for s, e, d in _hold_by_hand(k) for w in ("Coming", "Past")}
+        assert _named(a[f"RELEASE_{k}"]) == (halves | {(f"{h}.Coming", f"passed_{k}", f"{h}.Past") for h in holds}
+                                             | {(f"{h}.Coming", f"retract_{k}", f"{h}.Coming") for h in coming}
+                                             | {(f"{h}.Past", f"retract_{k}", f"{h}.Past") for h in holds}), k
     sweep = a["SWEEP_1"]
     assert (sweep.num_states, sweep.num_transitions) == (8, 33)
     assert {x for x in _named(sweep) if x[1] == "sweep_1"} == {("Misoriented.E", "sweep_1", "Misoriented.E")}
@@ -182,11 +185,12 @@ def _product(problem: Problem) -> tuple[int, int]:
 
 def test_one_fence_supervisor_counted_by_hand():
     """N = 1: the plant's 32 states all stay (the specifications only hold commands back); of its 152 transitions
-    ((1 + 2) · 16 of the fence, 10 · 8 of the hold, 3 · 8 of the part) Ψ removes extend_1 at At_1 (4 states),
-    retract_1 at Touch (4) and sweep_1 wherever the fence is extended (16): 128."""
+    ((1 + 2) · 16 of the fence, 10 · 8 of the hold, 3 · 8 of the part) Ψ removes extend_1 once the part has
+    reached the fence (At_1 and Gone: 2 · 4 states), retract_1 before passed_1 (Waiting, Up_1, At_1) while the
+    hold is Free or Touch (3 · 2) and sweep_1 wherever the fence is extended (16): 122."""
     for method in METHODS:
         sup = symsup.synthesize(part_feeder_problem(1), method=method)
-        assert (sup.controlled_states, sup.controlled_transitions) == (32, 128), method
+        assert (sup.controlled_states, sup.controlled_transitions) == (32, 122), method
 
 
 @pytest.mark.parametrize("fences", [1, 2])
@@ -263,17 +267,33 @@ def test_a_fence_never_extends_onto_a_part_that_reached_it(two_fences):
     assert w.held_back("extend_1") and w.allowed("extend_2")
     w.fire("passed_1", "reach_2")
     assert w.held_back("extend_1") and w.held_back("extend_2")
-    w.fire("passed_2")                                          # the part has gone: both may extend again
-    assert w.allowed("extend_1") and w.allowed("extend_2")
+    w.fire("passed_2")                                          # not even once it has gone
+    assert w.held_back("extend_1") and w.held_back("extend_2")
 
 
 def test_a_part_leaves_a_fence_only_oriented(two_fences):
-    w = Walk(*two_fences).fire("extend_1", "arrive", "reach_1", "contact_1")
+    w = Walk(*two_fences).fire("extend_1", "extend_2")
+    assert w.held_back("retract_1") and w.held_back("retract_2")        # the part is still to come
+    w.fire("arrive", "reach_1")
+    assert w.held_back("retract_1")                                      # it is about to touch
+    w.fire("contact_1")
     assert w.held_back("retract_1")                             # still turning against it
     w.fire("misoriented_1")
     assert w.held_back("retract_1")
     w.fire("oriented_1")
     assert w.allowed("retract_1")
+    w.fire("retract_1", "lost_1", "passed_1", "reach_2", "contact_2")
+    assert w.held_back("retract_2")
+    w.fire("misoriented_2")                                               # the last fence lets it go
+    assert w.allowed("retract_2")
+
+
+def test_a_part_held_by_two_fences_in_turn_ends_marked(two_fences):
+    w = Walk(*two_fences).fire("extend_1", "extend_2", "arrive", "reach_1", "contact_1", "oriented_1",
+                               "retract_1", "lost_1")
+    assert w.held_back("retract_2")
+    w.fire("passed_1", "reach_2", "contact_2", "oriented_2", "retract_2", "lost_2", "passed_2")
+    assert w.sup.marked_rows()[w.sup.state_tuples().tolist().index(w.row())]
 
 
 def test_a_sweep_needs_a_misoriented_part_and_the_next_fence_out(two_fences):

@@ -1,0 +1,1 @@
+"""The part feeder scenario: a belt carries a planar part past N active fences that orient it by contact."""
