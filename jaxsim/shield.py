@@ -33,6 +33,7 @@ from brax.envs.base import Env as BraxEnv, State, Wrapper
 
 from jaxsim.des import runtime
 from jaxsim.des.tables import DESTables
+from jaxsim.learn.shaping import Potential, shaping_reward
 from jaxsim.scenarios.base import EventEnv, is_fresh, select_event
 
 __all__ = ["EventEnv", "SupervisorWrapper", "select_event", "is_fresh", "Tally", "CountingWrapper", "brax_ppo_train"]
@@ -51,25 +52,32 @@ class SupervisorWrapper(Wrapper):
     none). This is the one place where the closed loop's allowed set is computed (:meth:`allowed`).
 
     ``shielded`` is a leaf of the pytree as well as the tables: one compiled program serves both arms.
+
+    ``potential`` (a :class:`jaxsim.learn.shaping.Potential` of the same supervisor) adds potential-based
+    shaping: the reward gains γΦ(q′)(1 − done) − Φ(q) with γ = ``discount`` (the learner's), reported as the
+    metric ``shaping``; it leaves every optimal policy optimal (:mod:`jaxsim.learn.shaping`).
     """
 
     def __init__(self, env: EventEnv, tables: DESTables, shielded: bool | jax.Array = True,
-                 violation_penalty: float = 0.0):
+                 violation_penalty: float = 0.0, potential: Potential | None = None, discount: float = 0.97):
         super().__init__(env)
         self.tables = tables
         self.shielded = jnp.asarray(shielded, bool)
         self.violation_penalty = float(violation_penalty)
+        self.potential = potential
+        self.discount = float(discount)
 
-    # pytree: tables and the shielded flag are the leaves, so a new supervisor of the same shapes, and the other
-    # arm, reuse compiled code
-    def tree_flatten(self) -> tuple[tuple[DESTables, jax.Array], tuple[Any, float]]:
-        return (self.tables, self.shielded), (self.env, self.violation_penalty)
+    # pytree: tables, the shielded flag and the potential are the leaves, so a new supervisor of the same shapes,
+    # and the other arm, reuse compiled code
+    def tree_flatten(self) -> tuple[tuple[DESTables, jax.Array, Potential | None], tuple[Any, float, float]]:
+        return (self.tables, self.shielded, self.potential), (self.env, self.violation_penalty, self.discount)
 
     @classmethod
-    def tree_unflatten(cls, aux: tuple[Any, float], leaves: tuple[DESTables, jax.Array]) -> "SupervisorWrapper":
+    def tree_unflatten(cls, aux: tuple[Any, float, float],
+                       leaves: tuple[DESTables, jax.Array, Potential | None]) -> "SupervisorWrapper":
         w = object.__new__(cls)
-        w.env, w.violation_penalty = aux
-        w.tables, w.shielded = leaves
+        w.env, w.violation_penalty, w.discount = aux
+        w.tables, w.shielded, w.potential = leaves
         return w
 
     @property
@@ -115,6 +123,8 @@ class SupervisorWrapper(Wrapper):
         state.info["violations_total"] = jnp.zeros((), jnp.int32)
         state.info["event"] = jnp.int32(runtime.NO_EVENT)
         state.metrics.update(violations=zero, violated=zero, interventions=zero, blocked=zero)
+        if self.potential is not None:
+            state.metrics["shaping"] = zero
         return self._observe(state)
 
     def step(self, state: State, action: jax.Array) -> State:
@@ -133,6 +143,10 @@ class SupervisorWrapper(Wrapper):
                        interventions=(plant_choice != event).astype(jnp.float32),
                        blocked=blocked.astype(jnp.float32))
         reward = nstate.reward - self.violation_penalty * dv.astype(nstate.reward.dtype)
+        if self.potential is not None:
+            shaped = shaping_reward(self.potential, before.q, nstate.info["des"].q, nstate.done, self.discount)
+            reward = reward + shaped.astype(reward.dtype)
+            metrics["shaping"] = shaped.astype(jnp.float32)
         return self._observe(nstate.replace(reward=reward, info=info, metrics=metrics))
 
 

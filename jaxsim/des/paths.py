@@ -75,18 +75,24 @@ def closed_loop(tables: DESTables, sizes: np.ndarray, max_states: int = 1 << 22)
                       dst=np.searchsorted(known, dst), allowed=np.concatenate(allowed)[order])
 
 
+def distances_to(loop: ClosedLoop, targets: np.ndarray) -> np.ndarray:
+    """float64[N]: fewest closed-loop transitions (controllable or not) from each state to one of ``targets``
+    (bool[N]; 0 there, ∞ where none is reachable)."""
+    n = loop.states.shape[0]
+    if not np.any(targets):
+        return np.full(n, np.inf)
+    reverse = csr_matrix((np.ones(len(loop.src)), (loop.dst, loop.src)), shape=(n, n))
+    return dijkstra(reverse, directed=True, indices=np.flatnonzero(targets), min_only=True, unweighted=True)
+
+
 def distances_to_enabled(loop: ClosedLoop, events: np.ndarray) -> np.ndarray:
     """uint8[N, len(events)]: fewest closed-loop transitions from each state to one where ``events[k]`` is
     allowed (0 there; :data:`UNREACHABLE` where none is reachable or the distance exceeds 254)."""
-    n = loop.states.shape[0]
-    reverse = csr_matrix((np.ones(len(loop.src)), (loop.dst, loop.src)), shape=(n, n))
-    out = np.full((n, len(events)), UNREACHABLE, np.uint8)
+    out = np.full((loop.states.shape[0], len(events)), UNREACHABLE, np.uint8)
     for k, e in enumerate(np.asarray(events).tolist()):
-        targets = np.flatnonzero(loop.allowed[:, e])
-        if targets.size:
-            d = dijkstra(reverse, directed=True, indices=targets, min_only=True, unweighted=True)
-            fin = np.isfinite(d) & (d < UNREACHABLE)
-            out[fin, k] = d[fin].astype(np.uint8)
+        d = distances_to(loop, loop.allowed[:, e])
+        fin = np.isfinite(d) & (d < UNREACHABLE)
+        out[fin, k] = d[fin].astype(np.uint8)
     return out
 
 
