@@ -18,8 +18,7 @@ Plant components (Σc: commands, Σu: detections from the physics; * = marked)
 
 Specifications
   QUORUM     push only while at least k robots are docked (the set of docked robots: contact_i adds i; lost_i,
-             undock_i remove it): fewer pushers than k may all sit on one side of the object's centre, which
-             then turns away and is lost;
+             undock_i remove it): pushers that do not bracket the object's centre of friction turn it away;
   STILL      never undock while the team pushes (push … stop): a pusher dropped mid-push unbalances it;
   NEAR_STOP  after a near-collision the next command is stop; then, until clear, only stop and undock_i (a
              robot backs off along its route);
@@ -37,9 +36,9 @@ ROBOT_STATES = ("Idle", "Docking", "Docked", "Leaving", "Returning")
 
 
 def default_quorum(robots: int) -> int:
-    """k = ⌊N/2⌋ + 1: a strict majority of slots, so any k docked robots sit on both sides of the centre (or on
-    it)."""
-    return robots // 2 + 1
+    """k = N: the scene's object is unevenly loaded (its floor friction centres anywhere near its middle), and
+    only the whole team brackets every place it may be."""
+    return robots
 
 
 def robot(i: int) -> Automaton:

@@ -84,7 +84,7 @@ def test_plants_and_specs_are_the_docstring_s():
 
 
 def test_quorum_sizes_and_default():
-    assert [default_quorum(n) for n in (1, 2, 3, 4, 5, 6)] == [1, 2, 2, 3, 3, 4]
+    assert [default_quorum(n) for n in (1, 2, 3, 4, 5, 6)] == [1, 2, 3, 4, 5, 6]
     q = quorum_spec(4, 3)
     # 16 subsets; 3 · 4 · 16 contact/lost/undock edges; push in the 4 + 1 subsets of 3 or 4 robots
     assert (q.num_states, q.num_transitions) == (16, 3 * 4 * 16 + 5)
@@ -262,7 +262,7 @@ class Walk:
 
 @pytest.fixture(scope="module", params=METHODS)
 def three(request):
-    p = transport_problem(3)            # k = 2
+    p = transport_problem(3, 2)         # k = 2
     return p, symsup.synthesize(p, method=request.param)
 
 
