@@ -22,6 +22,8 @@ from typing import Any, Callable
 _FACTORIES: dict[str, tuple[str, str]] = {
     "fingers": ("jaxsim.manipulation.scenario", "fingers"),
     "fixture": ("jaxsim.fixture.scenario", "fixture"),
+    "part_feeder": ("jaxsim.part_feeder.scenario", "part_feeder"),
+    "transport": ("jaxsim.transport.scenario", "transport"),
 }
 _REGISTERED: dict[str, Callable[..., Any]] = {}
 
