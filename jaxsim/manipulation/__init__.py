@@ -3,7 +3,7 @@
 
 def __getattr__(name: str):
     """``Env`` (:mod:`jaxsim.manipulation.brax_env`, the Brax-conventional environment) is imported on first use."""
-    if name in ("Env", "make_env", "event_map", "EventMap"):
+    if name in ("Env", "event_map", "EventMap"):
         from jaxsim.manipulation import brax_env as _brax_env
 
         return getattr(_brax_env, name)

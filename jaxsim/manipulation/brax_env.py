@@ -193,12 +193,3 @@ class Outcome(base.Outcome):
         """The outcome of the first ``n`` environments (all: None) of a rollout's totals."""
         fields, t = cls.common(totals, n)
         return cls(**fields, penetration=t.maxes["penetration"])
-
-
-def make_env(**kwargs) -> tuple[Env, DESTables]:
-    """The four-finger environment under its symbolic supervisor, and the tables: ``jaxsim.make("fingers",
-    **kwargs)`` (the supervisor cached in the user cache)."""
-    from jaxsim.manipulation.scenario import fingers
-
-    env = fingers(**kwargs)
-    return env, env.tables

@@ -305,7 +305,7 @@ def palette():
     return img
 
 
-def _font(size: int = 13):
+def label_font(size: int = 13):
     """DejaVu Sans (matplotlib's, which has θ) at ``size`` px, else Pillow's default font."""
     from PIL import ImageFont
 
@@ -458,7 +458,7 @@ def _gif(plot_dir: str, names: tuple[str, ...], channels: tuple[str, ...], resul
 
     columns = ("unsupervised", "supervised")
     envs = gif_envs(results["unsupervised"].outcome.failed, pairs)
-    font = _font()
+    font = label_font()
     lay = panel_layout(ImageDraw.Draw(Image.new("RGB", (1, 1))), font, tuple(names) + tuple(channels), scene_px)
     x0, y0, x1, y1 = lay.scene
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))

@@ -166,10 +166,11 @@ def compile_tables(sup) -> tuple[Any, DESTables, dict[str, Any]]:
     """The supervisor's DES components, lookup tables (numpy leaves) and summary."""
     import numpy as np
 
-    from jaxsim import des
+    from jaxsim.des.compile import compile_supervisor
+    from jaxsim.des.components import des_components
 
-    comps = des.des_components(sup.model, sup)
-    tables = jax.tree_util.tree_map(np.asarray, des.compile_supervisor(sup, components=comps))
+    comps = des_components(sup.model, sup)
+    tables = jax.tree_util.tree_map(np.asarray, compile_supervisor(sup, components=comps))
     return comps, tables, sup.summary()
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 
-from symsup.cif.writer import _KEYWORDS
+from symsup.cif.writer import KEYWORDS
 from symsup.errors import InputError
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
@@ -22,7 +22,7 @@ def _identifiers(names: list[str]) -> list[str]:
     """Distinct CIF identifiers for ``names`` (valid ones kept; others prefixed ``s`` with ``_`` for each other
     character, then numbered apart)."""
     out: list[str] = []
-    taken = {n for n in names if _IDENT.match(n) and n not in _KEYWORDS}
+    taken = {n for n in names if _IDENT.match(n) and n not in KEYWORDS}
     for n in names:
         if n in taken and n not in out:
             out.append(n)
@@ -52,7 +52,7 @@ def _automaton(kind: str, a: Automaton) -> str:
 def problem_cif(problem: Problem, comment: str | None = None) -> str:
     """The CIF text of ``problem`` (module docstring); ``comment`` goes first as ``//`` lines."""
     bad = [n for n in [e.name for e in problem.events] + [a.name for a in problem.plants + problem.specs]
-           if not _IDENT.match(n) or n in _KEYWORDS]
+           if not _IDENT.match(n) or n in KEYWORDS]
     if bad:
         raise InputError(f"not CIF identifiers: {', '.join(map(repr, bad))}")
     head = [f"// {ln}".rstrip() for ln in (comment or "").splitlines()]

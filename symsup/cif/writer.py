@@ -15,7 +15,7 @@ from symsup.errors import InputError
 from symsup.io.atomic import write_text_atomic
 from symsup.supervisor import Cube, Supervisor
 
-_KEYWORDS = frozenset(re.findall(r'"([a-z]+)"', GRAMMAR.read_text()))
+KEYWORDS = frozenset(re.findall(r'"([a-z]+)"', GRAMMAR.read_text()))
 
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -28,12 +28,12 @@ def default_output(model_path: str | Path) -> Path:
 
 
 def check_sup_name(name: str) -> None:
-    if not _IDENT.match(name) or name in _KEYWORDS:
+    if not _IDENT.match(name) or name in KEYWORDS:
         raise InputError(f"--sup-name: {name!r} is not a valid CIF identifier")
 
 
 def check_namespace(namespace: str) -> None:
-    if not all(_IDENT.match(p) and p not in _KEYWORDS for p in namespace.split(".")):
+    if not all(_IDENT.match(p) and p not in KEYWORDS for p in namespace.split(".")):
         raise InputError(f"--sup-namespace: {namespace!r} is not a dot-separated list of CIF identifiers")
 
 
@@ -101,7 +101,7 @@ def supervisor_automaton(model: CifModel, supervisor: Supervisor, name: str | No
 
 
 def _name(dotted: str) -> str:
-    return ".".join(f"${p}" if p in _KEYWORDS else p for p in dotted.split("."))
+    return ".".join(f"${p}" if p in KEYWORDS else p for p in dotted.split("."))
 
 
 def merge_cubes(cubes: list[Cube]) -> list[Cube]:

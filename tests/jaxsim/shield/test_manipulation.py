@@ -9,8 +9,8 @@ import pytest
 from brax.envs.base import State
 from brax.envs.wrappers import training
 
+import jaxsim
 from jaxsim import des
-from jaxsim.manipulation.brax_env import make_env
 from jaxsim.shield import SupervisorWrapper
 
 pytestmark = pytest.mark.timeout(900)
@@ -18,7 +18,8 @@ pytestmark = pytest.mark.timeout(900)
 
 @pytest.fixture(scope="module")
 def env_tables():
-    return make_env()
+    env = jaxsim.make("fingers")
+    return env, env.tables
 
 
 def _rollout(w, n: int, steps: int, episode_length: int, seed: int):
