@@ -121,7 +121,7 @@ def _overlap(a, b) -> bool:
 @pytest.mark.parametrize("agents", [3, 8])
 def test_gif_labels_stay_inside_their_panel_and_do_not_overlap(agents):
     draw = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    font = demo._font()
+    font = demo.label_font()
     names = _names(agents)
     lay = demo.panel_layout(draw, font, names)
     longest = sorted(names, key=lambda n: -demo._text_width(draw, n, font))
@@ -143,7 +143,7 @@ def test_gif_labels_stay_inside_their_panel_and_do_not_overlap(agents):
 
 def test_wrap_keeps_to_the_width_and_the_line_count():
     draw = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    font = demo._font()
+    font = demo.label_font()
     tokens = [f"contact_break_{i}" for i in range(1, 9)]
     lines = demo.wrap(draw, tokens, font, 200, max_lines=2)
     assert len(lines) == 2 and lines[-1].endswith("…")
@@ -177,7 +177,7 @@ def test_gif_marks_the_failure_from_its_step(tmp_path):
             "supervised": demo.Run(SimpleNamespace(failed=np.zeros(n, bool)), _frames(p, n, steps, {}), 1.0)}
     path = demo._gif(str(tmp_path), names[:-len(detect.channels(8))], detect.channels(8), runs, p, p.timestep,
                      every=every)
-    draw, font = ImageDraw.Draw(Image.new("RGB", (1, 1))), demo._font()
+    draw, font = ImageDraw.Draw(Image.new("RGB", (1, 1))), demo.label_font()
     lay = demo.panel_layout(draw, font, names)
     title = demo.title_lines(draw, font, 2 * lay.width, lay.margin)
     top = 2 * lay.margin + len(title) * lay.line
