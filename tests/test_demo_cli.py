@@ -282,7 +282,7 @@ def test_simulation_gif_pairs_the_failing_env_with_its_twin(simulated):
     from symsup.examples.bundled import load_manipulation
 
     _, s, out_dir = simulated
-    draw, font = ImageDraw.Draw(Image.new("RGB", (1, 1))), demo._font()
+    draw, font = ImageDraw.Draw(Image.new("RGB", (1, 1))), demo.label_font()
     names = tuple(e.name for e in load_manipulation(3, lift_hold=True).events) + detect.channels(3)
     lay = demo.panel_layout(draw, font, names)
     top = 2 * lay.margin + len(demo.title_lines(draw, font, 2 * lay.width, lay.margin)) * lay.line
