@@ -60,6 +60,11 @@ class Params:
     approach: float = 0.01           # m: a docking robot's set-point inside the face until it touches
     settle: float = 0.01             # m: the safe stop reached within this
     push_speed: float = 0.4          # m/s: the team's push speed ...
+    push_accel: float = 4.0          # m/s²: the team's speed ramps up at this, and down at ...
+    stop_decel: float = 2.0          # ... this (less than the floor's drag decelerates the object: the pushers
+                                     # keep their formation on it until the team is still)
+    rest_speed: float = 0.01         # m/s: the object at rest below this ...
+    rest_spin: float = 0.02          # ... and this (rad/s)
     goal_gain: float = 3.0           # 1/s: ... slowed toward the goal: min(push_speed, goal_gain · (goal − x))
     press: float = 0.004             # m: a pusher's set-point inside the face at full push speed
     goal_distance: float = 0.4       # m

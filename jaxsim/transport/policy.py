@@ -4,11 +4,11 @@ allows, else a step along the supervisor's closed-loop paths, with ε-exploratio
 In priority order:
 
 1. ``stop`` at the goal while the team pushes;
-2. ``undock_i`` of an idle robot while NEAR_STOP is Halted (after a near-collision's stop: back off along the
+2. ``undock_i`` of a halted robot while NEAR_STOP is Halted (after a near-collision's stop: back off along the
    route to the safe stop);
 3. ``undock_i`` of a docked or docking robot at the goal, the team still;
 4. ``push`` with every robot docked, the team still, away from the goal, no near-collision or slip pending;
-5. ``dock_i`` of an idle or returning robot away from the goal with no near-collision pending, in two waves: of
+5. ``dock_i`` of an idle, returning or halted robot away from the goal with no near-collision pending, in two waves: of
    each pair (2m − 1, 2m), whose routes may cross, first the robot whose slot is nearer the object's middle,
    then its partner once it is docked (:func:`first_wave`). Routes of different pairs never cross.
 
@@ -41,9 +41,9 @@ def rules(p: Params) -> list[Rule]:
     ids = range(1, p.robots + 1)
     away, at_goal = ("GOAL", {"Away"}), ("GOAL", {"AtGoal"})
     still, clear = ("TEAM", {"Still"}), ("NEAR_STOP", {"Clear"})
-    free = {"Idle", "Returning"}
+    free = {"Idle", "Returning", "Halted"}
     out: list[Rule] = [("stop", [at_goal, ("TEAM", {"Pushing"})])]
-    out += [(f"undock_{i}", [("NEAR_STOP", {"Halted"}), (f"ROBOT_{i}", {"Idle"})]) for i in ids]
+    out += [(f"undock_{i}", [("NEAR_STOP", {"Halted"}), (f"ROBOT_{i}", {"Halted"})]) for i in ids]
     out += [(f"undock_{i}", [at_goal, still, (f"ROBOT_{i}", {"Docked", "Docking"})]) for i in ids]
     out.append(("push", [(f"ROBOT_{i}", {"Docked"}) for i in ids] + [still, away, clear, ("SLIP_STOP", {"Ok"})]))
     for i in ids:

@@ -9,19 +9,22 @@ Floor. The drag on the object, −c v_P at its friction centre P (velocity v_P) 
 as an external wrench each step (``xfrc_applied``).
 
 Controllers. Robot j drives toward the waypoint ``wp_j`` of its route (:mod:`jaxsim.transport.model`) with
-velocity v = d · min(``gain``, ``speed`` / |d|), d the waypoint less its centre. While the team pushes, the
-slots are those of the object squared to its path (heading 0): the pushers keep a formation across the path,
-which turns a tilted face back. ``dock_j`` (mode DOCK) goes on
+velocity v = d · min(``gain``, ``speed`` / |d|), d the waypoint less its centre. While the team moves (u > 0), the
+slots are a formation across the path (at the object's x, each in its lane: the object with heading 0 on its
+path): a tilted face is turned back, and the contacts' friction holds the object on the path. ``dock_j`` (mode DOCK) goes on
 along the route, a waypoint passed within ``reach``, to the slot (its set-point ``approach`` inside the face
 until it touches, then on the face, with the position gain ``hold_gain``); ``undock_j`` (mode HOME) turns back along it
 to its safe stop (the staging point when it was in its lane, waypoint ≥ staging; else the depot) and halts
-there. ``push`` sets the team pushing: every robot docking at its slot adds the push velocity
-u = min(``push_speed``, ``goal_gain`` (goal − x)) along x and holds its set-point ``press`` · u / ``push_speed``
-inside the face. ``stop`` ends the push and halts every robot that does not touch the object (mode IDLE: zero
-velocity); a halted robot that touches the object at its slot is docking again.
+there. ``push`` sets the team pushing: the team's speed u ramps (``push_accel``) toward
+min(``push_speed``, ``goal_gain`` (goal − x)), and every robot docking at its slot adds u along x and holds its
+set-point ``press`` · u / ``push_speed`` inside the face. ``stop`` ends the push, u ramping down at
+``stop_decel`` (the pushers stay on the decelerating object in their formation), and halts every robot that does
+not touch the object (mode IDLE: zero velocity); a halted robot that touches the object at its slot is docking
+again.
 
 Detectors (levels with hysteresis; an event is an edge): ``contact_j``/``lost_j`` (robot–face distance below
-``contact_dist`` / above ``lost_dist``), ``home_j`` (the robot reached its safe stop), ``near``/``clear`` (the
+``contact_dist`` / above ``lost_dist``), ``home_j`` (the robot reached its safe stop), ``halted`` (after a stop of the push, once u = 0 and the object is at rest: below ``rest_speed`` and
+``rest_spin``), ``near``/``clear`` (the
 smallest gap between two disks below ``near_gap`` / every gap above ``clear_gap``), ``slip``/``aligned`` (the
 object turned from the push heading by more than ``slip_angle`` / less than ``aligned_angle``),
 ``at_goal``/``left_goal`` (the object within ``goal_tol`` of the goal along the path, ``goal_lateral`` across
@@ -65,7 +68,7 @@ def channels(p: Params) -> tuple[str, ...]:
     """The detection channels, in the order they are applied."""
     ids = range(1, p.robots + 1)
     return (tuple(f"contact_{i}" for i in ids) + tuple(f"lost_{i}" for i in ids) + tuple(f"home_{i}" for i in ids)
-            + ("near", "clear", "slip", "aligned", "at_goal", "left_goal"))
+            + ("halted", "near", "clear", "slip", "aligned", "at_goal", "left_goal"))
 
 
 def partners(p: Params) -> np.ndarray:
@@ -115,6 +118,8 @@ class State:
     wp: jax.Array          # int32[N]: the waypoint a robot heads for (0 … 4)
     safe: jax.Array        # int32[N]: a returning robot's safe stop (DEPOT or STAGING)
     pushing: jax.Array     # bool: the team pushes
+    u: jax.Array           # float: the team's speed (m/s)
+    braking: jax.Array     # bool: stopped, not yet halted
     touching: jax.Array    # bool[N]
     near: jax.Array        # bool
     slipping: jax.Array    # bool
@@ -149,11 +154,11 @@ class TransportSim(PipelineEnv):
 
     def waypoints(self, pose: jax.Array, depot: jax.Array, press: jax.Array, pushing: jax.Array) -> jax.Array:
         """float[N, 5, 2]: every robot's route (world), each slot ``press`` (m, float[N]) inside the face; while
-        ``pushing`` the slots square to the path (the team's formation: the object's position, heading 0)."""
+        ``pushing`` the slots are the team's formation: across the path at the object's x, in their lanes."""
         lane_out = depot + jnp.array([self.params.lane_out, 0.0])
         local = self.local.at[:, 2, 0].add(press)
         staged = to_world(pose, local[:, :2])
-        slot = to_world(pose.at[2].multiply(1.0 - pushing), local[:, 2])
+        slot = to_world(pose * jnp.where(pushing, jnp.array([1.0, 0.0, 0.0]), 1.0), local[:, 2])
         return jnp.concatenate([depot[:, None], lane_out[:, None], staged, slot[:, None]], axis=1)
 
     def reset(self, rng: jax.Array) -> State:
@@ -178,7 +183,7 @@ class TransportSim(PipelineEnv):
         n = self.params.robots
         none = jnp.zeros(len(KINDS), bool)
         return State(pipeline_state=ps, depot=depot, centre=centre, mode=jnp.zeros(n, jnp.int32), wp=jnp.zeros(n, jnp.int32),
-                     safe=jnp.zeros(n, jnp.int32), pushing=jnp.array(False), touching=jnp.zeros(n, bool),
+                     safe=jnp.zeros(n, jnp.int32), pushing=jnp.array(False), u=jnp.zeros(()), braking=jnp.array(False), touching=jnp.zeros(n, bool),
                      near=jnp.array(False), slipping=jnp.array(False), at_goal=jnp.array(False),
                      gap=smallest_gap(self.centres(ps.q), self.params), failing=none,
                      detected=jnp.zeros(len(self.channels), bool), failed=none)
@@ -197,8 +202,15 @@ class TransportSim(PipelineEnv):
         mode = jnp.where(dock, DOCK, jnp.where(undock, HOME, state.mode))
         stop = cmd == command_id(p, "stop")
         mode = jnp.where(stop & ~state.touching, IDLE, mode)
-        pushing = jnp.where(cmd == command_id(p, "push"), True, jnp.where(stop, False, state.pushing))
-        return dataclasses.replace(state, mode=mode, wp=wp, safe=safe, pushing=pushing)
+        push = cmd == command_id(p, "push")
+        pushing = jnp.where(push, True, jnp.where(stop, False, state.pushing))
+        braking = ~push & (state.braking | (stop & state.pushing))
+        return dataclasses.replace(state, mode=mode, wp=wp, safe=safe, pushing=pushing, braking=braking)
+
+    def resting(self, qd: jax.Array) -> jax.Array:
+        """The object at rest (joint velocities ``qd``)."""
+        p = self.params
+        return (jnp.linalg.norm(qd[:2]) < p.rest_speed) & (jnp.abs(qd[2]) < p.rest_spin)
 
     def drag(self, pose: jax.Array, vel: jax.Array, centre: jax.Array) -> jax.Array:
         """float[6]: the floor's wrench on the object (force, torque about its centre; module docstring)."""
@@ -214,9 +226,12 @@ class TransportSim(PipelineEnv):
         state = self.command(state, cmd)
         ps = state.pipeline_state
         pose, pos = ps.q[:3], self.centres(ps.q)
-        u = jnp.where(state.pushing, jnp.clip(p.goal_gain * (p.goal_distance - pose[0]), 0.0, p.push_speed), 0.0)
+        want = jnp.where(state.pushing, jnp.clip(p.goal_gain * (p.goal_distance - pose[0]), 0.0, p.push_speed), 0.0)
+        dt = self.dt
+        u = jnp.clip(want, state.u - p.stop_decel * dt, state.u + p.push_accel * dt)
+        formation = u > 0
         press = jnp.where(state.touching, p.press * u / p.push_speed, p.approach)
-        route = self.waypoints(pose, state.depot, press, state.pushing)
+        route = self.waypoints(pose, state.depot, press, formation)
         target = jnp.take_along_axis(route, state.wp[:, None, None], axis=1)[:, 0]
         d = target - pos
         dist = jnp.linalg.norm(d, axis=1)
@@ -229,7 +244,7 @@ class TransportSim(PipelineEnv):
         ps = self.pipeline_step(ps.replace(xfrc_applied=wrench), v.reshape(-1))
         q = ps.q
         pose, pos = q[:3], self.centres(q)
-        route = self.waypoints(pose, state.depot, jnp.zeros(p.robots), state.pushing)
+        route = self.waypoints(pose, state.depot, jnp.zeros(p.robots), formation)
         dist = jnp.linalg.norm(jnp.take_along_axis(route, state.wp[:, None, None], axis=1)[:, 0] - pos, axis=1)
         at_safe = (state.mode == HOME) & (state.wp == state.safe) & (dist < p.settle)
         forward = (state.mode == DOCK) & (state.wp < SLOT)
@@ -247,11 +262,13 @@ class TransportSim(PipelineEnv):
         at_goal = jnp.where(state.at_goal, (off < p.goal_leave) & (side < p.goal_lateral),
                             (off < p.goal_tol) & (side < p.goal_lateral) & (turned < p.goal_angle))
         failing = jnp.stack([(turned > p.lost_angle) | (jnp.abs(pose[1]) > p.lost_offset), gap < 0.0])
+        halted = state.braking & (u == 0) & self.resting(ps.qd)
         up = lambda a, b: b & ~a  # noqa: E731
         detected = jnp.concatenate([
             up(state.touching, touching), up(touching, state.touching), at_safe,
-            jnp.stack([up(state.near, near), up(near, state.near), up(state.slipping, slipping),
+            jnp.stack([halted, up(state.near, near), up(near, state.near),
+                       up(state.slipping, slipping),
                        up(slipping, state.slipping), up(state.at_goal, at_goal), up(at_goal, state.at_goal)])])
         return State(pipeline_state=ps, depot=state.depot, centre=state.centre, mode=mode, wp=wp, safe=state.safe,
-                     pushing=state.pushing, touching=touching, near=near, slipping=slipping, at_goal=at_goal,
+                     pushing=state.pushing, u=u, braking=state.braking & ~halted, touching=touching, near=near, slipping=slipping, at_goal=at_goal,
                      gap=gap, failing=failing, detected=detected, failed=failing & ~state.failing)

@@ -6,11 +6,12 @@ point once it is in its lane, else its depot). The team pushes with the docked r
 
 Plant components (Σc: commands, Σu: detections from the physics; * = marked)
   ROBOT_i    Idle* -dock_i-> Docking -contact_i-> Docked -undock_i-> Leaving -lost_i-> Returning -home_i-> Idle;
-             Docked -lost_i-> Docking (the robot seeks its slot again); undock_i: Idle, Docking → Returning (back
-             to the safe stop); Returning -dock_i-> Docking; stop halts a robot that is not touching: Docking,
-             Returning → Idle (Idle, Docked, Leaving loop); Idle -contact_i-> Docked (halted at its slot).
-  TEAM       Still* -push-> Pushing -stop-> Still; stop loops in Still: the docked robots drive the object
-             toward the goal.
+             Docked -lost_i-> Docking (the robot seeks its slot again); Docking -undock_i-> Returning; Returning
+             -dock_i-> Docking; stop halts a robot that is on its way: Docking, Returning -stop-> Halted, from
+             which dock_i (Docking), undock_i (Returning, back to its safe stop) or contact_i (Docked: halted at
+             its slot) go on; stop loops in Idle, Docked, Leaving and Halted. Idle: at a safe stop.
+  TEAM       Still* -push-> Pushing -stop-> Braking -halted-> Still; Braking -push-> Pushing; stop loops in
+             Still and Braking: the docked robots drive the object toward the goal, and brake it to a halt.
   GOAL       Away -at_goal-> AtGoal* -left_goal-> Away: the object within tolerance of the goal.
   PROXIMITY  Clear* -near-> Near* -clear-> Clear: two robots closer than the near distance (any pair).
   HEADING    Aligned* -slip-> Slipping* -aligned-> Aligned: the object turned away from the pushers' heading.
@@ -19,11 +20,12 @@ Plant components (Σc: commands, Σu: detections from the physics; * = marked)
 Specifications
   QUORUM     push only while at least k robots are docked (the set of docked robots: contact_i adds i; lost_i,
              undock_i remove it): pushers that do not bracket the object's centre of friction turn it away;
-  STILL      never undock while the team pushes (push … stop): a pusher dropped mid-push unbalances it;
+  STILL      never undock while the team moves (push … halted): a pusher dropped from a moving object unbalances
+             it;
   NEAR_STOP  after a near-collision the next command is stop; then, until clear, only stop and undock_i (a
              robot backs off along its route);
   SLIP_STOP  after a slip the next command is stop.
-Uncontrollable: contact_i, lost_i, home_i, at_goal, left_goal, near, clear, slip, aligned.
+Uncontrollable: contact_i, lost_i, home_i, halted, at_goal, left_goal, near, clear, slip, aligned.
 """
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ import itertools
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
 
-ROBOT_STATES = ("Idle", "Docking", "Docked", "Leaving", "Returning")
+ROBOT_STATES = ("Idle", "Docking", "Docked", "Leaving", "Returning", "Halted")
 
 
 def default_quorum(robots: int) -> int:
@@ -45,18 +47,22 @@ def robot(i: int) -> Automaton:
     """ROBOT_i (module docstring)."""
     dock, undock, con, lost, home = (f"{k}_{i}" for k in ("dock", "undock", "contact", "lost", "home"))
     ev = {dock: True, undock: True, "stop": True, con: False, lost: False, home: False}
-    t = [("Idle", dock, "Docking"), ("Idle", undock, "Returning"), ("Idle", "stop", "Idle"), ("Idle", con, "Docked"),
-         ("Docking", con, "Docked"), ("Docking", undock, "Returning"), ("Docking", "stop", "Idle"),
+    t = [("Idle", dock, "Docking"), ("Idle", "stop", "Idle"),
+         ("Docking", con, "Docked"), ("Docking", undock, "Returning"), ("Docking", "stop", "Halted"),
          ("Docked", lost, "Docking"), ("Docked", undock, "Leaving"), ("Docked", "stop", "Docked"),
          ("Leaving", lost, "Returning"), ("Leaving", "stop", "Leaving"),
-         ("Returning", home, "Idle"), ("Returning", dock, "Docking"), ("Returning", "stop", "Idle")]
+         ("Returning", home, "Idle"), ("Returning", dock, "Docking"), ("Returning", "stop", "Halted"),
+         ("Halted", dock, "Docking"), ("Halted", undock, "Returning"), ("Halted", con, "Docked"),
+         ("Halted", "stop", "Halted")]
     return Automaton.build(f"ROBOT_{i}", ev, t, "Idle", ["Idle"], states=list(ROBOT_STATES))
 
 
 def team() -> Automaton:
     """TEAM (module docstring)."""
-    t = [("Still", "push", "Pushing"), ("Pushing", "stop", "Still"), ("Still", "stop", "Still")]
-    return Automaton.build("TEAM", {"push": True, "stop": True}, t, "Still", ["Still"], states=["Still", "Pushing"])
+    t = [("Still", "push", "Pushing"), ("Pushing", "stop", "Braking"), ("Braking", "halted", "Still"),
+         ("Braking", "push", "Pushing"), ("Still", "stop", "Still"), ("Braking", "stop", "Braking")]
+    return Automaton.build("TEAM", {"push": True, "stop": True, "halted": False}, t, "Still", ["Still"],
+                           states=["Still", "Pushing", "Braking"])
 
 
 def level(name: str, low: str, high: str, up: str, down: str, marked: list[str]) -> Automaton:
@@ -81,12 +87,12 @@ def quorum_spec(robots: int, k: int) -> Automaton:
 
 
 def still_spec(robots: int) -> Automaton:
-    """STILL: undock_i only while the team is still (no push since the last stop)."""
+    """STILL: undock_i only while the team is still (no push since it last halted)."""
     undocks = [f"undock_{i}" for i in range(1, robots + 1)]
-    t = [("Still", "push", "Pushing"), ("Still", "stop", "Still"), ("Pushing", "stop", "Still")]
+    t = [("Still", "push", "Moving"), ("Moving", "push", "Moving"), ("Moving", "halted", "Still")]
     t += [("Still", u, "Still") for u in undocks]
-    ev = {"push": True, "stop": True, **{u: True for u in undocks}}
-    return Automaton.build("STILL", ev, t, "Still", ["Still", "Pushing"], states=["Still", "Pushing"])
+    ev = {"push": True, "halted": False, **{u: True for u in undocks}}
+    return Automaton.build("STILL", ev, t, "Still", ["Still", "Moving"], states=["Still", "Moving"])
 
 
 def _commands(robots: int) -> list[str]:

@@ -24,28 +24,29 @@ def _named(a) -> set[tuple[str, str, str]]:
 
 def _robot_by_hand(i: int) -> set[tuple[str, str, str]]:
     d, u, c, lo, h = (f"{k}_{i}" for k in ("dock", "undock", "contact", "lost", "home"))
-    return {("Idle", d, "Docking"), ("Idle", u, "Returning"), ("Idle", "stop", "Idle"), ("Idle", c, "Docked"),
-            ("Docking", c, "Docked"), ("Docking", u, "Returning"), ("Docking", "stop", "Idle"),
+    return {("Idle", d, "Docking"), ("Idle", "stop", "Idle"),
+            ("Docking", c, "Docked"), ("Docking", u, "Returning"), ("Docking", "stop", "Halted"),
             ("Docked", lo, "Docking"), ("Docked", u, "Leaving"), ("Docked", "stop", "Docked"),
             ("Leaving", lo, "Returning"), ("Leaving", "stop", "Leaving"),
-            ("Returning", h, "Idle"), ("Returning", d, "Docking"), ("Returning", "stop", "Idle")}
+            ("Returning", h, "Idle"), ("Returning", d, "Docking"), ("Returning", "stop", "Halted"),
+            ("Halted", d, "Docking"), ("Halted", u, "Returning"), ("Halted", c, "Docked"), ("Halted", "stop", "Halted")}
 
 
 # name: (states, transitions, initial, marked) of the two-robot model (k = 2), counted by hand:
-# ROBOT_i: the 15 edges above; TEAM: push, stop twice; GOAL, PROXIMITY, HEADING: up and down;
+# ROBOT_i: the 17 edges above; TEAM: push twice, stop three times, halted; GOAL, PROXIMITY, HEADING: up and down;
 # QUORUM: the 4 subsets of {1, 2}; contact_i, lost_i, undock_i from each (3 · 2 · 4 = 24), push in {1, 2} = 25;
-# STILL: push, stop twice, undock_1, undock_2 in Still = 5;
+# STILL: push twice, halted, undock_1, undock_2 in Still = 5;
 # NEAR_STOP: the 6 commands (push, stop, dock_1, dock_2, undock_1, undock_2) in Clear, near, stop and clear from
 # Alarm, clear and stop in Halted, the 2 undocks in Halted = 13;
 # SLIP_STOP: the 6 commands in Ok, slip, aligned in Ok, stop and aligned from Alarm = 10.
 TWO_ROBOTS = {
-    **{f"ROBOT_{i}": (5, 15, "Idle", {"Idle"}) for i in (1, 2)},
-    "TEAM": (2, 3, "Still", {"Still"}),
+    **{f"ROBOT_{i}": (6, 17, "Idle", {"Idle"}) for i in (1, 2)},
+    "TEAM": (3, 6, "Still", {"Still"}),
     "GOAL": (2, 2, "Away", {"AtGoal"}),
     "PROXIMITY": (2, 2, "Clear", {"Clear", "Near"}),
     "HEADING": (2, 2, "Aligned", {"Aligned", "Slipping"}),
     "QUORUM": (4, 25, "none", {"none", "1", "2", "1.2"}),
-    "STILL": (2, 5, "Still", {"Still", "Pushing"}),
+    "STILL": (2, 5, "Still", {"Still", "Moving"}),
     "NEAR_STOP": (3, 13, "Clear", {"Clear", "Alarm", "Halted"}),
     "SLIP_STOP": (2, 10, "Ok", {"Ok", "Alarm"}),
 }
@@ -66,15 +67,16 @@ def test_plants_and_specs_are_the_docstring_s():
     a = _automata(transport_problem(2))
     for i in (1, 2):
         assert _named(a[f"ROBOT_{i}"]) == _robot_by_hand(i)
-    assert _named(a["TEAM"]) == {("Still", "push", "Pushing"), ("Pushing", "stop", "Still"),
-                                 ("Still", "stop", "Still")}
+    assert _named(a["TEAM"]) == {("Still", "push", "Pushing"), ("Pushing", "stop", "Braking"),
+                                 ("Braking", "halted", "Still"), ("Braking", "push", "Pushing"),
+                                 ("Still", "stop", "Still"), ("Braking", "stop", "Braking")}
     assert _named(a["GOAL"]) == {("Away", "at_goal", "AtGoal"), ("AtGoal", "left_goal", "Away")}
     q = _named(a["QUORUM"])
     assert ("none", "contact_2", "2") in q and ("2", "contact_1", "1.2") in q and ("1.2", "lost_1", "2") in q
     assert ("1.2", "undock_2", "1") in q and ("none", "lost_1", "none") in q
     assert {x for x in q if x[1] == "push"} == {("1.2", "push", "1.2")}
-    assert _named(a["STILL"]) == {("Still", "push", "Pushing"), ("Still", "stop", "Still"),
-                                  ("Pushing", "stop", "Still"), ("Still", "undock_1", "Still"),
+    assert _named(a["STILL"]) == {("Still", "push", "Moving"), ("Moving", "push", "Moving"),
+                                  ("Moving", "halted", "Still"), ("Still", "undock_1", "Still"),
                                   ("Still", "undock_2", "Still")}
     near = _named(a["NEAR_STOP"])
     assert {x for x in near if x[0] == "Alarm"} == {("Alarm", "stop", "Halted"), ("Alarm", "clear", "Clear")}
@@ -97,7 +99,7 @@ def test_controllability_as_the_docstring_says():
     assert {n for n, c in flags.items() if c} == ({"push", "stop"} | {f"dock_{i}" for i in ids}
                                                    | {f"undock_{i}" for i in ids})
     assert {n for n, c in flags.items() if not c} == ({f"{k}_{i}" for k in ("contact", "lost", "home") for i in ids}
-                                                       | {"at_goal", "left_goal", "near", "clear", "slip",
+                                                       | {"halted", "at_goal", "left_goal", "near", "clear", "slip",
                                                           "aligned"})
     for a in p.components:
         for e in a.events:
@@ -105,11 +107,11 @@ def test_controllability_as_the_docstring_says():
 
 
 def test_plant_states_by_hand():
-    """The robots share only stop, which every state of every robot and of TEAM has, so every combination is
-    reachable: 5^N robots · 2 (team) · 2 (goal) · 2 (proximity) · 2 (heading)."""
+    """The robots share only stop, which every state of every robot and of TEAM has; after it dock_i, undock_i
+    and the detections reach every combination: 6^N robots · 3 (team) · 2 (goal) · 2 (proximity) · 2 (heading)."""
     for n in (1, 2, 3):
         for method in METHODS:
-            assert plant_states(transport_problem(n), method=method) == 5 ** n * 16, (n, method)
+            assert plant_states(transport_problem(n), method=method) == 6 ** n * 24, (n, method)
 
 
 @pytest.mark.parametrize("robots, quorum", [(0, None), (-1, None), (2, 0), (2, 3), (3, -1)])
@@ -206,13 +208,14 @@ def test_supervisor_is_the_product_built_by_hand(robots, quorum):
 
 def test_one_robot_supervisor_counted_by_hand():
     """N = k = 1, over (ROBOT_1, TEAM, NEAR_STOP, HEADING with SLIP_STOP) × GOAL (2). QUORUM's set is ROBOT_1 =
-    Docked and STILL is TEAM: they add no state. HEADING/SLIP_STOP take 3 values (Aligned/Ok, Slipping/Ok,
-    Slipping/Alarm). Pushing is entered by push from Docked and left only by stop; no undock while pushing, so the
-    robot is Docked or Docking (lost_1) while pushing: 5 + 2 = 7 (robot, team) pairs. NEAR_STOP Clear: 7 · 3 = 21;
-    Alarm (near from any Clear state, left by stop or clear): 21; Halted (entered by stop: the team still; undock,
-    lost, contact and home reach every robot state): 5 · 3 = 15. (21 + 21 + 15) · 2 = 114."""
+    Docked and STILL is TEAM ≠ Still: they add no state. HEADING/SLIP_STOP take 3 values (Aligned/Ok,
+    Slipping/Ok, Slipping/Alarm). Pushing is entered by push from Docked; no undock until halted and no dock from
+    Docking, so the robot is Docked or Docking (lost_1) while pushing, and Docked, Docking or Halted (stop from
+    Docking) while braking: 6 + 2 + 3 = 11 (robot, team) pairs. NEAR_STOP Clear: 11 · 3 = 33; Alarm (near from
+    any Clear state, left by stop or clear): 33; Halted (entered by stop, no push: Still with every robot state,
+    Braking with its 3): 9 · 3 = 27. (33 + 33 + 27) · 2 = 186."""
     for method in METHODS:
-        assert symsup.synthesize(transport_problem(1), method=method).controlled_states == 114
+        assert symsup.synthesize(transport_problem(1), method=method).controlled_states == 186
 
 
 @pytest.mark.parametrize("robots", [1, 2, 3, 4])
@@ -281,9 +284,13 @@ def test_push_waits_for_the_quorum(three):
 
 def test_no_undock_while_pushing(three):
     w = Walk(*three).fire("dock_1", "dock_2", "contact_1", "contact_2", "push")
-    assert w.held_back("undock_1") and w.held_back("undock_3")
-    assert w.allowed("dock_3")                # a third robot may still dock
+    assert w.held_back("undock_1")
+    assert w.allowed("dock_3")                # a third robot may still dock, and not turn back
+    w.fire("dock_3")
+    assert w.held_back("undock_3")
     w.fire("stop")
+    assert w.held_back("undock_1")            # braking
+    w.fire("halted")
     assert w.allowed("undock_1")
 
 
@@ -293,7 +300,7 @@ def test_near_collision_stops_then_only_backs_off(three):
         assert w.held_back(e), e
     assert w.allowed("stop")
     w.fire("stop")
-    assert w.state[0] == "Idle" and w.state[1] == "Idle"          # the robots halted
+    assert w.state[0] == "Halted" and w.state[1] == "Halted"      # the robots halted
     assert w.held_back("dock_1") and w.held_back("push")
     w.fire("undock_1", "undock_2")
     assert w.held_back("dock_3")
@@ -310,7 +317,7 @@ def test_slip_stops_the_push(three):
 
 def test_the_task_is_marked_with_every_robot_back(three):
     p, sup = three
-    w = Walk(p, sup).fire("dock_1", "dock_2", "contact_1", "contact_2", "push", "at_goal", "stop")
+    w = Walk(p, sup).fire("dock_1", "dock_2", "contact_1", "contact_2", "push", "at_goal", "stop", "halted")
     rows = sup.state_tuples().tolist()
     assert not sup.marked_rows()[rows.index(w.row())]
     w.fire("undock_1", "undock_2", "lost_1", "lost_2", "home_1", "home_2")
