@@ -124,6 +124,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", help="also write the JSON object to this file")
     args = ap.parse_args(argv)
 
+    from runner import machine_info
+
+    machine = machine_info(("jax", "jaxlib", "numpy", "dd"))
     seed = synthesize(manipulation_problem(4), method="explicit")
     agents10 = synthesize(manipulation_problem(10))
     cases = [("manipulation_4", seed, "dense", "controlled"), ("manipulation_4", seed, "nodes", "controlled"),
@@ -146,11 +149,11 @@ def main(argv: list[str] | None = None) -> int:
               "dense_bytes": dense["table_bytes"], "node_table_bytes": nodes["table_bytes"],
               "envs": args.envs, "device": f"{dev.platform}:{dev.device_kind}",
               "host": f"{platform.processor() or platform.machine()} ({os.cpu_count()} cpus)",
-              "jax": jax.__version__, "cases": rows}
+              "jax": jax.__version__, "cases": rows, "machine": machine,
+              "command": " ".join(["python benchmarks/lut.py", *(sys.argv[1:] if argv is None else argv)])}
     if args.out:
-        with open(args.out, "w") as f:
-            json.dump(result, f, indent=2)
-            f.write("\n")
+        from symsup.io.atomic import write_text_atomic
+        write_text_atomic(args.out, json.dumps(result, indent=2) + "\n")
     if args.json:
         print(json.dumps(result))
     return 0

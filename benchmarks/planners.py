@@ -1,12 +1,13 @@
 """Planner timings for the nonprehensile module: 3R best-first planner + time scaling, one-joint optimiser.
 
-Usage: python benchmarks/planners.py [--json]
+Usage: python benchmarks/planners.py [--json] [--out benchmarks/results/planners.json]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 
 import numpy as np
@@ -29,7 +30,11 @@ def task_3r():
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--out", help="also write the JSON object (with the machine's record) to this file")
     args = ap.parse_args()
+    from runner import machine_info
+
+    machine = machine_info(("jax", "jaxlib", "numpy", "scipy"))
     rb, qi, qg, obs = task_3r()
     t0 = time.perf_counter()
     res1 = plan(rb, qi, qg, obs, batch=1)  # one node per expansion step (the plain best-first loop)
@@ -55,6 +60,11 @@ def main() -> None:
         r.pop("x")
         r.pop("history")
         out[f"one_joint_{r['method']}"] = r
+    out["machine"] = machine
+    out["command"] = " ".join(["python benchmarks/planners.py", *sys.argv[1:]])
+    if args.out:
+        from symsup.io.atomic import write_text_atomic
+        write_text_atomic(args.out, json.dumps(out, indent=2) + "\n")
     if args.json:
         print(json.dumps(out, indent=2))
     else:

@@ -22,6 +22,8 @@ script replaces the inside of each block from ``benchmarks/results/``:
   as ``fixture`` (:data:`SCENARIO_BLOCKS`), ``NAME_demo.json`` as ``demo``;
 * ``scenarios``: one row per scenario, supervised against unsupervised (:data:`SCENARIO_ROWS`: the fingers'
   ``demo.json``, the others' ``NAME.json``);
+* ``lut``, ``planners``: ``lut.json`` (``benchmarks/lut.py``: Ψ lookups per table form), ``planners.json``
+  (``benchmarks/planners.py``: the nonprehensile planners);
 * ``shielded-rl``: ``shielded_rl.json`` (``benchmarks/shielded_rl.py``: PPO shielded and unshielded per task, the
   last evaluation, the optimum, every training step's violations, the wrapper overhead).
 
@@ -211,30 +213,39 @@ def demo(data: dict, bench: dict | None, source: str = "demo.json",
 
 
 def shielded_rl(data: dict) -> str:
-    """One row per task and arm: the last evaluation of PPO training (``benchmarks/shielded_rl.py``)."""
-    lines = ["| task | arm | env-steps | eval return | of optimum | success | violations in training | PPO env-steps/s |",
-             "|---|---|---:|---:|---:|---:|---:|---:|"]
+    """One row per task and arm: the last evaluation of PPO training (``benchmarks/shielded_rl.py``), with when
+    the target was first reached (95% of the optimum, or 80% success and the scripted policy's success)."""
+    lines = ["| task | arm | env-steps | eval return | of optimum | success | violations in training | "
+             "physical failures in training | PPO env-steps/s |", "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     notes = []
-    for key, label in (("des_small_factory", "Small Factory (DES)"), ("manipulation", "manipulation")):
+    for key, label in (("des_small_factory", "Small Factory (DES)"), ("fingers", "fingers"),
+                       ("manipulation", "fingers")):
         task = data["tasks"].get(key)
         if not task:
             continue
         opt = task.get("optimum")
-        for arm in ("shielded", "unshielded"):
-            rows = task[arm]
+        scripted = task.get("scripted_success_rate", task.get("reference_success_rate"))
+        for arm in ("shielded", "shaped", "unshielded"):
+            rows = task.get(arm)
+            if not rows:
+                continue
             last = rows[-1]
             frac = "–"
             if opt:
                 frac = f"{last['return'] / opt:.1%}"
-                if arm == "shielded":
-                    first = next((r["env_steps"] for r in rows if r["return"] >= 0.95 * opt), None)
-                    frac += f" (95% by {first:,})" if first is not None else " (95% not reached)"
+                first = next((r["env_steps"] for r in rows if r["return"] >= 0.95 * opt), None)
+                frac += f" (95% by {first:,})" if first is not None else " (95% not reached)"
             success = f"{last['success_rate']:.0%}"
-            if arm == "shielded" and task.get("reference_success_rate") is not None:
-                success += f" (scripted {task['reference_success_rate']:.0%})"
-            violations = f"**{last['violations']:,}**" if arm == "shielded" else f"{last['violations']:,}"
+            if scripted is not None:
+                first = next((r["env_steps"] for r in rows if r["success_rate"] >= 0.8), None)
+                success += f" (80% by {first:,})" if first is not None else " (80% not reached)"
+            bold = (lambda x: f"**{x:,}**") if arm != "unshielded" else (lambda x: f"{x:,}")  # noqa: E731
+            failures = last.get("physical_failures")
             lines.append(f"| {label} | {arm} | {last['env_steps']:,} | {last['return']:.2f} | {frac} | {success} | "
-                         f"{violations} | {last['env_steps_per_second']:,.0f} |")
+                         f"{bold(last['violations'])} | {'–' if failures is None else bold(failures)} | "
+                         f"{last['env_steps_per_second']:,.0f} |")
+        if scripted is not None:
+            notes.append(f"{label}: the scripted policy's success {scripted:.0%} (supervised, ε = 0, same horizon)")
         o = task.get("wrapper_overhead")
         if o:
             notes.append(f"{label}: wrapper overhead {o['overhead_shielded']:+.1%} shielded, "
@@ -243,7 +254,7 @@ def shielded_rl(data: dict) -> str:
             notes.append(f"{label}: optimum {opt:.2f} per {task['ppo']['episode_length']}-step episode, exact "
                          f"(dynamic programming over the closed loop's {task['closed_loop_states']} states)")
         b = task.get("budget_1e7")
-        if b:
+        if b and "hours_at_wall_pace" in b:
             notes.append(f"{label}: 10^7 env-steps would take about {b['hours_at_wall_pace']:.1f} h at this run's pace")
         m = task.get("machine")
         if m:
@@ -358,6 +369,35 @@ def scenarios(results: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
+def lut(data: dict) -> str:
+    """Ψ lookups and evaluations per second by table form (``lut.json``, ``benchmarks/lut.py``)."""
+    lines = [f"From `benchmarks/results/lut.json` (`{data['command']}`; {machine_line(data['machine'])}): "
+             f"{data['envs']:,} vmapped environments on {data['device']}; a lookup is one Ψ(σ, x) value, an "
+             "evaluation one whole Ψ vector, a closed-loop step one plant ∧ Ψ step:", "",
+             "| model | engine | table | care set | controlled states | bytes | lookups/s | Ψ vectors/s | "
+             "closed-loop steps/s |", "|---|---|---|---|---:|---:|---:|---:|---:|"]
+    for r in data["cases"]:
+        shape = (f"dense ({r['components_read']} of {r['components']} components read)" if r["form"] == "dense"
+                 else f"nodes ({r['nodes']} nodes, depth {r['depth']})")
+        lines.append(f"| {r['model']} | {r['engine']} | {shape} | {r['care']} | {_count(r['controlled_states'])} | "
+                     f"{r['table_bytes']:,} | {r['lookups_per_s']:.2e} | {r['evals_per_s']:.2e} | "
+                     f"{r['closed_loop_steps_per_s']:.2e} |")
+    return "\n".join(lines)
+
+
+def planners(data: dict) -> str:
+    """The nonprehensile planners' timings (``planners.json``, ``benchmarks/planners.py``)."""
+    p, q = data["3r_planner"], data["3r_planner_unbatched"]
+    exact, fd = data["one_joint_jax-exact"], data["one_joint_finite-difference"]
+    return (f"From `benchmarks/results/planners.json` (`{data['command']}`; {machine_line(data['machine'])}): "
+            f"3R best-first planner {p['plan_time_s']:.1f} s ({p['ms_per_expansion']:.2f} ms per expansion, "
+            f"{p['expanded']:,} expansions, {p['segments']} segments; one node per step: {q['plan_time_s']:.1f} s), "
+            f"time scaling {p['time_scaling_wall_s_incl_compile']:.1f} s with compilation (worst torque "
+            f"{p['time_scaling_max_torque_ratio']:.3f} × the limit); one-joint optimiser with exact JAX gradients "
+            f"{exact['nit']} iterations / {exact['nfev']} evaluations / {exact['time_s']:.2f} s, with finite "
+            f"differences {fd['nit']} iterations / {fd['nfev']} evaluations / {fd['time_s']:.2f} s.")
+
+
 def blocks() -> dict[str, str]:
     out = {}
     if (RESULTS / "orders.json").exists():
@@ -407,6 +447,9 @@ def blocks() -> dict[str, str]:
              if (RESULTS / file).exists()}
     if found:
         out["scenarios"] = scenarios(found)
+    for name, render in (("lut", lut), ("planners", planners)):
+        if (RESULTS / f"{name}.json").exists() and "machine" in json.loads((RESULTS / f"{name}.json").read_text()):
+            out[name] = render(json.loads((RESULTS / f"{name}.json").read_text()))
     if (RESULTS / "shielded_rl.json").exists():
         out["shielded-rl"] = shielded_rl(json.loads((RESULTS / "shielded_rl.json").read_text()))
     return out

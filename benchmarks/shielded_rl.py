@@ -1,27 +1,34 @@
 """Shielded vs unshielded PPO (``brax.training.agents.ppo``) under the synthesized supervisor.
 
-Two tasks, each trained twice with the same seed, network, hyper-parameters and env-step budget: once through
-:class:`jaxsim.shield.SupervisorWrapper` with Ψ (shielded), once plant-enabled only with a violation penalty
-(unshielded):
+Each task is trained once per arm with the same seed, network, hyper-parameters and env-step budget. The policy is
+a categorical distribution over the action events and idle, masked by the allowed set the observation carries
+(:mod:`jaxsim.learn.masked`): the convention of masked PPO.
+
+- ``shielded``: through :class:`jaxsim.shield.SupervisorWrapper` with Ψ (the mask is plant ∧ Ψ);
+- ``shaped``: shielded, with potential-based shaping from the closed loop (:mod:`jaxsim.learn.shaping`: Φ = −d to
+  the task's progress states; evaluation without the shaping term, so returns compare);
+- ``unshielded``: plant-enabled only (the mask is the plant's), charged ``--penalty`` per violation.
+
+Tasks:
 
 - ``des_small_factory``: :class:`jaxsim.des.env.Env` over supC of Wonham's Small Factory (buffer 1), reward 1 per
   finished product (β2), uncontrollable events drawn with weights β_i = 1, λ_i = 0.1 and 1 for "nothing happens";
   the optimum is the best expected episode return, computed exactly by backward induction over the closed
-  loop's reachable graph (:func:`jaxsim.des.env.optimal_return`), with the best long-run rate (products/step);
-- ``manipulation``: :class:`jaxsim.manipulation.brax_env.Env` (four fingers, MJX physics); the reference is the
-  scripted policy's supervised success rate (:func:`jaxsim.rollout.run`, ε = 0) at the same
-  horizon.
+  loop's reachable graph (:func:`jaxsim.des.env.optimal_return`); progress: b2;
+- ``fingers``: ``jaxsim.make("fingers")`` (four fingers, MJX physics); the reference is the scripted policy's
+  supervised success rate (:func:`jaxsim.rollout.run`, ε = 0) at the same horizon; progress: rotate.
 
-Every env-step of training is counted on the host (:class:`jaxsim.shield.CountingWrapper`: violations summed
-per step, and the steps themselves, checked against PPO's own count). Rows per evaluation: env_steps, return
-(mean eval episode return), success_rate (DES: episodes without a violation; manipulation: episodes that
-reached the goal), violations (cumulative over training so far), env_steps_per_second (PPO's training
-throughput of the epoch before the evaluation). The wrapper's overhead is measured in the same run: env-steps/s
-of a jitted, vmapped ``lax.scan`` of random scores through the bare env and through the wrapper.
+Every env-step of training is counted on the host (:class:`jaxsim.shield.CountingWrapper`: violations and
+physical failures summed per step, and the steps themselves, checked against PPO's own count). Rows per
+evaluation: env_steps, return (mean eval episode return), success_rate (DES: episodes without a violation;
+fingers: episodes that reached the goal), violations and physical_failures (cumulative over training so far),
+env_steps_per_second (PPO's training throughput of the epoch before the evaluation). Per task: the env-steps to
+80% of the reference success (fingers) or 95% of the optimum (DES) per arm, and the wrapper's overhead (env-steps/s
+of a jitted, vmapped ``lax.scan`` of random scores through the bare env and through the wrapper).
 
     python benchmarks/shielded_rl.py --json benchmarks/results/shielded_rl.json \
         --plot benchmarks/results/shielded_rl.png
-    python benchmarks/shielded_rl.py --quick            # a short run of both tasks
+    python benchmarks/shielded_rl.py --quick            # a short run of every task
 """
 from __future__ import annotations
 
@@ -84,22 +91,36 @@ def factory_env():
     return Env.from_supervisor(sup, reward={"b2": 1.0}, weights=FACTORY_WEIGHTS, idle_weight=FACTORY_IDLE), sup
 
 
-def manipulation_env():
-    from jaxsim.manipulation.brax_env import make_env
+def fingers_env():
+    from jaxsim import make
 
-    return make_env()
+    env = make("fingers")
+    return env, env.tables
 
 
 # -- training ------------------------------------------------------------------------------------------------------
-def train_arm(env, tables, shielded: bool, penalty: float, cfg: dict, success, log=print) -> dict[str, Any]:
-    """One PPO run; returns its rows and totals."""
+ARMS = ("shielded", "shaped", "unshielded")
+PROGRESS = {"des_small_factory": ("b2",), "fingers": ("rotate",)}
+"""The progress events of each task's shaping potential (the rewarded event; the fingers' turning command)."""
+
+
+def train_arm(env, tables, arm: str, penalty: float, cfg: dict, success, progress: tuple[str, ...],
+              log=print) -> dict[str, Any]:
+    """One PPO run of ``arm`` (module docstring); returns its rows and totals."""
     from brax.envs.wrappers import training
 
+    from jaxsim.learn.masked import masked_ppo_networks
+    from jaxsim.learn.shaping import potential
     from jaxsim.shield import CountingWrapper, SupervisorWrapper, Tally, brax_ppo_train
 
-    wrapped = SupervisorWrapper(env, tables, shielded=shielded, violation_penalty=0.0 if shielded else penalty)
-    eval_env = SupervisorWrapper(env, tables, shielded=shielded, violation_penalty=0.0 if shielded else penalty)
-    tally = Tally(("violations", "violated"))
+    shielded = arm != "unshielded"
+    phi = potential(tables, env.sizes, env.event_names, progress) if arm == "shaped" else None
+    pen = 0.0 if shielded else penalty
+    wrapped = SupervisorWrapper(env, tables, shielded=shielded, violation_penalty=pen, potential=phi,
+                                discount=cfg["discounting"])
+    eval_env = SupervisorWrapper(env, tables, shielded=shielded, violation_penalty=pen)
+    keys = ("violations", "violated") + (("failed",) if "failed" in env.reset(jax.random.PRNGKey(0)).metrics else ())
+    tally = Tally(keys)
 
     def wrap_env_fn(e, episode_length, action_repeat, randomization_fn=None):
         w = training.wrap(e, episode_length=episode_length, action_repeat=action_repeat,
@@ -109,33 +130,38 @@ def train_arm(env, tables, shielded: bool, penalty: float, cfg: dict, success, l
     rows: list[dict[str, Any]] = []
     t0 = time.perf_counter()
 
-    def progress(step, metrics):
+    def progress_fn(step, metrics):
         total = tally.read()
         sps = metrics.get("training/sps")
         row = {"env_steps": int(step), "return": float(metrics["eval/episode_reward"]),
                "success_rate": float(success(metrics)), "violations": int(round(total["violations"])),
+               "physical_failures": int(round(total.get("failed", 0.0))),
                "env_steps_per_second": None if sps is None else float(sps),
                "counted_env_steps": int(total["env_steps"]),
                "episodes_violating": int(round(total["violated"])),
-               "eval_violations_per_episode": float(metrics.get("eval/episode_violations", 0.0)),
                "wall_seconds": round(time.perf_counter() - t0, 1)}
         rows.append(row)
-        log(f"    {'shielded' if shielded else 'unshielded'} {row}")
-
-    from brax.training.agents.ppo import networks as ppo_networks
+        log(f"    {arm} {row}")
 
     kwargs = dict(cfg)
     hidden = tuple(kwargs.pop("hidden"))
-    kwargs["network_factory"] = functools.partial(ppo_networks.make_ppo_networks, policy_hidden_layer_sizes=hidden,
+    kwargs["network_factory"] = functools.partial(masked_ppo_networks, mask_size=env.num_action_events,
+                                                  idle=env.idle, policy_hidden_layer_sizes=hidden,
                                                   value_hidden_layer_sizes=hidden)
-    _, _, final = brax_ppo_train()(environment=wrapped, eval_env=eval_env, wrap_env_fn=wrap_env_fn, progress_fn=progress,
-                            **kwargs)
+    brax_ppo_train()(environment=wrapped, eval_env=eval_env, wrap_env_fn=wrap_env_fn, progress_fn=progress_fn,
+                     **kwargs)
     seconds = time.perf_counter() - t0
     total = tally.read()
     trained = rows[-1]["env_steps"]
     return {"rows": rows, "seconds": seconds, "counted_env_steps": int(total["env_steps"]),
             "ppo_env_steps": int(trained), "every_step_counted": int(total["env_steps"]) == int(trained),
-            "violations": int(round(total["violations"]))}
+            "violations": int(round(total["violations"])),
+            "physical_failures": int(round(total.get("failed", 0.0)))}
+
+
+def first_reaching(rows: list[dict[str, Any]], key: str, level: float) -> int | None:
+    """The env-steps of the first evaluation whose ``key`` is at least ``level`` (None: never)."""
+    return next((r["env_steps"] for r in rows if r[key] >= level), None)
 
 
 def ppo_config(task: str, quick: bool, budget: int | None, seed: int) -> dict[str, Any]:
@@ -145,11 +171,11 @@ def ppo_config(task: str, quick: bool, budget: int | None, seed: int) -> dict[st
                     num_minibatches=8, unroll_length=20, num_updates_per_batch=4, learning_rate=3e-4,
                     entropy_cost=1e-2, discounting=0.97, reward_scaling=1.0, normalize_observations=False,
                     num_evals=3 if quick else 11, num_eval_envs=128, seed=seed, max_grad_norm=1.0, hidden=(64, 64))
-    steps = budget or (20_480 if quick else 307_200)
-    return dict(num_timesteps=steps, episode_length=400 if not quick else 100, num_envs=128 if not quick else 32,
-                batch_size=128 if not quick else 32, num_minibatches=4, unroll_length=20, num_updates_per_batch=4,
-                learning_rate=3e-4, entropy_cost=1e-2, discounting=0.97, reward_scaling=1.0,
-                normalize_observations=True, num_evals=4 if not quick else 2, num_eval_envs=64 if not quick else 16,
+    steps = budget or (40_960 if quick else 3_000_000)
+    return dict(num_timesteps=steps, episode_length=400 if not quick else 100, num_envs=512 if not quick else 64,
+                batch_size=512 if not quick else 64, num_minibatches=8, unroll_length=20, num_updates_per_batch=4,
+                learning_rate=3e-4, entropy_cost=1e-2, discounting=0.99, reward_scaling=1.0,
+                normalize_observations=True, num_evals=11 if not quick else 2, num_eval_envs=128 if not quick else 16,
                 seed=seed, max_grad_norm=1.0, hidden=(128, 128))
 
 
@@ -213,9 +239,11 @@ def scripted_success(n_envs: int, steps: int, seed: int) -> dict[str, Any]:
 
 # -- main ----------------------------------------------------------------------------------------------------------
 def run_task(task: str, args, log) -> dict[str, Any]:
-    cfg = ppo_config(task, args.quick, args.des_steps if task == "des_small_factory" else args.manip_steps,
+    cfg = ppo_config(task, args.quick, args.des_steps if task == "des_small_factory" else args.fingers_steps,
                      args.seed)
-    out: dict[str, Any] = {"ppo": {k: v for k, v in cfg.items()}, "violation_penalty": args.penalty}
+    out: dict[str, Any] = {"ppo": {k: v for k, v in cfg.items()}, "violation_penalty": args.penalty,
+                           "policy": "categorical masked by the allowed set (jaxsim.learn.masked)",
+                           "progress_events": list(PROGRESS[task])}
     if task == "des_small_factory":
         from jaxsim.des.env import optimal_return
 
@@ -233,12 +261,12 @@ def run_task(task: str, args, log) -> dict[str, Any]:
             return 1.0 - float(m.get("eval/episode_violated", 0.0))
         out["success_rate_meaning"] = "fraction of evaluation episodes without a specification violation"
     else:
-        env, tables = manipulation_env()
+        env, tables = fingers_env()
         log("  scripted reference ...")
         out["scripted"] = scripted_success(args.scripted_envs if not args.quick else 32, cfg["episode_length"],
                                            args.seed)
         out["optimum"] = None
-        out["reference_success_rate"] = out["scripted"]["success_rate"]
+        out["scripted_success_rate"] = out["scripted"]["success_rate"]
 
         def success(m):
             return float(m.get("eval/episode_reoriented", 0.0))
@@ -248,16 +276,22 @@ def run_task(task: str, args, log) -> dict[str, Any]:
     out["wrapper_overhead"] = overhead(env, tables, n if not args.quick else 32, steps if not args.quick else 50,
                                        args.repeats)
     log(f"    {out['wrapper_overhead']}")
-    for arm, shielded in (("shielded", True), ("unshielded", False)):
+    for arm in args.arms:
         log(f"  PPO {task} {arm} ...")
-        res = train_arm(env, tables, shielded, args.penalty, cfg, success, log)
+        res = train_arm(env, tables, arm, args.penalty, cfg, success, PROGRESS[task], log)
         out[arm] = res.pop("rows")
         out[f"{arm}_totals"] = res
-    best = max(r["return"] for r in out["shielded"])
-    if out.get("optimum"):
+        if out.get("optimum"):
+            res["env_steps_to_95_percent_of_optimum"] = first_reaching(out[arm], "return", 0.95 * out["optimum"])
+        else:
+            res["env_steps_to_80_percent_success"] = first_reaching(out[arm], "success_rate", 0.8)
+            res["env_steps_to_scripted_success"] = first_reaching(out[arm], "success_rate",
+                                                                  out["scripted_success_rate"])
+    if out.get("optimum") and "shielded" in out:
+        best = max(r["return"] for r in out["shielded"])
         out["shielded_best_fraction_of_optimum"] = best / out["optimum"]
         out["shielded_final_fraction_of_optimum"] = out["shielded"][-1]["return"] / out["optimum"]
-    if task == "manipulation":
+    if task == "fingers" and "shielded" in out:
         out["budget_1e7"] = budget(out["shielded"])
     return out
 
@@ -292,7 +326,9 @@ def plot(result: dict[str, Any], path: str) -> None:
     fig, axes = plt.subplots(2, len(tasks), figsize=(5.5 * len(tasks), 6.5), squeeze=False)
     for j, task in enumerate(tasks):
         t = result["tasks"][task]
-        for arm, color in (("shielded", "tab:blue"), ("unshielded", "tab:red")):
+        for arm, color in (("shielded", "tab:blue"), ("shaped", "tab:green"), ("unshielded", "tab:red")):
+            if arm not in t:
+                continue
             rows = t[arm]
             x = [r["env_steps"] for r in rows]
             axes[0, j].plot(x, [r["return"] for r in rows], "o-", color=color, label=arm)
@@ -315,10 +351,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="short runs of both tasks")
     ap.add_argument("--json", metavar="OUT", help="write the results here")
     ap.add_argument("--plot", metavar="OUT", help="learning-curve plot (png or svg)")
-    ap.add_argument("--tasks", nargs="+", default=["des_small_factory", "manipulation"],
-                    choices=["des_small_factory", "manipulation"])
+    ap.add_argument("--tasks", nargs="+", default=["des_small_factory", "fingers"],
+                    choices=["des_small_factory", "fingers"])
+    ap.add_argument("--arms", nargs="+", default=list(ARMS), choices=ARMS)
     ap.add_argument("--des-steps", type=int, default=None, help="env-step budget of the DES task")
-    ap.add_argument("--manip-steps", type=int, default=None, help="env-step budget of the manipulation task")
+    ap.add_argument("--fingers-steps", type=int, default=None, help="env-step budget of the fingers task")
     ap.add_argument("--penalty", type=float, default=1.0, help="reward charged per violation (unshielded arm)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeats", type=int, default=5, help="overhead measurement repeats (best of)")
@@ -340,15 +377,14 @@ def main(argv: list[str] | None = None) -> int:
         out["machine"] = started
         out["command"] = result["command"]
         result["tasks"][task] = out
-    result["machine"]["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
-    text = json.dumps(result, indent=2)
-    if args.json:
-        with open(args.json, "w") as fh:
-            fh.write(text + "\n")
-    else:
-        print(text)
-    if args.plot:
-        plot(result, args.plot)
+        result["machine"]["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
+        if args.json:                      # after every task, atomically: an interrupted run keeps what it measured
+            from symsup.io.atomic import write_text_atomic
+            write_text_atomic(args.json, json.dumps(result, indent=2) + "\n")
+        if args.plot:
+            plot(result, args.plot)
+    if not args.json:
+        print(json.dumps(result, indent=2))
     return 0
 
 

@@ -28,7 +28,7 @@ import pathlib
 import sys
 import tempfile
 import time
-from typing import Any, Callable
+from typing import Any
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent

@@ -12,7 +12,8 @@ import hashlib
 import importlib
 import os
 import pickle
-from typing import Any, Callable
+from typing import Any
+from collections.abc import Callable
 
 CACHE_ENV = "SYMSUP_CACHE_DIR"
 """Environment variable naming the cache folder (empty: no caching)."""
@@ -26,7 +27,7 @@ def cache_dir() -> str | None:
     return os.path.join(base, "symsup")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def source_digest(*packages: str) -> str:
     """A digest of the Python sources of ``packages`` (installed or checked out): a cache entry computed by
     other code is not reused."""

@@ -74,14 +74,14 @@ class SupervisorWrapper(Wrapper):
 
     @classmethod
     def tree_unflatten(cls, aux: tuple[Any, float, float],
-                       leaves: tuple[DESTables, jax.Array, Potential | None]) -> "SupervisorWrapper":
+                       leaves: tuple[DESTables, jax.Array, Potential | None]) -> SupervisorWrapper:
         w = object.__new__(cls)
         w.env, w.violation_penalty, w.discount = aux
         w.tables, w.shielded, w.potential = leaves
         return w
 
     @property
-    def unwrapped(self) -> "SupervisorWrapper":
+    def unwrapped(self) -> SupervisorWrapper:
         """The shield itself. Brax's ``DomainRandomizationVmapWrapper`` swaps ``env.unwrapped.sys`` and steps
         ``env.unwrapped`` directly, past every wrapper in between: were this the wrapped env, domain
         randomisation would silently train without the shield. ``sys`` is forwarded to the wrapped env."""

@@ -50,7 +50,7 @@ def main() -> int:
     survivors = []
     stale: list[str] = []
     project_of = {}
-    for module, p in ((m, p) for p in projects() for m in p.config["only_mutate"]):
+    for module, p in ((m, proj) for proj in projects() for m in proj.config["only_mutate"]):
         meta = p.mutants / (module + ".meta")
         if not meta.exists():
             per_module[module]["not generated"] += 1

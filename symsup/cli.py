@@ -18,7 +18,8 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
+from collections.abc import Callable, Sequence
 
 from symsup.errors import BudgetExceeded, InputError, SymsupError
 from symsup.io.atomic import check_writable, write_text_atomic

@@ -27,7 +27,8 @@ import os
 import sys
 import time
 from collections import Counter
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
+from collections.abc import Callable
 
 import symsup
 from symsup.errors import SymsupError
@@ -40,7 +41,7 @@ if TYPE_CHECKING:
     from rich.console import Console
 
 
-def synthesize(problem: Problem, method: str, console: "Console") -> Supervisor:
+def synthesize(problem: Problem, method: str, console: Console) -> Supervisor:
     with console.status(f"synthesizing supC ({method})") as status:
         return symsup.synthesize(problem, method=method, progress=status.update)
 
@@ -170,7 +171,7 @@ def scenario_problem(args: argparse.Namespace) -> Problem:
     return _call(sc.problem, sc.count(args))
 
 
-def _simulate(sup: Supervisor, args: argparse.Namespace, console: "Console") -> dict[str, Any]:
+def _simulate(sup: Supervisor, args: argparse.Namespace, console: Console) -> dict[str, Any]:
     sc = SCENARIOS[args.scenario]
     count = sc.count(args)
     if not sc.low <= count <= sc.high:

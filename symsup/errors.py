@@ -26,7 +26,7 @@ class InputError(SymsupError):
         self.line = line
         self.column = column
 
-    def located(self, file: str | None = None) -> "InputError":
+    def located(self, file: str | None = None) -> InputError:
         """Return this error with ``file`` filled in where it was unknown."""
         if self.file is None and file is not None:
             self.file = file

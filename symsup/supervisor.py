@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -48,7 +49,7 @@ class PsiNodes:
     var_comp: np.ndarray
     var_bit: np.ndarray
 
-    def compacted(self) -> "PsiNodes":
+    def compacted(self) -> PsiNodes:
         """The same table without the BDD variables no node tests, the rest renumbered 0..L−1 in order (so
         children still test later variables than parents); the terminals' variable becomes L."""
         var = np.asarray(self.var, dtype=np.int64)

@@ -10,7 +10,8 @@ import math
 import numbers
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
+from collections.abc import Callable
 
 from symsup.errors import InputError
 from symsup.model.efa import Efa

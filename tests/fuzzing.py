@@ -7,7 +7,7 @@ text, 5 change it (a number), 6 exchange it (a keyword or operator) for a siblin
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from collections.abc import Callable
 
 
 @dataclass(frozen=True)

@@ -284,7 +284,7 @@ def test_interrupt_exits_130(engine, benchmark, tmp_path):
     reader.start()
     try:
         assert started.wait(60), f"no progress line within 60 s: {lines}"
-        for attempt in range(10 if autoref else 1):  # autoref: see without_dd_reports
+        for _ in range(10 if autoref else 1):  # autoref: see without_dd_reports
             proc.send_signal(signal.SIGINT)
             try:
                 code = proc.wait(timeout=3 if autoref else 30)

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
@@ -87,7 +87,7 @@ class RowIndex:
     index: SortedIndex
 
     @classmethod
-    def of(cls, rows: np.ndarray, low: np.ndarray, size: np.ndarray) -> "RowIndex":
+    def of(cls, rows: np.ndarray, low: np.ndarray, size: np.ndarray) -> RowIndex:
         coder = StateCoder(low, size)
         return cls(coder, SortedIndex.of(coder.encode(rows)))
 

@@ -82,7 +82,7 @@ class Env(EventEnv):
     @classmethod
     def from_supervisor(cls, sup: Supervisor, reward: Mapping[str, float] | RewardFn,
                         weights: Mapping[str, float] | None = None, idle_weight: float = 0.0, idle: bool = True,
-                        **compile_options) -> "Env":
+                        **compile_options) -> Env:
         """The environment of any :class:`~symsup.supervisor.Supervisor`: ``reward`` a map event name → reward
         (:func:`event_reward`) or an R; ``weights`` event name → w_σ for σ ∈ Σu (default 1)."""
         comps = des_components(sup.model, sup)
@@ -92,7 +92,7 @@ class Env(EventEnv):
     @classmethod
     def from_components(cls, comps: Components, tables: DESTables, reward: Mapping[str, float] | RewardFn,
                         weights: Mapping[str, float] | None = None, idle_weight: float = 0.0,
-                        idle: bool = True) -> "Env":
+                        idle: bool = True) -> Env:
         names = list(comps.events)
         unknown = [n for n in list(weights or {}) + (list(reward) if isinstance(reward, Mapping) else [])
                    if n not in names]

@@ -13,7 +13,7 @@ allowed — and samples one action as a one-hot vector: the environment fires ex
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import jax
 import jax.numpy as jnp
@@ -48,7 +48,7 @@ class _Categorical:
     def entropy(self) -> jax.Array:
         return -jnp.exp(self.log_p) * self.log_p
 
-    def kl_divergence(self, old: "_Categorical") -> jax.Array:
+    def kl_divergence(self, old: _Categorical) -> jax.Array:
         return jnp.sum(jnp.exp(self.log_p) * (self.log_p - old.log_p), axis=-1)
 
 

@@ -22,7 +22,7 @@ clipped to each agent's workspace ring.
 from __future__ import annotations
 
 import dataclasses
-from functools import lru_cache
+from functools import cache
 
 import jax
 import jax.numpy as jnp
@@ -35,7 +35,7 @@ HOME, APPROACH, HOLD, RETRACT, LEAVE, MOVE, RETURN, BLOCKED = range(8)
 _KINDS = ("approach", "retract", "relocate", "realign")
 
 
-@lru_cache(maxsize=None)
+@cache
 def commands(n: int) -> tuple[str, ...]:
     """Physics command ids of the N-agent scene (agents numbered 1..N as in the seed); 0 is no command."""
     return ("none",) + tuple(f"{k}_{i}" for k in _KINDS for i in range(1, n + 1)) + ("adjust_grasp", "rotate")

@@ -33,7 +33,7 @@ counts closure from three).
 from __future__ import annotations
 
 import dataclasses
-from functools import lru_cache
+from functools import cache
 
 import jax
 import jax.numpy as jnp
@@ -43,7 +43,7 @@ from jaxsim.manipulation.contacts import Contacts
 from jaxsim.manipulation.model import Params
 
 
-@lru_cache(maxsize=None)
+@cache
 def channels(n: int) -> tuple[str, ...]:
     """Detection channels of the N-agent scene (the uncontrollable events of :mod:`symsup.examples.manipulation`),
     in the fixed order in which they are applied to the DES each step."""

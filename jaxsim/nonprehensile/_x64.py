@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import functools
-from typing import Callable, TypeVar
+from typing import TypeVar
+from collections.abc import Callable
 
 import jax
 

@@ -13,7 +13,7 @@ f1 = (1, 0, 0), f2 = (0, 1, τ)) differ only in which ``u`` and ``F = (f_1 … f
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import jax
 import jax.numpy as jnp

@@ -6,9 +6,8 @@ product, so a bracket costs one ``jax.jvp`` of each argument (no finite differen
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, field
-from typing import Callable, Sequence, Union
+from collections.abc import Callable, Sequence
 
 import jax
 import jax.numpy as jnp
@@ -19,7 +18,7 @@ from ._x64 import x64
 
 VectorField = Callable[[Array], Array]
 #: A bracket word: a field index (0 = drift X0, i = X_i) or a pair ``(a, b)`` meaning ``[a, b]``.
-Word = Union[int, tuple]
+Word = int | tuple
 
 
 def lie_bracket(X: VectorField, Y: VectorField) -> VectorField:

@@ -9,7 +9,8 @@ acceleration keeping F̈ = 0 satisfies (6), i.e. θ̈ = θ̈_drift + u θ̈_cont
 
 from __future__ import annotations
 
-from typing import Callable, NamedTuple
+from typing import NamedTuple
+from collections.abc import Callable
 
 import jax
 import jax.numpy as jnp

@@ -12,7 +12,8 @@ from __future__ import annotations
 import functools
 import heapq
 from dataclasses import dataclass, field
-from typing import NamedTuple, Sequence
+from typing import NamedTuple
+from collections.abc import Sequence
 
 import jax
 import jax.numpy as jnp
@@ -81,8 +82,8 @@ def link_segments(robot: Robot3R, th) -> np.ndarray:
     E = robot.L1 * e(p1)
     J = E + robot.L2 * e(p2)
     T = J + robot.l3 * e(phi)
-    O = np.zeros_like(E)
-    return np.stack([np.stack([O, E], -2), np.stack([E, J], -2), np.stack([J, T], -2)], -3)
+    origin = np.zeros_like(E)
+    return np.stack([np.stack([origin, E], -2), np.stack([E, J], -2), np.stack([J, T], -2)], -3)
 
 
 # ----------------------------------------------------------------------------- motion primitives
@@ -298,8 +299,8 @@ def _kinetic(robot: Robot3R, th, thd):
 
     _, v = jax.jvp(pts, (th,), (thd,))
     w = jnp.cumsum(thd)
-    I = jnp.array([m1 * robot.L1**2 / 12, m2 * robot.L2**2 / 12, m3 * robot.rho**2])
-    return 0.5 * (m1 * v[0] @ v[0] + m2 * v[1] @ v[1] + m3 * v[2] @ v[2]) + 0.5 * jnp.sum(I * w**2)
+    inertia = jnp.array([m1 * robot.L1**2 / 12, m2 * robot.L2**2 / 12, m3 * robot.rho**2])
+    return 0.5 * (m1 * v[0] @ v[0] + m2 * v[1] @ v[1] + m3 * v[2] @ v[2]) + 0.5 * jnp.sum(inertia * w**2)
 
 
 def inverse_dynamics(robot: Robot3R, th, thd, thdd):

@@ -17,7 +17,8 @@ Wrap it with :class:`jaxsim.shield.SupervisorWrapper` (``env.tables``) and roll 
 """
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any
+from collections.abc import Callable
 
 _FACTORIES: dict[str, tuple[str, str]] = {
     "fingers": ("jaxsim.manipulation.scenario", "fingers"),

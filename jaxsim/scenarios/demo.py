@@ -11,7 +11,8 @@ import os
 import platform
 import subprocess
 import time
-from typing import Any, Callable
+from typing import Any
+from collections.abc import Callable
 
 import jax
 import jax.numpy as jnp

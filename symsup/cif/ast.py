@@ -6,7 +6,6 @@ Every node carries its source position (:class:`Pos`). Names are kept as written
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Union
 
 
 @dataclass(frozen=True)
@@ -38,37 +37,37 @@ class NameRef:
 @dataclass(frozen=True, eq=False)
 class Unary:
     op: str  # "not", "-", "+"
-    arg: "Expr"
+    arg: Expr
     pos: Pos
 
 
 @dataclass(frozen=True, eq=False)
 class Binary:
     op: str  # "=>", "<=>", "or", "and", "<", "<=", "=", "!=", ">=", ">", "in", "+", "-", "*", "div", "mod"
-    left: "Expr"
-    right: "Expr"
+    left: Expr
+    right: Expr
     pos: Pos
 
 
 @dataclass(frozen=True, eq=False)
 class IfExpr:
-    branches: tuple[tuple[tuple["Expr", ...], "Expr"], ...]  # (guards, value); guards are a conjunction
-    otherwise: "Expr"
+    branches: tuple[tuple[tuple[Expr, ...], Expr], ...]  # (guards, value); guards are a conjunction
+    otherwise: Expr
     pos: Pos
 
 
 @dataclass(frozen=True, eq=False)
 class Switch:
-    control: "Expr"
-    cases: tuple[tuple["Expr", "Expr"], ...]
-    otherwise: "Expr | None"
+    control: Expr
+    cases: tuple[tuple[Expr, Expr], ...]
+    otherwise: Expr | None
     pos: Pos
 
 
 @dataclass(frozen=True, eq=False)
 class Call:
     function: str  # a standard library function: min, max, abs
-    args: tuple["Expr", ...]
+    args: tuple[Expr, ...]
     pos: Pos
 
 
@@ -76,8 +75,8 @@ class Call:
 class FuncCall:
     """A call of an internal (user-defined) function; evaluated statically (every argument constant)."""
 
-    function: "Expr"
-    args: tuple["Expr", ...]
+    function: Expr
+    args: tuple[Expr, ...]
     pos: Pos
 
 
@@ -90,25 +89,25 @@ class Received:
 
 @dataclass(frozen=True, eq=False)
 class ListLit:
-    items: tuple["Expr", ...]
+    items: tuple[Expr, ...]
     pos: Pos
 
 
 @dataclass(frozen=True, eq=False)
 class SetLit:
-    items: tuple["Expr", ...]
+    items: tuple[Expr, ...]
     pos: Pos
 
 
 @dataclass(frozen=True, eq=False)
 class Index:
-    base: "Expr"
-    index: "Expr"
+    base: Expr
+    index: Expr
     pos: Pos
 
 
-Expr = Union[BoolLit, IntLit, NameRef, Unary, Binary, IfExpr, Switch, Call, FuncCall, ListLit, SetLit, Index,
-             Received]
+Expr = (BoolLit | IntLit | NameRef | Unary | Binary | IfExpr | Switch | Call | FuncCall | ListLit | SetLit | Index
+        | Received)
 
 
 # -- types ----------------------------------------------------------------------------------------------------
@@ -127,7 +126,7 @@ class IntTypeSyn:
 @dataclass(frozen=True, eq=False)
 class ListTypeSyn:
     size: Expr
-    element: "TypeSyn"
+    element: TypeSyn
     pos: Pos
 
 
@@ -137,7 +136,7 @@ class NamedTypeSyn:
     pos: Pos
 
 
-TypeSyn = Union[BoolTypeSyn, IntTypeSyn, ListTypeSyn, NamedTypeSyn]
+TypeSyn = BoolTypeSyn | IntTypeSyn | ListTypeSyn | NamedTypeSyn
 
 
 # -- declarations ---------------------------------------------------------------------------------------------
@@ -147,7 +146,7 @@ class EventDecl:
     controllable: bool
     pos: Pos
     channel: bool = False  # an event with a data type (``void``: a channel without data)
-    data: "TypeSyn | None" = None  # the channel's data type (None: void)
+    data: TypeSyn | None = None  # the channel's data type (None: void)
 
 
 @dataclass(frozen=True, eq=False)
@@ -247,7 +246,7 @@ class Edge:
     target: str | None
     pos: Pos
     comms: tuple[str | None, ...] = ()  # per event: "!" send, "?" receive, None synchronise (empty: all None)
-    sent: tuple["Expr | None", ...] = ()  # per event: the value sent (``e!v``), else None
+    sent: tuple[Expr | None, ...] = ()  # per event: the value sent (``e!v``), else None
 
 
 @dataclass(frozen=True, eq=False)
@@ -271,15 +270,15 @@ class FAssign:
 
 @dataclass(frozen=True, eq=False)
 class FIf:
-    branches: tuple[tuple[tuple[Expr, ...], tuple["Stmt", ...]], ...]  # (guards, body)
-    otherwise: tuple["Stmt", ...]
+    branches: tuple[tuple[tuple[Expr, ...], tuple[Stmt, ...]], ...]  # (guards, body)
+    otherwise: tuple[Stmt, ...]
     pos: Pos
 
 
 @dataclass(frozen=True, eq=False)
 class FWhile:
     guards: tuple[Expr, ...]
-    body: tuple["Stmt", ...]
+    body: tuple[Stmt, ...]
     pos: Pos
 
 
@@ -295,7 +294,7 @@ class FReturn:
     pos: Pos
 
 
-Stmt = Union[FAssign, FIf, FWhile, FJump, FReturn]
+Stmt = FAssign | FIf | FWhile | FJump | FReturn
 
 
 @dataclass(frozen=True, eq=False)
@@ -327,7 +326,7 @@ class Param:
 class Automaton:
     name: str
     kind: str  # "plant" | "requirement" | "supervisor"
-    decls: tuple["Decl", ...]
+    decls: tuple[Decl, ...]
     locations: tuple[Location, ...]
     pos: Pos
     params: tuple[Param, ...] | None = None  # not None: an automaton definition
@@ -336,7 +335,7 @@ class Automaton:
 @dataclass(frozen=True, eq=False)
 class Group:
     name: str
-    decls: tuple["Decl", ...]
+    decls: tuple[Decl, ...]
     pos: Pos
     params: tuple[Param, ...] | None = None  # not None: a group definition
 
@@ -357,8 +356,8 @@ class Import:
     token_end: int = field(default=-1, compare=False)
 
 
-Decl = Union[EventDecl, EnumDecl, TypeDecl, ConstDecl, AlgDecl, Equation, FuncDecl, InputDecl, DiscDecl, Predicates, Invariant,
-             EventSet, Automaton, Group, Instantiation, Import]
+Decl = (EventDecl | EnumDecl | TypeDecl | ConstDecl | AlgDecl | Equation | FuncDecl | InputDecl | DiscDecl | Predicates
+        | Invariant | EventSet | Automaton | Group | Instantiation | Import)
 
 
 @dataclass(frozen=True, eq=False)

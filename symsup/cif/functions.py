@@ -53,7 +53,7 @@ def _fits(v: Const, t: Type, what: str, pos: ast.Pos) -> Const:
 class Call:
     """One evaluation of ``decl`` (declared in ``scope``) on constant arguments."""
 
-    def __init__(self, resolver: "Resolver", decl: ast.FuncDecl, scope: "Scope", depth: int) -> None:
+    def __init__(self, resolver: Resolver, decl: ast.FuncDecl, scope: Scope, depth: int) -> None:
         self.r, self.decl, self.scope, self.depth = resolver, decl, scope, depth
         self.env: dict[str, Const] = {}
         self.types: dict[str, Type] = {}
@@ -147,7 +147,7 @@ class Call:
                             break
 
 
-def evaluate(resolver: "Resolver", decl: ast.FuncDecl, scope: "Scope", args: list[Expr], pos: ast.Pos,
+def evaluate(resolver: Resolver, decl: ast.FuncDecl, scope: Scope, args: list[Expr], pos: ast.Pos,
              depth: int = 0) -> Const:
     """``decl(args)``; every argument must be a constant."""
     if depth > MAX_DEPTH:

@@ -7,7 +7,7 @@ Without them the model is the same as for ``symsup synth``, which loads every CI
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from collections.abc import Sequence
 
 from symsup.cif import ast
 from symsup.cif.model import CifModel, load

@@ -24,7 +24,7 @@ class Scope:
     name: str  # absolute dotted path ("" for the root)
     kind: str  # "root" | "group" | "automaton"
     decls: tuple
-    lookup_parent: "Scope | None"
+    lookup_parent: Scope | None
     symbols: dict[str, Any] = field(default_factory=dict)
     aut_kind: str | None = None
     locations: tuple[ast.Location, ...] = ()

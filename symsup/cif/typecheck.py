@@ -2,7 +2,7 @@
 and clear type errors. Names are bound by a callback supplied by :mod:`symsup.cif.resolve`."""
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from symsup.cif import ast
 from symsup.model.efa import (BOOL, BoolT, Const, Expr, IntT, ListT, Op, Type, compatible, trunc_div,

@@ -18,17 +18,17 @@ from symsup.model.problem import Problem
 def factory_network(lines: int = 10, length: int = 25, capacity: int = 2) -> Problem:
     """``lines`` × ``length`` machines, 4 events each; see the module docstring."""
     plants, specs = [], []
-    for l in range(lines):
-        ids = [f"{l}_{k}" for k in range(length)]
+    for line in range(lines):
+        ids = [f"{line}_{k}" for k in range(length)]
         plants += [machine(i) for i in ids]
         for a, b in zip(ids, ids[1:]):
             specs.append(buffer(f"B{a}", [f"b{a}"], [f"a{b}"], capacity, {f"b{a}": False, f"a{b}": True}))
             specs.append(Automaton.build(f"BR{a}", {f"l{b}": False, f"m{b}": True, f"m{a}": True},
                                          [("0", f"l{b}", "1"), ("1", f"m{b}", "0"), ("0", f"m{a}", "0")],
                                          "0", ["0", "1"]))
-        if l > 0:
-            prev, last = f"{l - 1}_{length - 1}", ids[-1]
-            specs.append(Automaton.build(f"CREW{l}", {f"l{prev}": False, f"m{prev}": True, f"a{last}": True},
+        if line > 0:
+            prev, last = f"{line - 1}_{length - 1}", ids[-1]
+            specs.append(Automaton.build(f"CREW{line}", {f"l{prev}": False, f"m{prev}": True, f"a{last}": True},
                                          [("up", f"l{prev}", "down"), ("down", f"m{prev}", "up"),
                                           ("up", f"a{last}", "up")], "up", ["up", "down"]))
     return Problem(plants, specs)

@@ -11,9 +11,9 @@ from symsup.model.problem import Problem
 
 def machine(i: int | str) -> Automaton:
     """MACHi: Idle -α(start, c)-> Working -β(finish, u)-> Idle, Working -λ(break, u)-> Down -μ(repair, c)-> Idle."""
-    a, b, l, m = f"a{i}", f"b{i}", f"l{i}", f"m{i}"
-    return Automaton.build(f"M{i}", {a: True, b: False, l: False, m: True},
-                           [("I", a, "W"), ("W", b, "I"), ("W", l, "D"), ("D", m, "I")], "I", ["I"])
+    a, b, brk, m = f"a{i}", f"b{i}", f"l{i}", f"m{i}"
+    return Automaton.build(f"M{i}", {a: True, b: False, brk: False, m: True},
+                           [("I", a, "W"), ("W", b, "I"), ("W", brk, "D"), ("D", m, "I")], "I", ["I"])
 
 
 def buffer(name: str, put: list[str], take: list[str], capacity: int,

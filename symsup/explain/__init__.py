@@ -8,7 +8,7 @@ product and the layers between questions.  :mod:`.render` prints answers as text
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from symsup.explain import disabled, minimal
 from symsup.explain.blocking import why_blocking

@@ -20,7 +20,7 @@ whenever both are explained.
 from __future__ import annotations
 
 import itertools
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

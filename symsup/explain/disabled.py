@@ -8,7 +8,7 @@ empty the same question is asked of x0.
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from symsup.errors import InputError, SymsupError
 from symsup.explain.paths import Regions, descend
@@ -20,7 +20,7 @@ def removal(system: ProductSystem, regions: Regions, q: State) -> Explanation:
     """Why q ∉ C: a shortest uncontrollable path from q into D_viol, else into D_block."""
     for target in ("violation", "blocking"):
         if regions.depth(target, q) is not None:
-            steps = descend(system, q, lambda s: regions.depth(target, s))
+            steps = descend(system, q, lambda s, target=target: regions.depth(target, s))
             break
     else:  # pragma: no cover - every state outside C reaches D_viol or D_block (module docstring)
         raise AssertionError(f"state {system.label(q)} is in supC's fixpoint")

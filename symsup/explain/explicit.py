@@ -10,7 +10,7 @@ breadth-first search backwards over the uncontrollable edges.
 """
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from scipy.sparse import csr_matrix

@@ -10,7 +10,7 @@ no nonblocking solution.
 from __future__ import annotations
 
 from collections import deque
-from typing import Sequence
+from collections.abc import Sequence
 
 from symsup.errors import InputError
 from symsup.explain.disabled import removal

@@ -7,7 +7,8 @@ witness.
 from __future__ import annotations
 
 from collections import deque
-from typing import Callable, Protocol
+from typing import Protocol
+from collections.abc import Callable
 
 from symsup.explain.system import ProductSystem, State
 
@@ -27,7 +28,7 @@ def descend(system: ProductSystem, q: State, depth: Callable[[State], int | None
     assert k is not None
     steps: list[tuple[int, State]] = []
     while k > 0:
-        for e, d in ((e, d) for e in system.uncontrollable for d in system.steps(q, e)):
+        for e, d in ((u, d) for u in system.uncontrollable for d in system.steps(q, u)):
             if depth(d) == k - 1:
                 steps.append((e, d))
                 q, k = d, k - 1

@@ -8,7 +8,7 @@ as in :mod:`symsup.explain.explicit`.
 """
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from symsup.explain.system import ProductSystem, State
 from symsup.symbolic.backend import Node, make_backend

@@ -7,7 +7,7 @@ that a specification disables (the bad states of controllability).
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from symsup.errors import InputError
 from symsup.explain.result import StateNames, Trace

@@ -1,7 +1,7 @@
 """Properties of automata: accessible, coaccessible and trim parts; controllability; nonblocking."""
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

@@ -7,7 +7,7 @@ domain once, so predicates such as marked locations or ``x > 3`` become one tabl
 """
 from __future__ import annotations
 
-from typing import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 

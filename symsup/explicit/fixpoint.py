@@ -10,7 +10,7 @@ a CSR adjacency (``scipy.sparse.csgraph``), not a Python loop over states.
 from __future__ import annotations
 
 from functools import partial
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from scipy.sparse import csr_matrix

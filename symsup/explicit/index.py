@@ -131,7 +131,7 @@ class SortedIndex:
         self.bytes_per_state = 32 + (0 if self.exact else 8 * words)
 
     @classmethod
-    def of(cls, codes: np.ndarray) -> "SortedIndex":
+    def of(cls, codes: np.ndarray) -> SortedIndex:
         """The index of the distinct ``codes``: ``codes[i]`` ↦ i."""
         out = cls(codes.shape[1])
         keys = out._key(codes)

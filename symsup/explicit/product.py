@@ -6,7 +6,7 @@ it (the others stay). The enumeration is :class:`~symsup.explicit.statespace.Sta
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

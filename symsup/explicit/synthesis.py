@@ -6,7 +6,7 @@ so X0 comes first; ξ is the enumerated transitions between kept states.
 from __future__ import annotations
 
 import time
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

@@ -2,7 +2,7 @@
 benchmarks.  ``faudes`` is an optional (test/benchmark) dependency, imported on first use."""
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 from symsup.io.gen import parse_gen
 

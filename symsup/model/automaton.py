@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Iterable, Mapping
+from collections.abc import Iterable, Mapping
 
 import numpy as np
 
@@ -44,7 +44,7 @@ class Automaton:
     @classmethod
     def build(cls, name: str, events: Mapping[str, bool] | Iterable[Event],
               transitions: Iterable[tuple[str, str, str]], initial: str,
-              marked: Iterable[str] = (), states: Iterable[str] | None = None) -> "Automaton":
+              marked: Iterable[str] = (), states: Iterable[str] | None = None) -> Automaton:
         """Build from names: ``events`` maps name → controllable; states default to those mentioned.
 
         Raises :class:`InputError` on undeclared events, nondeterminism or a missing initial state.
@@ -132,7 +132,7 @@ class Automaton:
                 return self.states[d]
         return None
 
-    def renamed(self, name: str) -> "Automaton":
+    def renamed(self, name: str) -> Automaton:
         return Automaton(name, self.events, self.states, self.initial, self.marked, self.transitions, True)
 
     def __repr__(self) -> str:

@@ -41,7 +41,7 @@ class EnumT:
 
 @dataclass(frozen=True)
 class ListT:
-    element: "Type"
+    element: Type
     size: int
 
     def __str__(self) -> str:
@@ -79,7 +79,7 @@ class Op:
     """``op`` is one of: not and or => <=> eq ne lt le gt ge add sub mul div mod neg ite min max abs."""
 
     op: str
-    args: tuple["Expr", ...]
+    args: tuple[Expr, ...]
     type: Type
 
 
@@ -118,7 +118,7 @@ def conjuncts(es: list[Expr]) -> list[Expr]:
     return out
 
 
-def int_range(e: Expr, efa: "Efa") -> tuple[int, int]:
+def int_range(e: Expr, efa: Efa) -> tuple[int, int]:
     """An interval that contains every value of the integer (or coded) expression ``e``."""
     if isinstance(e, Const):
         return int(e.value), int(e.value)  # type: ignore[arg-type]
@@ -260,7 +260,7 @@ class Efa:
     def event_index(self) -> dict[str, int]:
         return {n: i for i, (n, _) in enumerate(self.events)}
 
-    def plant_part(self) -> "Efa":
+    def plant_part(self) -> Efa:
         """The plant alone (G without E): requirement automata, invariants and exclusions dropped; the
         variables stay (the requirements' own ones keep only their initial values)."""
         return Efa(self.variables, self.events, [a for a in self.automata if a.kind != "requirement"],

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Sequence
+from collections.abc import Sequence
 
 from symsup.errors import InputError
 from symsup.model.automaton import Automaton, Event

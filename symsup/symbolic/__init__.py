@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import time
 import traceback
-from typing import Callable, TypeVar
+from typing import TypeVar
+from collections.abc import Callable
 
 from symsup.model.efa import Efa
 from symsup.model.problem import Problem

@@ -13,7 +13,8 @@ resolves that.
 from __future__ import annotations
 
 import warnings
-from typing import Any, Iterable, Mapping
+from typing import Any
+from collections.abc import Iterable, Mapping
 
 from symsup.errors import SymsupError
 

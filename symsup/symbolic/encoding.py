@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from dataclasses import dataclass
-from typing import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 from symsup.model.efa import Const, Efa, Expr, VarRef, trunc_div, trunc_mod
 from symsup.symbolic.backend import Backend, Node

@@ -5,7 +5,8 @@ complemented edge); each exported node is one such resolved function, so the tab
 """
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 

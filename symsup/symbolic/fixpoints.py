@@ -20,7 +20,7 @@ has grown Z; it is kept for comparison.
 from __future__ import annotations
 
 import time
-from typing import Callable
+from collections.abc import Callable
 
 from symsup.errors import BudgetExceeded
 from symsup.symbolic.backend import Backend, Node

@@ -8,7 +8,7 @@ it smaller.
 """
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from symsup.symbolic.backend import Backend, Node
 from symsup.symbolic.relations import Relations

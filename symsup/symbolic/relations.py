@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from dataclasses import dataclass
-from typing import Callable
+from collections.abc import Callable
 
 from symsup.errors import InputError
 from symsup.model.efa import Efa, EfaAutomaton, conjuncts, support

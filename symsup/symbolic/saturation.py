@@ -27,7 +27,8 @@ from __future__ import annotations
 import os
 import sys
 import threading
-from typing import Any, Callable
+from typing import Any
+from collections.abc import Callable
 
 from symsup.symbolic.backend import Backend, Node, children
 from symsup.symbolic.relations import Cluster

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import time
 from functools import cached_property
-from typing import Any, Sequence
+from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 

@@ -51,20 +51,25 @@ def test_scoreboard_picks_the_largest_size_each_tool_finished():
     assert "0.20" in worst and "[2]" in worst  # 0.1 / 0.5 beats 0.01 / 0.1 only above 10^4 states
 
 
-def test_shielded_rl_block_shows_the_last_evaluation_and_when_95_percent_was_reached():
-    row = lambda steps, ret, viol: {"env_steps": steps, "return": ret, "success_rate": 1.0,  # noqa: E731
-                                    "violations": viol, "env_steps_per_second": 1000.0}
+def test_shielded_rl_block_shows_the_last_evaluation_and_when_the_targets_were_reached():
+    row = lambda steps, ret, viol, ok=1.0, failed=0: {"env_steps": steps, "return": ret, "success_rate": ok,  # noqa
+                                                      "violations": viol, "physical_failures": failed,
+                                                      "env_steps_per_second": 1000.0}
     task = {"optimum": 100.0, "ppo": {"episode_length": 50}, "closed_loop_states": 7,
             "shielded": [row(10, 50.0, 0), row(20, 96.0, 0), row(30, 94.0, 0)],
             "unshielded": [row(10, 40.0, 5), row(30, 99.0, 12)]}
-    manip = {"optimum": None, "reference_success_rate": 0.9, "shielded": [row(5, 0.5, 0)],
-             "unshielded": [row(5, -1.0, 3)]}
-    text = readme_tables.shielded_rl({"tasks": {"des_small_factory": task, "manipulation": manip}})
+    fingers = {"optimum": None, "scripted_success_rate": 0.9, "shielded": [row(5, 0.5, 0, 0.5), row(9, 2.0, 0, 0.85)],
+               "shaped": [row(5, 1.5, 0, 0.9)], "unshielded": [row(5, -1.0, 3, 0.1, 7)]}
+    text = readme_tables.shielded_rl({"tasks": {"des_small_factory": task, "fingers": fingers}})
     lines = text.splitlines()
-    assert lines[2] == "| Small Factory (DES) | shielded | 30 | 94.00 | 94.0% (95% by 20) | 100% | **0** | 1,000 |"
-    assert lines[3] == "| Small Factory (DES) | unshielded | 30 | 99.00 | 99.0% | 100% | 12 | 1,000 |"
-    assert lines[4] == "| manipulation | shielded | 5 | 0.50 | – | 100% (scripted 90%) | **0** | 1,000 |"
+    assert lines[2] == ("| Small Factory (DES) | shielded | 30 | 94.00 | 94.0% (95% by 20) | 100% | **0** | **0** | "
+                        "1,000 |")
+    assert lines[3] == "| Small Factory (DES) | unshielded | 30 | 99.00 | 99.0% (95% by 30) | 100% | 12 | 0 | 1,000 |"
+    assert lines[4] == "| fingers | shielded | 9 | 2.00 | – | 85% (80% by 9) | **0** | **0** | 1,000 |"
+    assert lines[5] == "| fingers | shaped | 5 | 1.50 | – | 90% (80% by 5) | **0** | **0** | 1,000 |"
+    assert lines[6] == "| fingers | unshielded | 5 | -1.00 | – | 10% (80% not reached) | 3 | 7 | 1,000 |"
     assert "optimum 100.00 per 50-step episode" in text and "7 states" in text
+    assert "fingers: the scripted policy's success 90%" in text
     task["shielded"] = [row(10, 50.0, 0)]
     assert "(95% not reached)" in readme_tables.shielded_rl({"tasks": {"des_small_factory": task}})
 

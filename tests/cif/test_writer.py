@@ -35,7 +35,7 @@ def test_written_guards_produce_the_controlled_system(engine: Engine, tmp_path: 
     cudd = next(e for e in ENGINES if e.name == "symbolic-cudd")
     tests, rows = datasynth
     checked = 0
-    for name, expected in rows:
+    for name, _expected in rows:
         model = load(tests / name)
         sup = engine.synthesize(model)
         out = tmp_path / f"{engine.name}_{name}"

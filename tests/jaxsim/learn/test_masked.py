@@ -57,7 +57,7 @@ def test_ppo_with_the_masked_policy_fires_only_allowed_events():
         wrapped = SupervisorWrapper(env, env.tables, shielded=shielded)
         tally = Tally(("violations", "mismatches"))
 
-        def wrap_env_fn(e, episode_length, action_repeat, randomization_fn=None):
+        def wrap_env_fn(e, episode_length, action_repeat, randomization_fn=None, wrapped=wrapped, tally=tally):
             w = training.wrap(e, episode_length=episode_length, action_repeat=action_repeat)
             return CountingWrapper(w, tally) if e is wrapped else w
 

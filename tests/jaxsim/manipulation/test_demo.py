@@ -217,6 +217,6 @@ def test_the_gif_palette_keeps_every_flat_colour_exact():
         img.putpixel((x, 1), tuple((a + b) // 2 for a, b in zip(c, (244, 244, 244))))
     out = img.quantize(palette=pal, dither=Image.Dither.NONE).convert("RGB")
     assert [out.getpixel((x, 0)) for x in range(len(hexes))] == rgb
-    for x, c in enumerate(rgb):
+    for x in range(len(rgb)):
         half = np.array(img.getpixel((x, 1)), float)
         assert np.abs(np.array(out.getpixel((x, 1)), float) - half).max() <= 12, hexes[x]

@@ -25,11 +25,10 @@ so det = τ⁴ (the seed's value holds);  [X1, [X0, X1]] = 0,  [X2, [X0, X2]] = 
 import jax
 import jax.numpy as jnp
 import numpy as np
-import pytest
 
 from jaxsim import larc_rank, lie_bracket
 from jaxsim.nonprehensile.body import control_field, drift
-from jaxsim.nonprehensile.lie import bracket_words, evaluate_fields, is_bad, sussmann_stlc, word_degree
+from jaxsim.nonprehensile.lie import bracket_words, is_bad, sussmann_stlc, word_degree
 
 rng = np.random.default_rng(8)
 

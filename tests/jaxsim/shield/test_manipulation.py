@@ -95,10 +95,10 @@ def test_domain_randomisation_wrapper_applies_unchanged(env_tables):
         w = training.wrap(SupervisorWrapper(env, tables, shielded=shielded), episode_length=steps + 10,
                           randomization_fn=lambda s: randomize(s, jax.random.split(jax.random.PRNGKey(5), n)))
 
-        def run(key):
+        def run(key, w=w):
             s = w.reset(jnp.stack([key] * n))                       # n identical environments
 
-            def body(s, k):
+            def body(s, k, w=w):
                 a = jnp.broadcast_to(jax.random.normal(k, (w.action_size,)), (n, w.action_size))
                 s = w.step(s, a)
                 return s, s.metrics["violations"]

@@ -123,7 +123,7 @@ def test_no_op_when_nothing_is_enabled(sup):
     w = SupervisorWrapper(env, tables)
     s = w.reset(jax.random.PRNGKey(0))
     assert not np.asarray(s.obs[-env.num_action_events:]).any()
-    for k in range(3):
+    for _ in range(3):
         s = w.step(s, jnp.ones(env.action_size))   # every score high, the idle score too
         assert int(s.info["event"]) == -1
         assert float(s.metrics["fired"]) == 0.0
