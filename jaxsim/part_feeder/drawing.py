@@ -1,7 +1,7 @@
 """The part-feeder demo's animated top view (GIF): per row an environment whose unsupervised run failed, beside
 its supervised twin (the same seed).
 
-The belt is drawn grey between its edges, the fences as paddles in the fingers' colours from their hinges, the
+The belt is drawn grey between its edges (the entry and exit lines across it), the fences as paddles in the fingers' colours from their hinges, the
 part as a rectangle with a mark on its long axis (green while within ``exit_tol`` of the target orientation
 θ ≡ 0 mod π, orange otherwise); the panel's header names the latest events and, from the step it begins, each
 physical failure (the panel framed in red).
@@ -12,7 +12,7 @@ import os
 
 import numpy as np
 
-from jaxsim.manipulation.demo import COLOURS, _font, gif_envs, palette
+from jaxsim.manipulation.demo import COLOURS, label_font, gif_envs, palette
 from jaxsim.part_feeder.model import Params
 from jaxsim.part_feeder.sim import KINDS
 
@@ -25,14 +25,18 @@ def _view(p: Params) -> tuple[float, float, float, float]:
     return -0.05, p.exit_x + 0.03, p.hinge_y - 0.02, p.belt_width / 2 + 0.03
 
 
-def _scene(draw, ox: int, oy: int, q: np.ndarray, p: Params) -> None:
-    """Belt, fences and part at joint positions ``q``."""
+def _scene(q: np.ndarray, p: Params, size: tuple[int, int]):
+    """Belt, fences and part at joint positions ``q``, as an image of ``size`` (what leaves the window is cut)."""
+    from PIL import Image, ImageDraw
+
+    img = Image.new("RGB", size, "white")
+    draw = ImageDraw.Draw(img)
     x0, x1, y0, y1 = _view(p)
     s = WIDTH / (x1 - x0)
-    px = lambda x, y: (ox + (x - x0) * s, oy + (y1 - y) * s)  # noqa: E731
-    draw.rectangle([px(x0, p.belt_width / 2), px(x1, -p.belt_width / 2)], fill="#d8d8d8")
-    draw.line([px(0.0, p.belt_width / 2), px(0.0, -p.belt_width / 2)], fill="#a0a0a0", width=1)
-    draw.line([px(p.exit_x, p.belt_width / 2), px(p.exit_x, -p.belt_width / 2)], fill="#a0a0a0", width=1)
+    px = lambda x, y: ((x - x0) * s, (y1 - y) * s)  # noqa: E731
+    draw.rectangle([px(x0, p.belt_width / 2), px(x1, -p.belt_width / 2)], fill="#c0c0c0")
+    draw.line([px(0.0, p.belt_width / 2), px(0.0, -p.belt_width / 2)], fill="#808080", width=1)
+    draw.line([px(p.exit_x, p.belt_width / 2), px(p.exit_x, -p.belt_width / 2)], fill="#808080", width=1)
     for k, x in enumerate(p.fence_x):
         phi = q[3 + k]
         tip = (x + p.fence_length * np.cos(phi), p.hinge_y + p.fence_length * np.sin(phi))
@@ -48,6 +52,7 @@ def _scene(draw, ox: int, oy: int, q: np.ndarray, p: Params) -> None:
     err = abs((q[2] + np.pi / 2) % np.pi - np.pi / 2)
     axis = (q[:2] - rot[:, 0] * p.half_length * 0.8, q[:2] + rot[:, 0] * p.half_length * 0.8)
     draw.line([px(*axis[0]), px(*axis[1])], fill="#2ca02c" if err < p.exit_tol else "#ff7f0e", width=2)
+    return img
 
 
 def gif(plot_dir: str, runs, names: tuple[str, ...], channels: tuple[str, ...], p: Params, dt: float,
@@ -58,7 +63,7 @@ def gif(plot_dir: str, runs, names: tuple[str, ...], channels: tuple[str, ...], 
 
     columns = ("unsupervised", "supervised")
     envs = gif_envs(runs["unsupervised"].outcome.failed, pairs)
-    font = _font()
+    font = label_font()
     line, head = 16, 3
     x0, x1, y0, y1 = _view(p)
     scene_h = int(WIDTH * (y1 - y0) / (x1 - x0))
@@ -85,7 +90,7 @@ def gif(plot_dir: str, runs, names: tuple[str, ...], channels: tuple[str, ...], 
                         " ".join(f"{kind.upper()} at {(s + 1) * dt:.2f} s" for s, kind in fails)]
                 for i, row in enumerate(text):
                     draw.text((ox + 6, oy + 4 + i * line), row, fill="#c00000" if i == 2 else "black", font=font)
-                _scene(draw, ox + 6, oy + head * line + 6, np.asarray(fr.q[k, t]), p)
+                img.paste(_scene(np.asarray(fr.q[k, t]), p, (WIDTH, scene_h)), (ox + 6, oy + head * line + 6))
                 draw.rectangle([ox, oy, ox + width - 1, oy + height - 1], outline="#c00000" if fails else "#c0c0c0",
                                width=3 if fails else 1)
         frames.append(img.quantize(palette=pal, dither=Image.Dither.NONE))
