@@ -9,7 +9,8 @@ run gets a fresh, empty cache folder (``SYMSUP_CACHE_DIR``), the warm run the sa
 ``python -m symsup demo`` from a temporary ``git worktree`` of the given commit with this checkout's virtual
 environment (its tree first on ``PYTHONPATH``, this checkout's built native kernel copied in).
 ``--figures DIR`` is where the warm run writes its plots; ``--scenario NAME`` (and ``--size N``, the scenario's size
-option) run the demo of another scenario (``python benchmarks/demo.py --scenario fixture --out benchmarks/results/fixture_demo.json``).
+option) run the demo of another scenario (``python benchmarks/demo.py --scenario fixture --out
+benchmarks/results/fixture_demo.json``).
 """
 from __future__ import annotations
 

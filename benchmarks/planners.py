@@ -17,7 +17,8 @@ from jaxsim.nonprehensile.trajopt import ThrowTask, optimise, reference_goal
 
 
 def box(cx, cy, w, h):
-    return np.array([[cx - w / 2, cy - h / 2], [cx + w / 2, cy - h / 2], [cx + w / 2, cy + h / 2], [cx - w / 2, cy + h / 2]])
+    return np.array([[cx - w / 2, cy - h / 2], [cx + w / 2, cy - h / 2], [cx + w / 2, cy + h / 2],
+                     [cx - w / 2, cy + h / 2]])
 
 
 def task_3r():

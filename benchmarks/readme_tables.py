@@ -2,8 +2,8 @@
 
     .venv/bin/python benchmarks/readme_tables.py [--check]
 
-The README and the pages of ``docs/`` mark each generated block with ``<!-- generated: NAME -->`` … ``<!-- /generated -->``; this
-script replaces the inside of each block from ``benchmarks/results/``:
+The README and the pages of ``docs/`` mark each generated block with ``<!-- generated: NAME -->`` …
+``<!-- /generated -->``; this script replaces the inside of each block from ``benchmarks/results/``:
 
 * ``scoreboard``: per scalable family, from ``synthesis.json``: the largest size libFAUDES finished within the
   cap, with libFAUDES, the symbolic and the explicit engine there, and the largest size the symbolic engine
@@ -249,7 +249,8 @@ def shielded_rl(data: dict) -> str:
         o = task.get("wrapper_overhead")
         if o:
             notes.append(f"{label}: wrapper overhead {o['overhead_shielded']:+.1%} shielded, "
-                         f"{o['overhead_unshielded']:+.1%} unshielded against the bare env ({o['n_envs']} envs, same run)")
+                         f"{o['overhead_unshielded']:+.1%} unshielded against the bare env ({o['n_envs']} envs, "
+                         "same run)")
         if opt:
             notes.append(f"{label}: optimum {opt:.2f} per {task['ppo']['episode_length']}-step episode, exact "
                          f"(dynamic programming over the closed loop's {task['closed_loop_states']} states)")
@@ -467,7 +468,9 @@ def reduction_block(data: dict, guards: dict | None, tables: dict | None = None)
 def render(text: str, generated: dict[str, str]) -> str:
     def replace(m: re.Match) -> str:
         name = m.group(1)
-        return f"<!-- generated: {name} -->\n{generated[name]}\n<!-- /generated -->" if name in generated else m.group(0)
+        if name not in generated:
+            return m.group(0)
+        return f"<!-- generated: {name} -->\n{generated[name]}\n<!-- /generated -->"
     return re.sub(r"<!-- generated: ([\w-]+) -->\n.*?<!-- /generated -->", replace, text, flags=re.S)
 
 

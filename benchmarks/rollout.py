@@ -3,11 +3,12 @@
 One *env-step* is one environment advancing one physics step (MJX, ``timestep`` 5 ms) with its controllers,
 detections, supervisor mask and DES update: one step of the closed loop :func:`jaxsim.rollout.run` over
 ``jaxsim.make("fingers")`` wrapped by :class:`jaxsim.shield.SupervisorWrapper`. Both rollouts run the same
-compiled program (the wrapper's shielded flag is a traced leaf) with the same seeds, batch and policy; it is compiled ahead of time (timed as
-``compile_seconds``), then each figure is the best of ``--repeats`` runs, the two interleaved. The overhead is
-1 − (supervised rate / unsupervised rate): the programs are the same, so it measures the machine's noise. Each run also records its outcome (orientation reached, violations,
-model mismatches per detection, environments with a physical failure and the failures by kind, penetration), so
-solver settings can be compared on quality and speed:
+compiled program (the wrapper's shielded flag is a traced leaf) with the same seeds, batch and policy; it is
+compiled ahead of time (timed as ``compile_seconds``), then each figure is the best of ``--repeats`` runs, the two
+interleaved. The overhead is 1 − (supervised rate / unsupervised rate): the programs are the same, so it measures
+the machine's noise. Each run also records its outcome (orientation reached, violations, model mismatches per
+detection, environments with a physical failure and the failures by kind, penetration), so solver settings can be
+compared on quality and speed:
 
     python benchmarks/rollout.py --json --out benchmarks/results/rollout.json
     python benchmarks/rollout.py --solver 10:10 10:4 10:2 6:4 --envs 1024 --steps 400 --repeats 1 \\

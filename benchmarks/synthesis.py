@@ -80,7 +80,8 @@ def _families() -> dict[str, dict[str, Any]]:
                           "full": [(1,), (2,), (3,), (4,), (6,), (8,), (12,), (16,), (24,), (32,), (48,), (64,)],
                           "quick": [(1,), (2,)]},
         "dining-philosophers": {"make": dp, "params": ["N"],
-                                "full": [(4,), (6,), (8,), (10,), (12,), (16,), (24,), (32,), (48,), (64,), (96,), (128,)],
+                                "full": [(4,), (6,), (8,), (10,), (12,), (16,), (24,), (32,), (48,), (64,), (96,),
+                                         (128,)],
                                 "quick": [(4,), (5,)]},
         "cat-mouse-tower": {"make": cm, "params": ["floors", "animals"],
                             "full": [(1, 1), (2, 1), (1, 2), (4, 1), (2, 2), (8, 1), (3, 2), (4, 2), (2, 3), (5, 2),
@@ -248,7 +249,8 @@ class Suite:
                "seconds": None if m.get("seconds") is None else round(m["seconds"], 4),
                "peak_rss_mb": m.get("peak_rss_mb"), "peak_nodes": m.get("peak_nodes"), "status": m["status"],
                "cap_seconds": cap}
-        for k in ("product_states", "core_seconds", "warmup_seconds", "events", "components", "error", "bdd_vars", "wall_seconds"):
+        for k in ("product_states", "core_seconds", "warmup_seconds", "events", "components", "error", "bdd_vars",
+                  "wall_seconds"):
             if m.get(k) is not None:
                 row[k] = round(m[k], 4) if isinstance(m[k], float) else m[k]
         if record:
@@ -421,18 +423,20 @@ def markdown(data: dict[str, Any]) -> str:
         f"{m.get('platform')}; symsup at git {m.get('git', '?')}; Python {m.get('python')}, " +
         ", ".join(f"{k} {v}" for k, v in m.get("versions", {}).items()) + ". "
         f"**The machine was shared with other work** (load average {m.get('load_average_at_start')} at the "
-        f"start, on {m.get('cores')} cores), so the seconds are noisy; the tools ran interleaved in the same run, so their ratios "
-        "are more meaningful than the absolute times.", "",
+        f"start, on {m.get('cores')} cores), so the seconds are noisy; the tools ran interleaved in the same run, "
+        "so their ratios are more meaningful than the absolute times.", "",
         f"Caps: {s['cap']:g} s per tool and size ({s['cif_cap']:g} s per ESCET model), address space "
         f"{s['mem_cap']} MB per child; after a tool exceeds a cap on a family it is not run on that family's "
         "larger sizes (–). Seconds: from the `Problem` to the supervisor's state count in a fresh process, "
         "including the tool's conversion (BDD encoding, `faudes.System`, TCT `.DES` files), excluding interpreter "
-        "start and imports. *plant*: reachable states of G = ‖ plants; *G‖E*: reachable states of the product with the specifications (the plot's x axis); *supC*: controlled states (all tools "
+        "start and imports. *plant*: reachable states of G = ‖ plants; *G‖E*: reachable states of the product "
+        "with the specifications (the plot's x axis); *supC*: controlled states (all tools "
         "agree on every row where more than one finished, or the run fails). *best*: the fastest symbolic "
         "setting (static order/strategy/reordering) found by trying all of them at one size of the family "
         "(see the calibration list below), run from that size up; '= default' where the default won. "
         "Before the clock every child imports its tool and runs it once on Small Factory (capacity 1), so the "
-        "one-time start-up (e.g. loading CUDD, ~0.5 s) is not in the seconds (`warmup_seconds` in the JSON). *sym/FAUDES*: symbolic default seconds over libFAUDES seconds "
+        "one-time start-up (e.g. loading CUDD, ~0.5 s) is not in the seconds (`warmup_seconds` in the JSON). "
+        "*sym/FAUDES*: symbolic default seconds over libFAUDES seconds "
         "(< 1: symbolic faster). RSS: peak resident MB of the child (explicit/symbolic/libFAUDES/TCT), "
         "including the interpreter and its imports (~60–100 MB).", ""]
     if data["disagreements"]:
@@ -463,7 +467,8 @@ def markdown(data: dict[str, Any]) -> str:
         rss = "/".join("–" if t.get(x) is None or t[x].get("peak_rss_mb") is None else f"{t[x]['peak_rss_mb']:.0f}"
                        for x in TOOLS)
         params = k[1].strip('"') if k[0] == "escet" else ",".join(map(str, json.loads(k[1])))
-        lines.append(f"| {k[0]} | {params} | {_count(plant)} | {_count(product)} | {_count(sup)} | {_cell(t.get('explicit'))} | "
+        lines.append(f"| {k[0]} | {params} | {_count(plant)} | {_count(product)} | {_count(sup)} | "
+                     f"{_cell(t.get('explicit'))} | "
                      f"{_cell(sym)} | {_count(sym.get('peak_nodes')) if sym else '–'} | {best_cell} | "
                      f"{_cell(fau)} | {_cell(t.get('tct'))} | {ratio} | {rss} |")
     if data["calibration"]:
@@ -530,7 +535,8 @@ def plot(data: dict[str, Any], path: pathlib.Path) -> None:
         ax.legend(fontsize=7)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
-    fig.suptitle("supC synthesis time (x: cap exceeded, plotted at the cap; counts above 10^250 drawn at 10^250)", fontsize=10)
+    fig.suptitle("supC synthesis time (x: cap exceeded, plotted at the cap; counts above 10^250 drawn at 10^250)",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -607,7 +613,8 @@ def main(argv: list[str] | None = None) -> int:
     out_png = args.plot or out_json.with_suffix(".png")
     tools = [t for t in args.tools.split(",") if t]
     fams = _families()
-    chosen = args.families.split(",") if args.families else [f for f in fams if fams[f].get("default", True)] + ["escet"]
+    chosen = (args.families.split(",") if args.families
+              else [f for f in fams if fams[f].get("default", True)] + ["escet"])
     suite = Suite(args)
     machine = runner.machine_info()
     for fam in chosen:
@@ -615,7 +622,8 @@ def main(argv: list[str] | None = None) -> int:
         suite.escet(tools) if fam == "escet" else suite.family(fam, tools)
     problems = check_and_fill(suite.rows)
     data = {"machine": machine,
-            "settings": {"command": "python benchmarks/synthesis.py " + " ".join(sys.argv[1:] if argv is None else argv),
+            "settings": {"command": "python benchmarks/synthesis.py "
+                         + " ".join(sys.argv[1:] if argv is None else argv),
                          "cap": args.cap, "cif_cap": args.cif_cap, "mem_cap": args.mem_cap, "quick": args.quick,
                          "total_seconds": round(time.perf_counter() - suite.start, 1),
                          "symbolic_default": setting_name(DEFAULT_SETTING)},

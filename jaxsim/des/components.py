@@ -22,8 +22,8 @@ model's, in order. Two forms:
   enables σ without a move of its own (an event only requirements have, or a move with a runtime error);
   δ_1(σ, x) = y where G ‖ E moves x →σ y (plants and requirements allow σ, no runtime error) and y satisfies
   the requirement invariants, undefined elsewhere. So the runtime counts a model mismatch exactly where the
-  plant does not enable σ, and a specification violation exactly where it does and G ‖ E forbids the move. Xm is read from component 1: ``marked[0] ≡ 1``, ``marked[1, x]`` = x ∈ Xm
-  of the model. The DES state of x is (P(x), x).
+  plant does not enable σ, and a specification violation exactly where it does and G ‖ E forbids the move. Xm is
+  read from component 1: ``marked[0] ≡ 1``, ``marked[1, x]`` = x ∈ Xm of the model. The DES state of x is (P(x), x).
 
 A model state maps to q and back with :meth:`Components.des_states` and :meth:`Components.model_states`. q0 is
 x0, the model's initial state or, where the model has several, the supervisor's single controlled initial

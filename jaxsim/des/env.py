@@ -153,8 +153,8 @@ class Env(EventEnv):
         metrics = {"violations": (d2.violations - d0.violations).astype(jnp.float32),
                    "mismatches": (d2.mismatches - d0.mismatches).astype(jnp.float32), "fired": fired}
         return state.replace(pipeline_state=Clock(time=state.pipeline_state.time + 1), obs=self.observe(t, d2.q),
-                             reward=reward.astype(jnp.float32), done=jnp.zeros(()), metrics=dict(state.metrics, **metrics),
-                             info=dict(state.info, des=d2, rng=rng))
+                             reward=reward.astype(jnp.float32), done=jnp.zeros(()),
+                             metrics=dict(state.metrics, **metrics), info=dict(state.info, des=d2, rng=rng))
 
 
 # -- the exact optimum ---------------------------------------------------------------------------------------------

@@ -156,7 +156,8 @@ class Env(PhysicsEventEnv):
         info = dict(info, ctrl=s.ctrl, levels=s.levels, contact=s.contact, failing=s.failing, aloft=s.aloft,
                     pending=pending, des=d, detected=s.detected, since=since)
         return state.replace(pipeline_state=s.pipeline_state, obs=self.observe(t, s.pipeline_state, s.contact, d.q),
-                             reward=reward.astype(jnp.float32), done=reoriented, metrics=dict(state.metrics, **metrics), info=info)
+                             reward=reward.astype(jnp.float32), done=reoriented,
+                             metrics=dict(state.metrics, **metrics), info=info)
 
 
 @jax.tree_util.register_dataclass

@@ -72,9 +72,9 @@ def run_demo(n_envs: int = 1024, steps: int = 400, seed: int = 0, json_path: str
     ``epsilon``: probability per step that the policy acts at random (among the commands it may issue) instead
     of following the task; the random part is what an unsupervised loop lets violate the specification.
     ``n_envs``: environments counted in the results; the simulated batch is padded up to what the devices can
-    shard (:func:`jaxsim.rollout.padded_batch`, said on stderr, ``simulated_envs`` in the summary) and the padding is dropped
-    before anything is counted or drawn. ``segments``: at most this many rollout pieces between progress updates
-    (the largest divisor of ``steps`` not above it: :func:`segment_count`). ``cache``: the cache folder (None:
+    shard (:func:`jaxsim.rollout.padded_batch`, said on stderr, ``simulated_envs`` in the summary) and the padding
+    is dropped before anything is counted or drawn. ``segments``: at most this many rollout pieces between progress
+    updates (the largest divisor of ``steps`` not above it: :func:`segment_count`). ``cache``: the cache folder (None:
     :func:`jaxsim.cache.cache_dir`; "": no cache). Timings: ``synthesis_seconds`` only without ``supervisor``
     (the scenario's synthesis, or its cached result, and the tables), ``tables_seconds`` for the lookup tables
     of a given supervisor (0 otherwise) and the policy's guide.

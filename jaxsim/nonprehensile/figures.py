@@ -36,7 +36,8 @@ def accessible_samples(R=1.0, r=0.4, alpha=0.4, n_x=61, n_v=41, K=6, steps=100, 
     S0 = np.zeros((X.size, 6))
     S0[:, 0], S0[:, 3] = X.ravel(), V.ravel()
     key = jax.random.PRNGKey(seed)
-    U = jax.random.uniform(key, (K, X.size, steps, 3), minval=jnp.array([-np.pi, -1, 0]), maxval=jnp.array([np.pi, 1, 1]))
+    U = jax.random.uniform(key, (K, X.size, steps, 3), minval=jnp.array([-np.pi, -1, 0]),
+                           maxval=jnp.array([np.pi, 1, 1]))
 
     def roll(s0, us):
         def step(s, u):
@@ -74,8 +75,10 @@ def fig_workspace(out: Path, R=1.0, r=0.8):
     num = [disk_workspace_radii(R, r, a).controllable for a in alphas]
     aa = np.linspace(0, np.pi / 2, 200)
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(aa, [seed_radii(R, r, a)["controllable_printed"] for a in aa], "r--", label=r"seed: $(R^2-r^2\cos\alpha)^{1/2}+r\sin\alpha$")
-    ax.plot(aa, [seed_radii(R, r, a)["controllable_corrected"] for a in aa], "k-", label=r"$(R^2-r^2\cos^2\alpha)^{1/2}+r\sin\alpha$")
+    ax.plot(aa, [seed_radii(R, r, a)["controllable_printed"] for a in aa], "r--",
+            label=r"seed: $(R^2-r^2\cos\alpha)^{1/2}+r\sin\alpha$")
+    ax.plot(aa, [seed_radii(R, r, a)["controllable_corrected"] for a in aa], "k-",
+            label=r"$(R^2-r^2\cos^2\alpha)^{1/2}+r\sin\alpha$")
     ax.plot(alphas, num, "bo", label="numerical (contact geometry + positive spanning)")
     ax.axhline(R + r, color="g", lw=0.8, label="small-time accessible radius R + r")
     ax.set(xlabel=r"friction angle $\alpha$", ylabel="locally controllable radius", title=f"R = {R}, r = {r}")

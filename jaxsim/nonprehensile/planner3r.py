@@ -345,8 +345,9 @@ def _coefficients(robot: Robot3R, prim, q0, s):
 def _accel_bounds(m, c, x, tau_max):
     """Bounds L ≤ s̈ ≤ U from |m_i s̈ + c_i x| ≤ τmax_i (arrays over samples × joints)."""
     eps = 1e-12
-    lo = jnp.where(m > eps, (-tau_max - c * x[..., None]) / m, jnp.where(m < -eps, (tau_max - c * x[..., None]) / m, -jnp.inf))
-    hi = jnp.where(m > eps, (tau_max - c * x[..., None]) / m, jnp.where(m < -eps, (-tau_max - c * x[..., None]) / m, jnp.inf))
+    cx = c * x[..., None]
+    lo = jnp.where(m > eps, (-tau_max - cx) / m, jnp.where(m < -eps, (tau_max - cx) / m, -jnp.inf))
+    hi = jnp.where(m > eps, (tau_max - cx) / m, jnp.where(m < -eps, (-tau_max - cx) / m, jnp.inf))
     feas = jnp.all((jnp.abs(m) > eps) | (jnp.abs(c * x[..., None]) <= tau_max), -1)
     return lo.max(-1), hi.min(-1), feas
 

@@ -68,7 +68,8 @@ def _span_margin(C: jnp.ndarray, pts: jnp.ndarray, nrm: jnp.ndarray, cos_a: jnp.
     fwd = (dot >= cos_a - eps) & (dist > 1e-12)  # push along +u (towards C)
     bwd = (-dot >= cos_a - eps) & (dist > 1e-12)  # push along −u
     ang = jnp.arctan2(u[..., 1], u[..., 0])
-    angles = jnp.concatenate([jnp.where(fwd, ang, jnp.inf), jnp.where(bwd, jnp.where(ang > 0, ang - jnp.pi, ang + jnp.pi), jnp.inf)], 1)
+    back = jnp.where(ang > 0, ang - jnp.pi, ang + jnp.pi)
+    angles = jnp.concatenate([jnp.where(fwd, ang, jnp.inf), jnp.where(bwd, back, jnp.inf)], 1)
     a = jnp.sort(angles, axis=1)
     k = jnp.sum(jnp.isfinite(a), axis=1)
     gaps = jnp.where(jnp.isfinite(a[:, 1:]), a[:, 1:] - a[:, :-1], 0.0)

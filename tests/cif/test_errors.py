@@ -8,7 +8,8 @@ import pytest
 from symsup.cif import load
 from symsup.errors import InputError
 
-PLANT = "plant p:\n  controllable c;\n  disc int[0..3] x;\n  location:\n    initial;\n    marked;\n    edge c do x := x + 1;\nend\n"
+PLANT = ("plant p:\n  controllable c;\n  disc int[0..3] x;\n  location:\n    initial;\n    marked;\n"
+         "    edge c do x := x + 1;\nend\n")
 
 
 def _load(tmp_path: Path, text: str):

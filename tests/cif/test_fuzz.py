@@ -85,7 +85,8 @@ def check(text: str, path: Path, tally: Counter) -> None:
         tally["written guards checked"] += 1
 
 
-KINDS = [0, 1, 2, 3, 4, 4, 4, 5, 5, 5, 6, 6, 6, 6]  # fuzzing.mutate's edit kinds  # the semantic edits (rename, number, sibling) weigh more
+# fuzzing.mutate's edit kinds; the semantic edits (rename, number, sibling) weigh more
+KINDS = [0, 1, 2, 3, 4, 4, 4, 5, 5, 5, 6, 6, 6, 6]
 OPS = st.lists(st.tuples(st.sampled_from(KINDS), st.integers(0, 10**6), st.integers(0, 10**6)), min_size=1,
                max_size=3)
 

@@ -40,7 +40,8 @@ CLAMP_4 = {("Retracted", "advance_4", "Approaching"), ("Approaching", "contact_4
            ("Touching", "retract_4", "Leaving"), ("Leaving", "lost_4", "Retracted")}
 
 # name: (states, transitions, initial, marked) of the one-clamp model, counted by hand:
-# LOCATOR_i: the 12 edges above (6 states); CLAMP_4: 8; CLOSURE: closure, no_closure; JOB: start, load_on, load_off, job_done;
+# LOCATOR_i: the 12 edges above (6 states); CLAMP_4: 8; CLOSURE: closure, no_closure; JOB: start, load_on,
+# load_off, job_done;
 # LOCATE_i: located_i twice (Away, Set → Set), retract_i twice (→ Away), clamp_4 in Set = 5;
 # CLAMPED: clamp_4 (0 → 1), release_4 (1 → 0), retract_1..3 at 0, start at 1 = 6;
 # START_FC: closure, no_closure, start in Closed = 3;

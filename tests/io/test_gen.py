@@ -287,7 +287,8 @@ def test_xml_flags_and_foreign_elements():
     """A plain Generator with <Controllable/> flags takes them (not the caller's controllability); elements in
     places the format does not give them (an <Info> block holding events, states, flags and a nested
     <Generator>) are ignored."""
-    flagged = XML_PLAIN.format(name="", ftype="").replace('<Event name="a"/>', '<Event name="a"><Controllable/></Event>')
+    flagged = XML_PLAIN.format(name="", ftype="").replace('<Event name="a"/>',
+                                                          '<Event name="a"><Controllable/></Event>')
     assert parse_gen(flagged, "f.gen", {"b": True}).controllable == {"a"}
     foreign = XML_PLAIN.format(name=' name="G"', ftype="").replace(
         "<Alphabet>", '<Info><Generator name="inner"/><Event name="z"/><State id="9"/><Initial/><Marked/>'
@@ -299,8 +300,8 @@ def test_xml_flags_and_foreign_elements():
 
 def test_token_format_defaults_ranges_and_section_errors():
     """A <Generator> without attributes is named "Generator" (or by the word after it) and, without flags, is
-    plain: the caller's controllability applies; with ftype="System" only the +C+ flags do. <Consecutive> a b </Consecutive>
-    declares unnamed states a..b."""
+    plain: the caller's controllability applies; with ftype="System" only the +C+ flags do.
+    <Consecutive> a b </Consecutive> declares unnamed states a..b."""
     body = ("<Alphabet> a b +C+ </Alphabet>\n<States> <Consecutive> 1 3 </Consecutive> </States>\n"
             "<TransRel> 1 a 2 2 b 3 </TransRel>\n<InitStates> 1 </InitStates>\n<MarkedStates> 3 </MarkedStates>\n"
             "</Generator>\n")
@@ -312,8 +313,10 @@ def test_token_format_defaults_ranges_and_section_errors():
     assert parse_gen('<Generator ftype="System">\n' + body, "s.gen", {"a": True}).controllable == {"b"}
     cases = [("<States> <Consecutive> 1 3 </Consecutive> </States>", "<States> 1 2 3 </Alphabet>",
               "expected </States>, found </Alphabet>", 3),
-             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> 1 x </Consecutive>", "malformed <Consecutive> range", 3),
-             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> x 3 </Consecutive>", "malformed <Consecutive> range", 3),
+             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> 1 x </Consecutive>",
+              "malformed <Consecutive> range", 3),
+             ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> x 3 </Consecutive>",
+              "malformed <Consecutive> range", 3),
              ("<Consecutive> 1 3 </Consecutive>", "<Consecutive> 1 3 4", "malformed <Consecutive> range", 3),
              ("<Consecutive> 1 3 </Consecutive>", "<Foo> 1 2 3", "unexpected <Foo> in <States>", 3),
              ("<Consecutive> 1 3 </Consecutive>", "<Foo/> 1 2 3", "unexpected <Foo> in <States>", 3),
@@ -362,7 +365,8 @@ TOKEN_BASE = ("<Generator>\n<Alphabet> a b </Alphabet>\n<States> x y </States>\n
     ("</Generator>\n", "</Generator>\nstray\n", "unexpected content after </Generator>: 'stray'", 11),
     ("<States> x y </States>", "<States> x y 2 <Consecutive> 1 3 </Consecutive> </States>",
      "state index 2 declared twice", 3),
-    ("<States> x y </States>", "<States> x y\n\n<Consecutive> 3 4 </Consecutive> <Consecutive>\n2 3 </Consecutive> </States>",
+    ("<States> x y </States>",
+     "<States> x y\n\n<Consecutive> 3 4 </Consecutive> <Consecutive>\n2 3 </Consecutive> </States>",
      "state index 2 declared twice", 6),
 ])
 def test_token_structure_errors_name_cause_file_and_line(old, new, message, line):
@@ -423,4 +427,5 @@ def test_xml_detected_by_declaration_or_by_its_sections():
 def test_xml_root_must_be_a_generator():
     with pytest.raises(InputError) as info:
         parse_gen(XML.replace("<Generator", "<System").replace("</Generator>", "</System>"), "r.gen")
-    assert (info.value.message, info.value.file, info.value.line) == ("expected <Generator>, found <System>", "r.gen", 2)
+    assert (info.value.message, info.value.file, info.value.line) == ("expected <Generator>, found <System>",
+                                                                       "r.gen", 2)

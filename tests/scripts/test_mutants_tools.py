@@ -19,7 +19,8 @@ def test_two_runs_split_the_modules_and_the_jaxsim_run_overrides_only_its_keys()
     assert all(m.startswith("symsup/") for m in symsup.config["only_mutate"])
     assert all(m.startswith("jaxsim/") for m in jaxsim.config["only_mutate"])
     assert not any(t.startswith("tests/jaxsim") for t in symsup.config["pytest_add_cli_args_test_selection"])
-    assert symsup.config.get("process_isolation", "fork") == "fork" and jaxsim.config["process_isolation"] == "forkserver"
+    assert symsup.config.get("process_isolation", "fork") == "fork"
+    assert jaxsim.config["process_isolation"] == "forkserver"
     assert jaxsim.config["timeout_multiplier"] == symsup.config["timeout_multiplier"]  # inherited
     assert symsup.mutants != jaxsim.mutants
 

@@ -170,7 +170,8 @@ def closed_loop_coreachable(sup: Supervisor) -> np.ndarray:
 def des() -> types.SimpleNamespace:
     """The helpers above, for the test modules of this directory."""
     return types.SimpleNamespace(state_sizes=state_sizes, all_states=all_states, random_states=random_states,
-                                 in_states=in_states, state_codes=state_codes, row_index=row_index, plant_enabled=plant_enabled,
+                                 in_states=in_states, state_codes=state_codes, row_index=row_index,
+                                 plant_enabled=plant_enabled,
                                  problem_arrays=problem_arrays,
                                  has_edge=has_edge, explicit_psi=explicit_psi, bdd_truth=bdd_truth,
                                  direct_psi=direct_psi, jax_psi=jax_psi, evaluate_nodes=evaluate_nodes,

@@ -158,5 +158,6 @@ def test_sussmann_rejects_single_thruster_and_torque_free_pair():
     rest = random_states(1, zero_velocity=True)[0]
     single = sussmann_stlc(drift, [control_field(np.array([0.0, 1.0, 0.7]))], rest, degree=3)
     assert not single.stlc and ("[X1,[X0,X1]]", False) in single.bad
-    no_torque = sussmann_stlc(drift, [control_field(np.array([1.0, 0, 0])), control_field(np.array([0, 1.0, 0]))], rest, 3)
+    fields = [control_field(np.array([1.0, 0, 0])), control_field(np.array([0, 1.0, 0]))]
+    no_torque = sussmann_stlc(drift, fields, rest, 3)
     assert not no_torque.larc and no_torque.rank == 4

@@ -72,7 +72,8 @@ def test_spline_is_consistent_and_optimiser_reaches_goal():
         t = jnp.linspace(0.01, task.T1 - 0.01, 50)
         pos, vel, acc = spline(task, jnp.asarray(a), t)
         h = 1e-6
-        np.testing.assert_allclose((spline(task, jnp.asarray(a), t + h)[0] - spline(task, jnp.asarray(a), t - h)[0]) / (2 * h), vel, atol=1e-6)
+        ahead, behind = spline(task, jnp.asarray(a), t + h)[0], spline(task, jnp.asarray(a), t - h)[0]
+        np.testing.assert_allclose((ahead - behind) / (2 * h), vel, atol=1e-6)
         goal = reference_goal(task, a)
         eq, ineq = jax.jit(lambda x: constraints(task, x, jnp.asarray(goal)))(jnp.asarray(a))
         assert float(jnp.min(ineq)) > 0  # the reference is feasible, so the goal is reachable
