@@ -246,6 +246,14 @@ def shielded_rl(data: dict) -> str:
                          f"{last['env_steps_per_second']:,.0f} |")
         if scripted is not None:
             notes.append(f"{label}: the scripted policy's success {scripted:.0%} (supervised, ε = 0, same horizon)")
+        rnd = task.get("random_policy")
+        if rnd:
+            kinds = lambda arm: ", ".join(f"{k} {v}" for k, v in rnd[arm]["physical_failures"].items())  # noqa
+            notes.append(f"{label}: a uniformly random allowed command at every step ({rnd['n_envs']} envs × "
+                         f"{rnd['steps']} steps) fails physically in {rnd['shielded']['envs_failed']} envs shielded "
+                         f"({kinds('shielded')}; {rnd['shielded']['violations']} violations) and "
+                         f"{rnd['unshielded']['envs_failed']} unshielded ({kinds('unshielded')}; "
+                         f"{rnd['unshielded']['violations']:,} violations)")
         o = task.get("wrapper_overhead")
         if o:
             notes.append(f"{label}: wrapper overhead {o['overhead_shielded']:+.1%} shielded, "

@@ -16,7 +16,9 @@ Tasks:
   the optimum is the best expected episode return, computed exactly by backward induction over the closed
   loop's reachable graph (:func:`jaxsim.des.env.optimal_return`); progress: b2;
 - ``fingers``: ``jaxsim.make("fingers")`` (four fingers, MJX physics); the reference is the scripted policy's
-  supervised success rate (:func:`jaxsim.rollout.run`, ε = 0) at the same horizon; progress: rotate.
+  supervised success rate (:func:`jaxsim.rollout.run`, ε = 0) at the same horizon; progress: rotate. Beside
+  training, ``random_policy``: the physical failures of uniformly random allowed commands at every step, shielded
+  and unshielded (what the shield alone keeps physical, whatever a learner does).
 
 Every env-step of training is counted on the host (:class:`jaxsim.shield.CountingWrapper`: violations and
 physical failures summed per step, and the steps themselves, checked against PPO's own count). Rows per
@@ -237,6 +239,28 @@ def scripted_success(n_envs: int, steps: int, seed: int) -> dict[str, Any]:
             "n_envs": n_envs, "steps": steps, "epsilon": 0.0, "seconds": round(time.perf_counter() - t, 1)}
 
 
+def random_policy(n_envs: int, steps: int, seed: int) -> dict[str, Any]:
+    """Physical failures of the fingers under a policy that fires a uniformly random allowed command at every
+    step (ε = 1, rate 1), shielded and unshielded: what the shield alone keeps physical, whatever the learner
+    does (the same seeds both ways)."""
+    from jaxsim import make, rollout
+    from jaxsim.manipulation.brax_env import Outcome
+    from jaxsim.shield import SupervisorWrapper
+
+    env = make("fingers")
+    policy = env.policy(epsilon=1.0, rate=1.0)
+    keys = jax.random.split(jax.random.PRNGKey(seed), n_envs)
+    out: dict[str, Any] = {"n_envs": n_envs, "steps": steps, "epsilon": 1.0, "rate": 1.0}
+    for arm, shielded in (("shielded", True), ("unshielded", False)):
+        carry, _ = rollout.run(SupervisorWrapper(env, env.tables, shielded=shielded), policy, keys, steps,
+                               chunk=min(n_envs, 256))
+        m = Outcome.of(carry.totals)
+        out[arm] = {"violations": int(m.violations.sum()), "envs_failed": int(m.failed.sum()),
+                    "physical_failures": {k: int(v.sum()) for k, v in m.failures.items()},
+                    "reached": float(np.mean(m.reached))}
+    return out
+
+
 # -- main ----------------------------------------------------------------------------------------------------------
 def run_task(task: str, args, log) -> dict[str, Any]:
     cfg = ppo_config(task, args.quick, args.des_steps if task == "des_small_factory" else args.fingers_steps,
@@ -267,6 +291,10 @@ def run_task(task: str, args, log) -> dict[str, Any]:
                                            args.seed)
         out["optimum"] = None
         out["scripted_success_rate"] = out["scripted"]["success_rate"]
+        log("  random allowed commands ...")
+        out["random_policy"] = random_policy(args.scripted_envs if not args.quick else 32, cfg["episode_length"],
+                                             args.seed)
+        log(f"    {out['random_policy']}")
 
         def success(m):
             return float(m.get("eval/episode_reoriented", 0.0))

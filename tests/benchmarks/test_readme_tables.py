@@ -70,6 +70,14 @@ def test_shielded_rl_block_shows_the_last_evaluation_and_when_the_targets_were_r
     assert lines[6] == "| fingers | unshielded | 5 | -1.00 | – | 10% (80% not reached) | 3 | 7 | 1,000 |"
     assert "optimum 100.00 per 50-step episode" in text and "7 states" in text
     assert "fingers: the scripted policy's success 90%" in text
+    fingers["random_policy"] = {"n_envs": 8, "steps": 40,
+                                "shielded": {"envs_failed": 2, "violations": 0,
+                                             "physical_failures": {"dropped": 3, "collision": 0}},
+                                "unshielded": {"envs_failed": 5, "violations": 1200,
+                                               "physical_failures": {"dropped": 6, "collision": 1}}}
+    text = readme_tables.shielded_rl({"tasks": {"fingers": fingers}})
+    assert ("a uniformly random allowed command at every step (8 envs × 40 steps) fails physically in 2 envs shielded "
+            "(dropped 3, collision 0; 0 violations) and 5 unshielded (dropped 6, collision 1; 1,200 violations)") in text
     task["shielded"] = [row(10, 50.0, 0)]
     assert "(95% not reached)" in readme_tables.shielded_rl({"tasks": {"des_small_factory": task}})
 
