@@ -17,7 +17,8 @@ __all__ = ["Automaton", "Event", "Problem", "Efa", "Supervisor", "ExplicitSuperv
 
 
 def __getattr__(name: str):
-    """The engines' supervisor classes and ``reduce``, imported on first use (the engines load their BDD or numpy code)."""
+    """The engines' supervisor classes and ``reduce``, imported on first use (the engines load their BDD or numpy
+    code)."""
     if name == "ExplicitSupervisor":
         from symsup.explicit.supervisor import ExplicitSupervisor
         return ExplicitSupervisor

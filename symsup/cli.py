@@ -18,7 +18,7 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 from collections.abc import Callable, Sequence
 
 from symsup.errors import BudgetExceeded, InputError, SymsupError
@@ -27,6 +27,9 @@ from symsup.io.gen import read_gen, write_gen
 from symsup.model.problem import Problem
 from symsup.escet import (ESCET_FIXED_POINT_ORDERS, ESCET_STRATEGIES, check_edge_orders, escet_options,
                           escet_statistics)
+
+if TYPE_CHECKING:
+    from symsup.cif.model import CifModel
 
 
 _clock = time.perf_counter  # the command's own clock (the engines keep theirs)
@@ -76,6 +79,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
         from symsup.cif.writer import default_output  # a supervisor name asks for the controlled system
         args.output = str(default_output(args.model))
     check_synth_output(args)
+    model: CifModel | Problem
     if args.model:
         if args.plant or args.spec:
             raise InputError("give either a CIF model or --plant/--spec files, not both")
@@ -95,8 +99,8 @@ def cmd_synth(args: argparse.Namespace) -> int:
                               **sup.summary(), "seconds": round(_clock() - t0, 6)}
     if args.minimal is not None:  # A ⊆ L(S/G)? (symsup.explain)
         from symsup.explain.command import cif_minimal_fields, minimal_fields
-        result.update(cif_minimal_fields(args.model, model, sup, args.minimal) if args.model
-                      else minimal_fields(model, sup, args.minimal))
+        result.update(cif_minimal_fields(args.model, model, sup, args.minimal) if not isinstance(model, Problem)
+                      else minimal_fields(model, sup, args.minimal))  # not a Problem: args.model, a CIF model
     reduced = None
     if args.reduce:  # supervisor reduction (symsup.reduction, docs/reduction.md)
         from symsup.reduction import reduce
@@ -118,7 +122,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
     if reduced is not None and args.output:
         write_gen(reduced.automaton, args.output)
     elif args.output:
-        if args.model:
+        if not isinstance(model, Problem):  # args.model: a CIF model
             from symsup.cif import write_controlled
             name = write_controlled(model, sup, args.output, args.sup_name, args.sup_namespace)
             if name != (args.sup_name or "sup") and not args.quiet:
@@ -273,7 +277,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the supC phases (symbolic; without a trailing 'reach' the count is of every controllable "
                    "nonblocking state, reachable or not, as ESCET's default; docs/options.md)")
     s.add_argument("--reorder", action="store_true", help="enable CUDD's dynamic sifting")
-    s.add_argument("--max-nodes", type=positive_int, help="live BDD node budget, none if not given (exit 3 when exceeded)")
+    s.add_argument("--max-nodes", type=positive_int,
+                   help="live BDD node budget, none if not given (exit 3 when exceeded)")
     s.add_argument("--time-limit", type=positive_seconds, help="time budget in seconds, none if not given (exit 3 when "
                    "exceeded)")
     s.add_argument("--json", action="store_true", help="print one JSON object")

@@ -28,8 +28,8 @@ def _choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
 
 
 def _positive(name: str, value: Any, integral: bool) -> None:
-    kinds = numbers.Integral if integral else numbers.Real
-    if value is not None and (isinstance(value, bool) or not isinstance(value, kinds) or not value > 0
+    numeric = isinstance(value, numbers.Integral if integral else numbers.Real)
+    if value is not None and (isinstance(value, bool) or not numeric or not value > 0
                               or not math.isfinite(value)):
         raise InputError(f"{name}: expected a positive {'integer' if integral else 'finite number'}, "
                          f"got {value!r}")
@@ -85,6 +85,7 @@ def synthesize(model: Model, *, method: str = "symbolic", **options: Any) -> Sup
     _validate(method, options)
     t0 = time.perf_counter()
     m = as_model(model)
+    engine: Callable[..., Supervisor]
     if method == "symbolic":
         from symsup.symbolic import synthesize as engine
     else:
@@ -100,6 +101,7 @@ def plant_states(model: Model, *, method: str = "symbolic", **options: Any) -> i
     _choice("method", method, METHODS)
     _validate(method, options)
     m = as_model(model)
+    count: Callable[..., int]
     if method == "symbolic":
         from symsup.symbolic import plant_states as count
         return int(count(m, **options))

@@ -119,8 +119,8 @@ class _Builder:
             return [ast.Instantiation(self.ident(head), self.name(k[2]), args, self.pos(head))]
         if h == "group":
             if str(k[1]) == "def":
-                params = self.comp_def_parms(k[3])
-                return [ast.Group(self.ident(k[2]), self.group_body(k[5]), self.pos(head), params)]
+                group_params = self.comp_def_parms(k[3])
+                return [ast.Group(self.ident(k[2]), self.group_body(k[5]), self.pos(head), group_params)]
             return [ast.Group(self.ident(k[1]), self.group_body(k[3]), self.pos(head))]
         # automata: [opt_sup_kind] "automaton" [def] name [params] ":" body "end" | sup_kind [def] ...
         kind = None
@@ -314,6 +314,7 @@ class _Builder:
             if len(ik) == 1:
                 out.append(ast.Invariant(kind, self.expr(ik[0]), (), p))
             elif str(ik[1]) == "needs":
+                events: tuple[ast.NameRef, ...]
                 if ik[0].data == "name":
                     events = (ast.NameRef(self.name(ik[0]), self.pos(ik[0])),)
                 else:
@@ -354,6 +355,7 @@ class _Builder:
                 for dd in self.flat(k[2]):
                     dk = dd.children
                     name, p = self.ident(dk[0]), self.pos(dk[0])
+                    init: tuple[ast.Expr, ...] | None
                     if len(dk) == 1:
                         init = None
                     elif str(dk[1]) == "=":
@@ -569,6 +571,7 @@ class _Builder:
 
 def _start(n: Any) -> int:
     if isinstance(n, Token):
+        assert n.start_pos is not None  # the lexer positions every token
         return n.start_pos
     if not n.meta.empty:
         return n.meta.start_pos

@@ -5,7 +5,7 @@ function is supported when every argument can be computed statically; the body (
 the state, external functions and functions with several return values are rejected as unsupported."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from symsup.cif import ast
 from symsup.cif.typecheck import Typer, error
@@ -34,7 +34,11 @@ def _default(t: Type, pos: ast.Pos) -> Const:
     if isinstance(t, EnumT):
         return Const(0, t)
     if isinstance(t, IntT):
-        v = 0 if t.low is None else min(range(t.low, t.high + 1), key=abs)  # type: ignore[arg-type]
+        if t.low is None:
+            v = 0
+        else:
+            assert t.high is not None  # an IntT has both bounds or none
+            v = min(range(t.low, t.high + 1), key=abs)
         return Const(v, t)
     if isinstance(t, ListT):
         d = _default(t.element, pos)
@@ -45,9 +49,11 @@ def _default(t: Type, pos: ast.Pos) -> Const:
 def _fits(v: Const, t: Type, what: str, pos: ast.Pos) -> Const:
     if not compatible(v.type, t):
         raise error(f"type error: {what} of type {v.type} for type {t}", pos)
-    if isinstance(t, IntT) and t.low is not None and not t.low <= int(v.value) <= t.high:  # type: ignore
-        raise error(f"{what} {v.value} is out of range {t}", pos)
-    return Const(v.value, t if not isinstance(t, IntT) else IntT(int(v.value), int(v.value)))  # type: ignore
+    if isinstance(t, IntT) and t.low is not None:
+        assert t.high is not None  # an IntT has both bounds or none
+        if not t.low <= v.as_int() <= t.high:
+            raise error(f"{what} {v.value} is out of range {t}", pos)
+    return Const(v.value, t if not isinstance(t, IntT) else IntT(v.as_int(), v.as_int()))
 
 
 class Call:
@@ -156,4 +162,4 @@ def evaluate(resolver: Resolver, decl: ast.FuncDecl, scope: Scope, args: list[Ex
         if not isinstance(a, Const):
             raise error(f"unsupported: call of function {decl.name!r} that cannot be computed statically (an "
                         "argument depends on the state)", pos)
-    return Call(resolver, decl, scope, depth).run(list(args), pos)  # type: ignore[arg-type]
+    return Call(resolver, decl, scope, depth).run(cast(list[Const], list(args)), pos)  # all Const (checked above)

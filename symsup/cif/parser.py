@@ -33,6 +33,7 @@ def parse_tree(text: str, file: str | None = None) -> lark.Tree:
         raise InputError(f"syntax error: unexpected {what}", file, exc.line if exc.line > 0 else None,
                          exc.column if exc.column > 0 else None) from None
     except lark.exceptions.UnexpectedCharacters as exc:
+        assert exc.pos_in_stream is not None  # the lexer's position of the character
         raise InputError(f"syntax error: unexpected character {text[exc.pos_in_stream]!r}", file, exc.line,
                          exc.column) from None
     except lark.exceptions.UnexpectedEOF:

@@ -56,7 +56,7 @@ def problem_cif(problem: Problem, comment: str | None = None) -> str:
     if bad:
         raise InputError(f"not CIF identifiers: {', '.join(map(repr, bad))}")
     head = [f"// {ln}".rstrip() for ln in (comment or "").splitlines()]
-    events = {True: [], False: []}
+    events: dict[bool, list[str]] = {True: [], False: []}
     for e in problem.events:
         events[e.controllable].append(e.name)
     decls = [f"{kind} {', '.join(names)};" for kind, names in (("controllable", events[True]),

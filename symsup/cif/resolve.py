@@ -128,12 +128,13 @@ class Resolver:
 
     # -- lookup ------------------------------------------------------------------------------------------------
     def lookup(self, name: str, scope: Scope, pos: ast.Pos) -> Sym:
+        s: Scope | None
         if name.startswith((".", "^")):
             parts, s = name[1:].split("."), self.root
             sym = s.symbols.get(parts[0])
         else:
             parts = name.split(".")
-            s: Scope | None = scope
+            s = scope
             sym = None
             while s is not None:
                 sym = s.symbols.get(parts[0])
@@ -329,7 +330,8 @@ class Resolver:
             if t.low is None:
                 return IntT(None, None)
             typer = self.typer(scope)
-            lo, hi = typer.int_constant(t.low), typer.int_constant(t.high)  # type: ignore[arg-type]
+            assert t.high is not None  # the syntax gives both bounds or none
+            lo, hi = typer.int_constant(t.low), typer.int_constant(t.high)
             if lo > hi:
                 raise error(f"empty integer range int[{lo}..{hi}]", t.pos)
             return IntT(lo, hi)
@@ -365,9 +367,9 @@ class Resolver:
                 raise error(f"automaton {s.name!r}: only a single location may be nameless",
                             s.locations[names.index(None)].pos)
             if len(names) > 1:
-                t = EnumT(tuple(names), s.name)  # type: ignore[arg-type]
+                loc_t = EnumT(tuple(n for n in names if n is not None), s.name)  # none is None (checked above)
                 self.aut_loc_var[id(s)] = len(self.variables)
-                self.variables.append(Variable(s.name, "loc", t, 0, len(names) - 1))
+                self.variables.append(Variable(s.name, "loc", loc_t, 0, len(names) - 1))
         for s in self.scopes:
             for d in s.decls:
                 if isinstance(d, (ast.DiscDecl, ast.InputDecl)):
@@ -380,6 +382,7 @@ class Resolver:
                         raise error(f"unsupported: variable {d.name!r} of list type", d.type.pos)
                     lo, hi = (0, 1) if isinstance(t, BoolT) else (0, len(t.literals) - 1) \
                         if isinstance(t, EnumT) else (t.low, t.high)
+                    assert lo is not None and hi is not None  # a bounded int (an IntT has both bounds or none)
                     s.symbols[d.name].value = len(self.variables)
                     kind = "disc" if isinstance(d, ast.DiscDecl) else "input"
                     self.variables.append(Variable(s.child_path(d.name), kind, t, lo, hi))
@@ -400,6 +403,7 @@ class Resolver:
 
     def _automaton(self, s: Scope, efa: Efa) -> EfaAutomaton:
         kind = s.aut_kind
+        assert kind is not None  # an automaton scope: the builder rejects automata without a supervisory kind
         typer = self.typer(s)
         loc_var = self.aut_loc_var.get(id(s))
         own = tuple(sym.value for sym in s.symbols.values()
@@ -525,8 +529,9 @@ class Resolver:
         """Channels as ESCET's linearization sees them: each transition of channel c has one sender edge,
         one receiving automaton (a different one) and every automaton that synchronises on c. Each
         (sender edge, receiver automaton) pair becomes an event of its own, named ``c!sender?receiver`` when
-        there are several (the first keeps c's index), on which the sender takes just that edge, the receiver any of its receiving edges (``?``
-        replaced by the sent value) and each synchronising automaton any of its c-edges."""
+        there are several (the first keeps c's index), on which the sender takes just that edge, the receiver any
+        of its receiving edges (``?`` replaced by the sent value) and each synchronising automaton any of its
+        c-edges."""
         for ev, comms in sorted(self.comm.items()):
             syncers = [i for i, a in enumerate(efa.automata) if ev in a.alphabet]
             for _k, a_i, _e, _v, pos in comms:
@@ -600,7 +605,7 @@ class Resolver:
             aut = efa.automata[a]
             return any_of([Op("and", (aut.at(x.source), x.guard), BOOL) for x in edges])
 
-        sync = TRUE
+        sync: Expr = TRUE
         for i in syncers:
             sy = efa.automata[i]
             if ev not in sy.monitors:
@@ -643,7 +648,7 @@ class Resolver:
                         if not compatible(val.type, var.type):
                             raise error(f"type error: initial value of type {val.type} for {d.name!r} of type "
                                         f"{var.type}", e.pos)
-                        if isinstance(val, Const) and not var.low <= int(val.value) <= var.high:
+                        if isinstance(val, Const) and not var.low <= val.as_int() <= var.high:
                             raise error(f"initial value {val.value} of {d.name!r} is out of range {var.type}", e.pos)
                         cond = fold("or", (cond, fold("eq", (ref, val), BOOL)), BOOL)
                     efa.initial.append(cond)
@@ -671,7 +676,8 @@ def check_value(v: Expr, declared: Type, src: Any) -> None:
     if not compatible(v.type, declared):
         raise error(f"type error: value of type {v.type} for declared type {declared}", pos)
     if isinstance(v, Const) and isinstance(declared, IntT) and declared.low is not None:
-        if not declared.low <= int(v.value) <= declared.high:  # type: ignore[arg-type]
+        assert declared.high is not None  # an IntT has both bounds or none
+        if not declared.low <= v.as_int() <= declared.high:
             raise error(f"value {v.value} is out of range {declared}", pos)
 
 

@@ -27,7 +27,7 @@ def error(message: str, pos: ast.Pos) -> InputError:
 def fold(op: str, args: tuple[Expr, ...], ty: Type) -> Expr:
     """``Op(op, args)``, evaluated when every argument is constant."""
     if all(isinstance(a, Const) for a in args):
-        vals = [a.value for a in args]  # type: ignore[union-attr]
+        vals = [a.value for a in args if isinstance(a, Const)]  # all of them
         return Const(evaluate_op(op, vals), ty)
     if op in ("and", "or") and any(isinstance(a, Const) for a in args):
         c = next(a for a in args if isinstance(a, Const))
@@ -122,14 +122,14 @@ class Typer:
         c = self.constant(e)
         if not isinstance(c.type, IntT):
             raise error(f"type error: expected an integer, found {c.type}", e.pos)
-        return int(c.value)  # type: ignore[arg-type]
+        return c.as_int()
 
     def expr(self, e: ast.Expr) -> Expr:
         """The IR of ``e``; a constant integer outside CIF's int range (32-bit) is an overflow error, as in
         ESCET (so the engines' 64-bit arithmetic never wraps)."""
         ir = self._expr(e)
-        if isinstance(ir, Const) and isinstance(ir.type, IntT) and not INT_MIN <= ir.value <= INT_MAX:  # type: ignore
-            digits = len(str(abs(ir.value)))  # type: ignore[arg-type]
+        if isinstance(ir, Const) and isinstance(ir.type, IntT) and not INT_MIN <= ir.as_int() <= INT_MAX:
+            digits = len(str(abs(ir.as_int())))
             shown = str(ir.value) if digits <= 20 else f"an integer of {digits} digits"
             raise error(f"integer overflow: {shown} is outside CIF's int range {INT_MIN}..{INT_MAX}", e.pos)
         return ir
@@ -190,16 +190,16 @@ class Typer:
             self._want_int(idx, e.index)
             if not isinstance(base, Const) or not isinstance(idx, Const):
                 raise error("unsupported: list indexing that cannot be computed statically", e.pos)
-            i = int(idx.value)  # type: ignore[arg-type]
+            k = idx.as_int()
             n = base.type.size
-            if not -n <= i < n:
-                raise error(f"list index {i} out of bounds for a list of size {n}", e.index.pos)
-            return Const(base.value[i], base.type.element)  # type: ignore[index]
+            if not -n <= k < n:
+                raise error(f"list index {k} out of bounds for a list of size {n}", e.index.pos)
+            return Const(base.items()[k], base.type.element)
         if isinstance(e, ast.FuncCall):
-            args = [self.expr(a) for a in e.args]
+            call_args = [self.expr(a) for a in e.args]
             if self.call is None:
                 raise error("unsupported: function call", e.pos)
-            return self.call(e, args)
+            return self.call(e, call_args)
         if isinstance(e, ast.Received):
             if self.received is None:
                 raise error("'?' (received value) outside the updates of an edge that receives a value", e.pos)
@@ -234,7 +234,8 @@ class Typer:
                 continue
             self._same(v, result, value)
             result = fold("ite", (cond, v, result), _join(v.type, result.type))
-        return result  # type: ignore[return-value]
+        assert result is not None  # an else or at least one case (checked above)
+        return result
 
     def _binary(self, e: ast.Binary) -> Expr:
         if e.op == "in":
@@ -245,7 +246,7 @@ class Typer:
                 r = self.expr(e.right)
                 if not isinstance(r, Const) or not isinstance(r.type, ListT):
                     raise error("unsupported: 'in' with a right side other than a set or list literal", e.pos)
-                items = [Const(v, r.type.element) for v in r.value]  # type: ignore[union-attr]
+                items = [Const(v, r.type.element) for v in r.items()]
             out: Expr = Const(0, BOOL)
             for it, src in zip(items, getattr(e.right, "items", [e.right] * len(items))):
                 if not compatible(it.type, left.type):
@@ -273,7 +274,7 @@ class Typer:
             if op in ("div", "mod"):
                 if not isinstance(b, Const):
                     raise error(f"unsupported: {e.op} by a value that cannot be computed statically", e.right.pos)
-                if int(b.value) <= 0:  # type: ignore[arg-type]
+                if b.as_int() <= 0:
                     raise error(f"{e.op} by a non-positive value ({b.value})", e.right.pos)
             return fold(op, (a, b), IntT(None, None))
         raise error(f"unsupported: operator {e.op}", e.pos)

@@ -55,7 +55,8 @@ def write_controlled(model: CifModel, supervisor: Supervisor, path: str | Path, 
     if namespace:  # the specification's annotations stay at the top
         parts = namespace.split(".")
         head, rest = body[:model.files[0].body_start], body[model.files[0].body_start:]
-        out = head + ("\n" if head else "") + "".join(f"group {_name(p)}:\n" for p in parts) + rest + "end\n" * len(parts)
+        out = (head + ("\n" if head else "") + "".join(f"group {_name(p)}:\n" for p in parts) + rest
+               + "end\n" * len(parts))
     write_text_atomic(path, out, encoding="ascii")
     return name
 
@@ -147,7 +148,8 @@ def _literal(v: Variable, values: frozenset[int]) -> str:
     if isinstance(v.type, BoolT):
         return _name(v.name) if 1 in values else f"not {_name(v.name)}"
     if v.kind == "loc":
-        locs = [f"{_name(v.name)}.{_name(v.type.literals[x])}" for x in sorted(values)]  # type: ignore[union-attr]
+        assert isinstance(v.type, EnumT)  # a location variable
+        locs = [f"{_name(v.name)}.{_name(v.type.literals[x])}" for x in sorted(values)]
         return locs[0] if len(locs) == 1 else "(" + " or ".join(locs) + ")"
     if isinstance(v.type, EnumT):
         scope = v.type.scope
@@ -188,14 +190,15 @@ def expression(variables: list[Variable], e: Expr) -> str:
             return "true" if e.value else "false"
         if isinstance(e.type, EnumT):
             scope = e.type.scope
-            return _name((f"{scope}." if scope else "") + e.type.literals[int(e.value)])  # type: ignore
+            return _name((f"{scope}." if scope else "") + e.type.literals[e.as_int()])
         return str(e.value)
     if isinstance(e, VarRef):
         return _name(variables[e.var].name)
     if e.op == "eq" and isinstance(e.args[0], VarRef) and variables[e.args[0].var].kind == "loc" \
             and isinstance(e.args[1], Const):
         v = variables[e.args[0].var]
-        return f"{_name(v.name)}.{_name(v.type.literals[int(e.args[1].value)])}"  # type: ignore
+        assert isinstance(v.type, EnumT)  # a location variable
+        return f"{_name(v.name)}.{_name(v.type.literals[e.args[1].as_int()])}"
     args = [expression(variables, a) for a in e.args]
     if e.op in INFIX_TEXT:
         return f"({args[0]} {INFIX_TEXT[e.op]} {args[1]})"

@@ -38,7 +38,9 @@ def blocking_witness(system, rows: list, src: np.ndarray, event: np.ndarray, dst
         return Explanation("nonblocking", "G ‖ E is nonblocking: a marked state is reachable from every "
                                           "reachable state")
     adj = _adjacency(n, src, event, dst)
-    z, prefix = _shortest(adj, start, stuck)
+    found_z = _shortest(adj, start, stuck)
+    assert found_z is not None  # every state of the graph is reachable from start, so is some stuck one
+    z, prefix = found_z
     first = rows[start]
     if root:
         first, prefix = rows[prefix[0][1]], prefix[1:]

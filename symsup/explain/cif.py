@@ -79,8 +79,7 @@ class CifSystem:
         self.events = [Event(n, c) for n, c in efa.events]
         self.event_index = {n: i for i, (n, _) in enumerate(efa.events)}
         self.uncontrollable = [e for e, (_, c) in enumerate(efa.events) if not c]
-        kwargs = {} if max_states is None else {"max_states": max_states}
-        self.enumeration, self.graph = explore(efa, **kwargs)
+        self.enumeration, self.graph = explore(efa, max_states=max_states)
         g = self.graph
         self.root = g.num_states - 1
         self.rows: list[State] = [tuple(r) for r in self.enumeration.states.tolist()]
@@ -279,7 +278,7 @@ class CifExplainer:
     def __init__(self, model: CifModel, supervisor: Supervisor, system: CifSystem | None = None) -> None:
         self.model, self.supervisor = model, supervisor
         self.system = system or CifSystem(model)
-        self.regions = ExplicitRegions(self.system, contains=supervisor.contains)  # type: ignore[arg-type]
+        self.regions = ExplicitRegions(self.system, contains=supervisor.contains)
 
     def _single_initial(self) -> None:
         if len(self.system.initials) != 1:
@@ -291,16 +290,16 @@ class CifExplainer:
             raise InputError(f"no minimal behaviour: the model has no top-level automaton named "
                              f"{MINIMAL_PREFIX}* (or name them after --minimal)")
         self._single_initial()
-        return minimal.check_minimal(self.system, self.regions, self.supervisor.empty, automata)  # type: ignore
+        return minimal.check_minimal(self.system, self.regions, self.supervisor.empty, automata)
 
     def why_disabled(self, state: str | None, event: str | None) -> Explanation:
         if self.supervisor.empty:
             if not self.system.initials:
                 return Explanation("empty", "the model has no initial state")
-        return disabled.why_disabled(self.system, self.regions, self.supervisor.empty, state, event)  # type: ignore
+        return disabled.why_disabled(self.system, self.regions, self.supervisor.empty, state, event)
 
     def why_removed(self, state: str) -> Explanation:
-        return disabled.why_removed(self.system, self.regions, state)  # type: ignore
+        return disabled.why_removed(self.system, self.regions, state)
 
 
 def why_blocking_cif(system: CifSystem) -> Explanation:

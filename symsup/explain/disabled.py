@@ -9,18 +9,19 @@ empty the same question is asked of x0.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import partial
 
 from symsup.errors import InputError, SymsupError
 from symsup.explain.paths import Regions, descend
 from symsup.explain.result import Explanation, Trace
-from symsup.explain.system import ProductSystem, State
+from symsup.explain.system import ProductSystem, State, System
 
 
-def removal(system: ProductSystem, regions: Regions, q: State) -> Explanation:
+def removal(system: System, regions: Regions, q: State) -> Explanation:
     """Why q ∉ C: a shortest uncontrollable path from q into D_viol, else into D_block."""
     for target in ("violation", "blocking"):
         if regions.depth(target, q) is not None:
-            steps = descend(system, q, lambda s, target=target: regions.depth(target, s))
+            steps = descend(system, q, partial(regions.depth, target))
             break
     else:  # pragma: no cover - every state outside C reaches D_viol or D_block (module docstring)
         raise AssertionError(f"state {system.label(q)} is in supC's fixpoint")
@@ -43,7 +44,7 @@ def removal(system: ProductSystem, regions: Regions, q: State) -> Explanation:
     return Explanation("blocking", summary, trace, 0, unreachable_marking=absent)
 
 
-def why_removed(system: ProductSystem, regions: Regions, state: str | Sequence[int]) -> Explanation:
+def why_removed(system: System, regions: Regions, state: str | Sequence[int]) -> Explanation:
     """Why a product state of G ‖ E is not a state of S/G (``state``: ``q1.q2...`` or an index tuple)."""
     q = parse_state(system, state)
     if regions.in_fixpoint(q):
@@ -54,7 +55,7 @@ def why_removed(system: ProductSystem, regions: Regions, state: str | Sequence[i
     return removal(system, regions, q)
 
 
-def why_disabled(system: ProductSystem, regions: Regions, empty: bool, state: str | Sequence[int] | None,
+def why_disabled(system: System, regions: Regions, empty: bool, state: str | Sequence[int] | None,
                  event: str | None) -> Explanation:
     """Why Ψ disables ``event`` at ``state`` (a state of S/G); when supC is ``empty``, why x0 was removed.
 
@@ -62,6 +63,7 @@ def why_disabled(system: ProductSystem, regions: Regions, empty: bool, state: st
     (``uncontrollable_from`` = 1).
     """
     if empty:
+        assert system.initial is not None  # the CIF explainer answers a model without initial states itself
         why = removal(system, regions, system.initial)
         return Explanation(why.kind, "supC is empty: the initial state must be removed because " + why.summary,
                            why.trace, 0, violation=why.violation, unreachable_marking=why.unreachable_marking)
@@ -88,14 +90,16 @@ def why_disabled(system: ProductSystem, regions: Regions, empty: bool, state: st
     if regions.in_supervisor(y):
         return Explanation("enabled", f"{event} is enabled at {system.label(q)}", system.trace(q, [(e, y)]))
     why = removal(system, regions, y)
+    assert why.trace is not None  # removal always gives its path
     trace = Trace((event,) + why.trace.events, (here.states[0],) + why.trace.states)
     return Explanation(why.kind, f"{event} is disabled at {system.label(q)} because, after it, " + why.summary,
                        trace, 1, violation=why.violation, unreachable_marking=why.unreachable_marking)
 
 
-def parse_state(system: ProductSystem, state: str | Sequence[int]) -> State:
+def parse_state(system: System, state: str | Sequence[int]) -> State:
     if isinstance(state, str):
         return system.parse_state(state)
+    assert isinstance(system, ProductSystem)  # index tuples name the states of a problem's components
     q = tuple(int(s) for s in state)
     if len(q) != len(system.components) or any(not 0 <= s < c.num_states
                                                  for s, c in zip(q, system.components)):

@@ -15,7 +15,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.sparse import csr_matrix
 
-from symsup.explain.system import ProductSystem, State
+from symsup.explain.system import State, System
 from symsup.explicit.fixpoint import reach, supremal
 from symsup.explicit.graph import ProductGraph
 
@@ -57,7 +57,7 @@ def backward_layers(graph: ProductGraph, target: np.ndarray, edges: np.ndarray) 
 class ExplicitRegions:
     """X, C and the uncontrollable layers towards D_viol / D_block on the enumerated product graph."""
 
-    def __init__(self, system: ProductSystem, contains: Callable[[State], bool]) -> None:
+    def __init__(self, system: System, contains: Callable[[State], bool]) -> None:
         """X as the predicate ``contains`` (a supervisor's :meth:`~symsup.supervisor.Supervisor.contains`)."""
         self.system = system
         self._contains = contains

@@ -16,12 +16,12 @@ from symsup.errors import InputError
 from symsup.explain.disabled import removal
 from symsup.explain.paths import Regions
 from symsup.explain.result import MinimalResult, Trace
-from symsup.explain.system import ProductSystem, State
+from symsup.explain.system import State, System
 from symsup.explicit.product import synchronous_product
 from symsup.model.automaton import Automaton
 
 
-def minimal_product(system: ProductSystem, minimal: Sequence[Automaton]) -> Automaton:
+def minimal_product(system: System, minimal: Sequence[Automaton]) -> Automaton:
     """A_1 ‖ … ‖ A_k, checked to use plant events only."""
     if not minimal:
         raise InputError("no automaton of the minimal behaviour A given")
@@ -32,18 +32,20 @@ def minimal_product(system: ProductSystem, minimal: Sequence[Automaton]) -> Auto
     return minimal[0] if len(minimal) == 1 else synchronous_product(minimal, "A")
 
 
-def check_minimal(system: ProductSystem, regions: Regions, empty: bool,
+def check_minimal(system: System, regions: Regions, empty: bool,
                   minimal: Sequence[Automaton]) -> MinimalResult:
     """A ⊆ L(S/G)?  If not, a shortest s ∈ A ∖ L(S/G) and why S/G forbids its last event."""
     a = minimal_product(system, minimal)
+    x0 = system.initial
+    assert x0 is not None  # the CIF explainer asks for exactly one initial state first
     if empty:
-        why = removal(system, regions, system.initial)
+        why = removal(system, regions, x0)
         return MinimalResult(False, (), "supC is empty, so no nonblocking supervisor exists and even ε is not "
                              "admitted: the initial state must be removed because " + why.summary, "empty",
-                             system.trace(system.initial, []), why)
+                             system.trace(x0, []), why)
     table = a.table()
     moves = sorted((system.event(ev.name), k) for k, ev in enumerate(a.events))
-    start = (a.initial, system.initial)
+    start = (a.initial, x0)
     parent: dict[tuple[int, State], tuple[tuple[int, State], int] | None] = {start: None}
     queue = deque([start])
     while queue:
@@ -65,7 +67,7 @@ def check_minimal(system: ProductSystem, regions: Regions, empty: bool,
                          stats={"pairs": len(parent)})
 
 
-def _counterexample(system: ProductSystem, regions: Regions, parent: dict, node: tuple[int, State], e: int,
+def _counterexample(system: System, regions: Regions, parent: dict, node: tuple[int, State], e: int,
                     plants: list[str], specs: list[str], y: State | None, explored: int) -> MinimalResult:
     steps: list[tuple[int, State]] = []
     cur = node
@@ -75,7 +77,9 @@ def _counterexample(system: ProductSystem, regions: Regions, parent: dict, node:
         cur = prev
     steps.reverse()
     q = node[1]
-    run = system.trace(system.initial, steps + ([(e, y)] if y is not None else []))
+    x0 = system.initial
+    assert x0 is not None  # (check_minimal)
+    run = system.trace(x0, steps + ([(e, y)] if y is not None else []))
     event = system.events[e].name
     word = tuple(system.events[ev].name for ev, _ in steps) + (event,)
     after = f"after {' '.join(word[:-1])}" if len(word) > 1 else "initially"
@@ -88,7 +92,9 @@ def _counterexample(system: ProductSystem, regions: Regions, parent: dict, node:
         return MinimalResult(False, word, f"{after}, A allows {event} but {' and '.join(specs)} "
                              f"forbid{'s' if len(specs) == 1 else ''} it at {system.label(q)}: A ⊄ E",
                              "specification", run, stats=stats)
+    assert y is not None  # neither the plant nor a specification blocks the event: it has a successor
     why = removal(system, regions, y)
+    assert why.trace is not None  # removal always gives its path
     trace = Trace(run.events + why.trace.events, run.states + why.trace.states[1:])
     return MinimalResult(False, word, f"{after}, the supervisor must disable {event} because, after it, "
                          + why.summary, "disabled", trace, why, stats=stats)

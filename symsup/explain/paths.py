@@ -10,7 +10,7 @@ from collections import deque
 from typing import Protocol
 from collections.abc import Callable
 
-from symsup.explain.system import ProductSystem, State
+from symsup.explain.system import State, System
 
 
 class Regions(Protocol):
@@ -22,7 +22,7 @@ class Regions(Protocol):
     def depth(self, target: str, q: State) -> int | None: ...
 
 
-def descend(system: ProductSystem, q: State, depth: Callable[[State], int | None]) -> list[tuple[int, State]]:
+def descend(system: System, q: State, depth: Callable[[State], int | None]) -> list[tuple[int, State]]:
     """An uncontrollable path (e, q') … from q down the layers to depth 0 (q must have a depth)."""
     k = depth(q)
     assert k is not None
@@ -38,7 +38,7 @@ def descend(system: ProductSystem, q: State, depth: Callable[[State], int | None
     return steps
 
 
-def shortest_run(system: ProductSystem, start: State, goal: Callable[[State], bool],
+def shortest_run(system: System, start: State, goal: Callable[[State], bool],
                  allowed: Callable[[State], bool] = lambda q: True) -> list[tuple[int, State]] | None:
     """A shortest run from ``start`` to a state satisfying ``goal`` through ``allowed`` states (BFS, Σ order)."""
     if goal(start):
@@ -53,8 +53,8 @@ def shortest_run(system: ProductSystem, start: State, goal: Callable[[State], bo
             parent[d] = (q, e)
             if goal(d):
                 steps = []
-                while parent[d] is not None:
-                    p, ev = parent[d]
+                while (step := parent[d]) is not None:
+                    p, ev = step
                     steps.append((ev, d))
                     d = p
                 return steps[::-1]

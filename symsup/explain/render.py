@@ -6,8 +6,19 @@ followed automaton by automaton.  Components with more than ``max_states`` state
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Protocol
+
 from symsup.explain.result import Explanation, MinimalResult, Trace
+from symsup.model.automaton import Event
 from symsup.model.problem import Problem
+
+
+class HasEvents(Protocol):
+    """What the text renderers read: a :class:`Problem`, or anything with ``events`` (the CIF system)."""
+
+    @property
+    def events(self) -> Sequence[Event]: ...
 
 
 def trace_text(trace: Trace, controllable: dict[str, bool], mark: dict[int, str] | None = None) -> list[str]:
@@ -30,7 +41,7 @@ def violation_line(v: dict) -> str:
             f"{', '.join(v['specifications'])}")
 
 
-def explanation_text(ex: Explanation, problem: Problem) -> str:
+def explanation_text(ex: Explanation, problem: HasEvents) -> str:
     """``problem``: a :class:`Problem`, or anything with ``events`` (each with ``name`` and ``controllable``)."""
     flags = {e.name: e.controllable for e in problem.events}
     out = [f"{ex.kind}: {ex.summary}"]
@@ -50,7 +61,7 @@ def explanation_text(ex: Explanation, problem: Problem) -> str:
     return "\n".join(out) + "\n"
 
 
-def minimal_text(res: MinimalResult, problem: Problem) -> str:
+def minimal_text(res: MinimalResult, problem: HasEvents) -> str:
     flags = {e.name: e.controllable for e in problem.events}
     if res.admitted:
         return f"minimal behaviour admitted: {res.reason}\n"
@@ -116,18 +127,18 @@ def trace_dot(trace: Trace, problem: Problem, name: str = "run", max_states: int
             out.append(f"    c{c}_{q} [{', '.join(attrs)}];")
         out.append(f'    c{c}_init [shape=point, width=0.05, label=""];')
         out.append(f"    c{c}_init -> c{c}_{a.initial};")
-        for s, e, d in a.transitions:
-            src, ev, dst = a.states[s], a.events[e], a.states[d]
+        for si, e, di in a.transitions:
+            src, event, dst = a.states[si], a.events[e], a.states[di]
             if src not in shown or dst not in shown:
                 continue
-            steps = taken.get((src, ev.name, dst))
-            style = "solid" if ev.controllable else "dashed"
+            steps = taken.get((src, event.name, dst))
+            style = "solid" if event.controllable else "dashed"
             if steps:
-                label = f"{ev.name} #{','.join(map(str, steps))}"
-                out.append(f"    c{c}_{s} -> c{c}_{d} [label={_q(label)}, style={style}, penwidth=2.5, "
+                label = f"{event.name} #{','.join(map(str, steps))}"
+                out.append(f"    c{c}_{si} -> c{c}_{di} [label={_q(label)}, style={style}, penwidth=2.5, "
                            f"color=red, fontcolor=red];")
             else:
-                out.append(f"    c{c}_{s} -> c{c}_{d} [label={_q(ev.name)}, style={style}, color=gray];")
+                out.append(f"    c{c}_{si} -> c{c}_{di} [label={_q(event.name)}, style={style}, color=gray];")
         out.append("  }")
     out.append("}")
     return "\n".join(out) + "\n"

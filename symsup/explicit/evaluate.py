@@ -26,7 +26,7 @@ def evaluate(e: Expr, states: np.ndarray) -> np.ndarray:
     """``int64[len(states)]``: the value of ``e`` in every row of ``states``."""
     n = states.shape[0]
     if isinstance(e, Const):
-        return np.full(n, int(e.value), dtype=np.int64)  # type: ignore[call-overload]
+        return np.full(n, e.as_int(), dtype=np.int64)
     if isinstance(e, VarRef):
         return states[:, e.var].astype(np.int64, copy=False)
     a = [evaluate(x, states) for x in e.args]

@@ -26,8 +26,8 @@ def distinguishing_string(a: Automaton, b: Automaton) -> list[str] | None:
 
     def path(p: tuple[int, int], last: str | None) -> list[str]:
         out = [] if last is None else [last]
-        while parent[p] is not None:
-            p, ev = parent[p]
+        while (step := parent[p]) is not None:
+            p, ev = step
             out.append(ev)
         return out[::-1]
 

@@ -15,6 +15,7 @@ from functools import partial
 from collections.abc import Callable
 
 import numpy as np
+import numpy.typing as npt
 
 from symsup.errors import BudgetExceeded
 from symsup.explicit.budget import Budget
@@ -88,8 +89,8 @@ class StateSpace:
             else:
                 rest.append(c)
         combinations = 1
-        for c in candidates:
-            combinations *= len(c)
+        for cand in candidates:
+            combinations *= len(cand)
         if combinations * max(nv, 1) * 8 > self.budget.max_bytes:
             raise BudgetExceeded(f"explicit: {combinations:.3e} candidate initial states, more than the memory "
                                  "budget holds (use --method symbolic)")
@@ -149,7 +150,7 @@ class StateSpace:
                 progress(f"explicit enumeration: level {level}, {index.count} states, {edges} transitions")
                 last = time.monotonic()
 
-        def joined(parts: list[np.ndarray], dtype: type) -> np.ndarray:
+        def joined(parts: list[np.ndarray], dtype: npt.DTypeLike) -> np.ndarray:
             check()
             return np.concatenate(parts).astype(dtype, copy=False) if parts else np.zeros(0, dtype=dtype)
         self.states = joined(levels, self.dtype)

@@ -97,6 +97,7 @@ class Stepper:
                     and not efa.requirement_needs.get(e)
                     and all(efa.automata[i].loc_var not in invariant_reads for i in parts)):
                 for i, t in tabs.items():
+                    assert t is not None  # all tabulated (checked above)
                     columns.setdefault(i, []).append((len(table_events), t))
                 table_events.append(e)
                 continue

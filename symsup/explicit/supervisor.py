@@ -8,7 +8,7 @@ variables). For σ ∈ Σc and x ∈ X, Ψ(σ, x) = 0 exactly where the plant en
 from __future__ import annotations
 
 from functools import cached_property
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -140,8 +140,8 @@ class ExplicitSupervisor(Supervisor):
     def psi_nodes(self, care: str = "controlled") -> PsiNodes:
         """Ψ by :func:`~symsup.explicit.psi.psi_nodes_from_rows` over the rows of X: ``care="controlled"``
         restricts to X, ``care="all"`` is exact (Ψ(σ, x) = 0 for σ ∈ Σc off X)."""
-        modes = {"controlled": "listed", "all": "all"}
+        modes: dict[str, Literal["listed", "all"]] = {"controlled": "listed", "all": "all"}
         if care not in modes:
             raise ValueError(f"unknown care set {care!r} (choose from controlled, all)")
         return psi_nodes_from_rows(self.coder.size, self.states - self.coder.low, ~self.disabled,
-                                   ~self._controllable, care=modes[care])  # type: ignore[arg-type]
+                                   ~self._controllable, care=modes[care])

@@ -26,9 +26,9 @@ def automaton_to_dot(a: Automaton, disabled: dict[int, list[str]] | None = None)
         style = "solid" if ev.controllable else "dashed"
         out.append(f"  s{s} -> s{d} [label={_q(ev.name)}, style={style}];")
     for q, events in (disabled or {}).items():
-        for k, ev in enumerate(events):
+        for k, name in enumerate(events):
             out.append(f'  off{q}_{k} [shape=point, width=0.04, color=red, label=""];')
-            out.append(f"  s{q} -> off{q}_{k} [label={_q(ev)}, color=red, fontcolor=red, style=dotted];")
+            out.append(f"  s{q} -> off{q}_{k} [label={_q(name)}, color=red, fontcolor=red, style=dotted];")
     out.append("}")
     return "\n".join(out) + "\n"
 

@@ -21,9 +21,9 @@ def to_faudes(a: Automaton):
     g = faudes.System()
     g.Name(a.name)
     ev = []
-    for e in a.events:
-        (g.InsControllableEvent if e.controllable else g.InsUncontrollableEvent)(e.name)
-        ev.append(g.EventIndex(e.name))
+    for event in a.events:
+        (g.InsControllableEvent if event.controllable else g.InsUncontrollableEvent)(event.name)
+        ev.append(g.EventIndex(event.name))
     idx = [g.InsState() for _ in a.states]
     for s, e, d in a.transitions:
         g.SetTransition(idx[s], ev[e], idx[d])

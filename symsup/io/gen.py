@@ -125,7 +125,8 @@ def _parse_tokens(text: str, file: str) -> tuple[str, list[tuple[str, bool | Non
     attrs = first.attrs or {}
     name = attrs.get("name", "Generator")
     typed = attrs.get("ftype") == "System"
-    if peek() is not None and peek().kind in ("string", "word"):
+    nxt = peek()
+    if nxt is not None and nxt.kind in ("string", "word"):
         name = take().value
     events: list[tuple[str, bool | None, int]] = []
     states = _StateTable(file)

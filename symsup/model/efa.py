@@ -11,7 +11,9 @@ Ramadge–Wonham semantics: one location variable per component, a requirement w
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import SupportsInt, cast
 
 
 # -- types ---------------------------------------------------------------------------------------------------
@@ -67,6 +69,14 @@ class Const:
     value: object  # int (bool 0/1, enum index) or tuple for lists
     type: Type
 
+    def as_int(self) -> int:
+        """``int(value)``: the value of a scalar constant (an integer, bool 0/1 or enum index)."""
+        return int(cast(SupportsInt, self.value))
+
+    def items(self) -> tuple[object, ...]:
+        """The element values of a list constant."""
+        return cast(tuple, self.value)
+
 
 @dataclass(frozen=True, eq=False)
 class VarRef:
@@ -121,7 +131,7 @@ def conjuncts(es: list[Expr]) -> list[Expr]:
 def int_range(e: Expr, efa: Efa) -> tuple[int, int]:
     """An interval that contains every value of the integer (or coded) expression ``e``."""
     if isinstance(e, Const):
-        return int(e.value), int(e.value)  # type: ignore[arg-type]
+        return e.as_int(), e.as_int()
     if isinstance(e, VarRef):
         v = efa.variables[e.var]
         return v.low, v.high
@@ -152,7 +162,9 @@ def int_range(e: Expr, efa: Efa) -> tuple[int, int]:
         return min(a0, b0), min(a1, b1)
     if e.op == "max":
         return max(a0, b0), max(a1, b1)
-    d = int(e.args[1].value)  # type: ignore[union-attr]  # div/mod divisors are positive constants
+    divisor = e.args[1]
+    assert isinstance(divisor, Const)  # div/mod divisors are positive constants
+    d = divisor.as_int()
     if e.op == "div":
         return trunc_div(a0, d), trunc_div(a1, d)
     return (max(-(d - 1), a0) if a0 < 0 else 0), (min(d - 1, a1) if a1 >= 0 else 0)
@@ -279,7 +291,7 @@ class Efa:
                 and not self.requirement_needs and all(a.is_plain for a in self.automata))
 
 
-def any_of(terms: list[Expr]) -> Expr:
+def any_of(terms: Sequence[Expr]) -> Expr:
     """The disjunction of ``terms`` as a balanced tree (depth log n), FALSE when empty."""
     if not terms:
         return FALSE

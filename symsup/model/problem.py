@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 from symsup.errors import InputError
 from symsup.model.automaton import Automaton, Event
-from symsup.model.efa import TRUE, Const, Efa, EfaAutomaton, EfaEdge, EnumT, Op, Variable, VarRef, any_of, BOOL
+from symsup.model.efa import TRUE, Const, Efa, EfaAutomaton, EfaEdge, EnumT, Expr, Op, Variable, VarRef, any_of, BOOL
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,7 +67,10 @@ class Problem:
         one unguarded edge per transition; no monitors, so a requirement without a σ-edge blocks σ.  Events are
         ``events`` in order, so state tuples and event indices mean the same in both forms."""
         index = self.event_index
-        variables, automata, initial, marked = [], [], [], []
+        variables: list[Variable] = []
+        automata: list[EfaAutomaton] = []
+        initial: list[Expr] = []
+        marked: list[Expr] = []
         for i, a in enumerate(self.components):
             t = EnumT(a.states, a.name)
             variables.append(Variable(a.name, "loc", t, 0, a.num_states - 1, owner=i))

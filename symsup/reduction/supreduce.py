@@ -474,7 +474,8 @@ def reduce(sup: Supervisor, *, tries: int = DEFAULT_TRIES, seed: int = 0, max_st
     events = tuple(Event(n, c) for n, c in sup.model.events)
     if sup.empty:
         empty = Automaton(name, events, ("empty",), 0, frozenset(), (), True)
-        return Reduced(empty, np.zeros((0, len(sup.model.variables)), dtype=np.int64), np.zeros(0, dtype=np.int64), 0, time.perf_counter() - t0)
+        return Reduced(empty, np.zeros((0, len(sup.model.variables)), dtype=np.int64), np.zeros(0, dtype=np.int64), 0,
+                       time.perf_counter() - t0)
     if sup.controlled_states > max_states:  # before any enumeration
         raise BudgetExceeded(f"reduce: the supervisor has {sup.controlled_states} states, more than max_states = "
                              f"{max_states} (the symbolic route: reduced guards)")

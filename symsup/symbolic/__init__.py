@@ -16,8 +16,8 @@ from symsup.model.efa import Efa
 from symsup.model.problem import Problem
 from symsup.symbolic.backend import BACKENDS, make_backend
 from symsup.symbolic.encoding import Encoding
-from symsup.symbolic.fixpoints import (DEFAULT_FIXPOINT_ORDER, DEFAULT_STRATEGY, FIXPOINT_ORDERS, STRATEGIES, Budget, Explorer,
-                                       parse_order, supc)
+from symsup.symbolic.fixpoints import (DEFAULT_FIXPOINT_ORDER, DEFAULT_STRATEGY, FIXPOINT_ORDERS, STRATEGIES, Budget,
+                                       Explorer, parse_order, supc)
 from symsup.symbolic.ordering import DEFAULT_ORDER, ORDERS, variable_order
 from symsup.symbolic.relations import Relations
 from symsup.symbolic.saturation import native_enabled

@@ -21,10 +21,12 @@ from collections.abc import Callable, Mapping, Sequence
 from symsup.model.efa import Const, Efa, Expr, VarRef, trunc_div, trunc_mod
 from symsup.symbolic.backend import Backend, Node
 
-_ARITH = {"add": lambda a, b: a + b, "sub": lambda a, b: a - b, "mul": lambda a, b: a * b,
-          "div": trunc_div, "mod": trunc_mod, "min": min, "max": max}
-_CMP = {"eq": lambda a, b: a == b, "ne": lambda a, b: a != b, "lt": lambda a, b: a < b,
-        "le": lambda a, b: a <= b, "gt": lambda a, b: a > b, "ge": lambda a, b: a >= b}
+_ARITH: dict[str, Callable[[int, int], int]] = {
+    "add": lambda a, b: a + b, "sub": lambda a, b: a - b, "mul": lambda a, b: a * b,
+    "div": trunc_div, "mod": trunc_mod, "min": min, "max": max}
+_CMP: dict[str, Callable[[int, int], bool]] = {
+    "eq": lambda a, b: a == b, "ne": lambda a, b: a != b, "lt": lambda a, b: a < b,
+    "le": lambda a, b: a <= b, "gt": lambda a, b: a > b, "ge": lambda a, b: a >= b}
 
 
 @dataclass(frozen=True)
@@ -92,13 +94,19 @@ class Encoding:
         self._codes.clear()
         self._parts.clear()
 
+    def _bound(self) -> Backend:
+        """The manager given to :meth:`bind` (the BDD methods need one)."""
+        b = self.backend
+        assert b is not None, "Encoding.bind() has not been called"
+        return b
+
     # -- BDDs of the encoding --------------------------------------------------------------------------------
     def code(self, var: int, value: int, primed: bool = False) -> Node:
         """The cube "variable ``var`` has ``value``" over its current (or next) BDD variables."""
         key = (var, value, primed)
         u = self._codes.get(key)
         if u is None:
-            b, vb = self.backend, self.components[var]
+            b, vb = self._bound(), self.components[var]
             names = vb.next if primed else vb.current
             u = b.true
             for name, bit in zip(reversed(names), reversed(vb.bit_values(value))):
@@ -109,7 +117,7 @@ class Encoding:
 
     def valid(self, var: int | None = None, primed: bool = False) -> Node:
         """Codes in use: ``code < n_i`` for variable ``var``, or for all variables when None."""
-        b = self.backend
+        b = self._bound()
         if var is None:
             u = b.true
             for i in reversed(self.order):
@@ -128,7 +136,7 @@ class Encoding:
 
     def unchanged(self, var: int) -> Node:
         """x'_var = x_var."""
-        b, vb = self.backend, self.components[var]
+        b, vb = self._bound(), self.components[var]
         u = b.true
         for c, n in zip(reversed(vb.current), reversed(vb.next)):
             u = u & b.bdd.apply("equiv", b.var(c), b.var(n))
@@ -136,27 +144,27 @@ class Encoding:
 
     def state(self, values: Sequence[int], primed: bool = False) -> Node:
         """The minterm of a state (one value per variable)."""
-        u = self.backend.true
+        u = self._bound().true
         for i in reversed(self.order):
             u = u & self.code(i, int(values[i]), primed)
         return u
 
     def primed(self, u: Node, variables: set[int] | Sequence[int]) -> Node:
         """``u`` with the current copies of ``variables`` renamed to their next copies."""
-        b = self.backend
+        b = self._bound()
         ren = {c: n for i in variables for c, n in zip(self.components[i].current, self.components[i].next)}
         return b.bdd.let({c: b.var(n) for c, n in ren.items()}, u) if ren else u
 
     # -- expressions --------------------------------------------------------------------------------------------
     def pred(self, e: Expr) -> Node:
         """The BDD of a boolean expression (over current variables)."""
-        return self.partition(e).get(1, self.backend.false)
+        return self.partition(e).get(1, self._bound().false)
 
     def partition(self, e: Expr) -> dict[int, Node]:
         """``{value: BDD}``: the states where ``e`` has each value (values with an empty BDD omitted)."""
-        b = self.backend
+        b = self._bound()
         if isinstance(e, Const):
-            return {int(e.value): b.true}  # type: ignore[arg-type]
+            return {e.as_int(): b.true}
         if isinstance(e, VarRef):
             p = self._parts.get(e.var)
             if p is None:
@@ -179,30 +187,30 @@ class Encoding:
                 r = b.bdd.apply("equiv", args[0], args[1])
             return _bool(b, r)
         if op == "eq" and isinstance(e.args[0], VarRef) and isinstance(e.args[1], Const):
-            v = self.model.variables[e.args[0].var]  # x = c: one cube (the common case: locations)
-            c = int(e.args[1].value)  # type: ignore[arg-type]
-            return _bool(b, self.code(e.args[0].var, c) if v.low <= c <= v.high else b.false)
+            var = self.model.variables[e.args[0].var]  # x = c: one cube (the common case: locations)
+            c = e.args[1].as_int()
+            return _bool(b, self.code(e.args[0].var, c) if var.low <= c <= var.high else b.false)
         out: dict[int, Node] = defaultdict(lambda: b.false)
         if op == "ite":
-            c = self.pred(e.args[0])
-            for v, u in self.partition(e.args[1]).items():
-                out[v] = out[v] | (c & u)
-            for v, u in self.partition(e.args[2]).items():
-                out[v] = out[v] | (~c & u)
+            cond = self.pred(e.args[0])
+            for val, u in self.partition(e.args[1]).items():
+                out[val] = out[val] | (cond & u)
+            for val, u in self.partition(e.args[2]).items():
+                out[val] = out[val] | (~cond & u)
             return _clean(b, out)
         parts = [self.partition(a) for a in e.args]
         if op in ("neg", "abs"):
-            for v, u in parts[0].items():
-                k = -v if op == "neg" else abs(v)
+            for val, u in parts[0].items():
+                k = -val if op == "neg" else abs(val)
                 out[k] = out[k] | u
             return _clean(b, out)
         if op in _CMP:
-            f = _CMP[op]
+            cmp = _CMP[op]
             r = b.false
             for va, ua in parts[0].items():
                 self._check()
                 for vb, ub in parts[1].items():
-                    if f(va, vb):
+                    if cmp(va, vb):
                         r = r | (ua & ub)
             return _bool(b, r)
         f = _ARITH[op]

@@ -45,6 +45,7 @@ import heapq
 import itertools
 import math
 from collections import deque
+from collections.abc import Sequence
 
 import numpy as np
 import scipy.sparse as sp
@@ -56,7 +57,7 @@ ORDERS = ("model", "force", "cuthill-mckee", "clustered", "sloan", "sorted", "dc
 DEFAULT_ORDER = "force"
 
 
-def span(inc: sp.csr_matrix, order: list[int]) -> int:
+def span(inc: sp.csr_matrix, order: Sequence[int] | np.ndarray) -> int:
     """Σ over hyperedges of (max − min) position under ``order``."""
     lo, hi = _edge_bounds(inc, order)
     return int((hi - lo).sum())
@@ -349,9 +350,10 @@ def sliding_window(inc: sp.csr_matrix, start: list[int], size: int = SLIDWIN_SIZ
         member = np.zeros((len(rows), w), dtype=bool)  # member[r, k]: window vertex k (now at s + k) in row r
         r_of = np.repeat(np.arange(len(rows)), np.diff(sub.indptr))
         member[r_of[inwin], p[inwin] - s] = True
-        cur = best = None
+        cur: int | None = None
+        best = 0
         best_perm = None
-        for chunk, off in perms if small else _perm_chunks(w):
+        for chunk, off in perms if perms is not None else _perm_chunks(w):
             wmin = np.where(member[None], off, big).min(axis=2)
             wmax = np.where(member[None], off, -big).max(axis=2)
             tot = (np.maximum(hi_out, s + wmax) - np.minimum(lo_out, s + wmin)).sum(axis=1)
@@ -361,6 +363,7 @@ def sliding_window(inc: sp.csr_matrix, start: list[int], size: int = SLIDWIN_SIZ
             k = int(np.argmin(tot))
             if tot[k] < best:
                 best, best_perm = int(tot[k]), chunk[k]
+        assert cur is not None  # w ≥ 2: at least the identity was scored
         if best < cur:
             new = verts[best_perm]
             order[s:s + w] = new

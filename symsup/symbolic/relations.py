@@ -151,6 +151,7 @@ class Relations:
     def _plain(self, aut: EfaAutomaton, e: int) -> _Move:
         """A plain location automaton: ∨ [x = q] ∧ [x' = q'] over its σ-edges, from cubes."""
         enc, b, v = self.enc, self.b, aut.loc_var
+        assert v is not None  # a plain automaton has a location variable
         ok, en = b.false, b.false
         for edge in aut.edges:
             if edge.event == e:
