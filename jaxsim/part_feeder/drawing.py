@@ -1,10 +1,10 @@
 """The part-feeder demo's animated top view (GIF): per row an environment whose unsupervised run failed, beside
 its supervised twin (the same seed).
 
-The belt is drawn grey between its edges (the entry and exit lines across it), the fences as paddles in the fingers' colours from their hinges, the
-part as a rectangle with a mark on its long axis (green while within ``exit_tol`` of the target orientation
-θ ≡ 0 mod π, orange otherwise); the panel's header names the latest events and, from the step it begins, each
-physical failure (the panel framed in red).
+The belt is drawn grey between its edges (the entry and exit lines across it), the fences as paddles in the
+fingers' colours from their hinges, the part as a rectangle with a mark on its long axis (green while within
+``exit_tol`` of the target orientation θ ≡ 0 mod π, orange otherwise); the panel's header names the latest
+events and, from the step it begins, each physical failure (the panel framed in red).
 """
 from __future__ import annotations
 

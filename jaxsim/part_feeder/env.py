@@ -150,7 +150,7 @@ class Outcome(base.Outcome):
     KINDS = fsim.KINDS
 
     @classmethod
-    def of(cls, totals, n: int | None = None) -> "Outcome":
+    def of(cls, totals, n: int | None = None) -> Outcome:
         """The outcome of the first ``n`` environments (all: None) of a rollout's totals."""
         fields, t = cls.common(totals, n)
         return cls(**fields, left=t.maxes["left"] > 0, exit_error=t.maxes["exit_error"])

@@ -59,9 +59,10 @@ def test_one_fence_automata_counted_by_hand():
 
 
 def test_two_fence_automata_by_hand():
-    """N = 2: RELEASE_1 (not the last) has retract_1 in Oriented.Coming and the Past states only (29); SWEEP_1 pairs HOLD_1's state
-    with FENCE_2's (4 · 2 = 8 states): HOLD_1's 10 edges in both halves, extend_2 in the 4 R states, retract_2 and
-    sweep_2 in the 4 E states, sweep_1 in Misoriented.E alone (20 + 4 + 8 + 1 = 33); AHEAD_k stays Blocked."""
+    """N = 2: RELEASE_1 (not the last) has retract_1 in Oriented.Coming and the Past states only (29); SWEEP_1
+    pairs HOLD_1's state with FENCE_2's (4 · 2 = 8 states): HOLD_1's 10 edges in both halves, extend_2 in the 4 R
+    states, retract_2 and sweep_2 in the 4 E states, sweep_1 in Misoriented.E alone (20 + 4 + 8 + 1 = 33);
+    AHEAD_k stays Blocked."""
     a = _automata(part_feeder_problem(2))
     assert _named(a["FENCE_2"]) == {("Retracted", "extend_2", "Extended"), ("Extended", "retract_2", "Retracted"),
                                     ("Extended", "sweep_2", "Retracted")}
@@ -237,7 +238,7 @@ class Walk:
     def row(self) -> list[int]:
         return [a.states.index(s) for a, s in zip(self.problem.components, self.state)]
 
-    def fire(self, *events: str) -> "Walk":
+    def fire(self, *events: str) -> Walk:
         for e in events:
             assert self.sup.enabled(e, self.row()), f"{e} is not allowed at {self.state}"
             for k, a in enumerate(self.problem.components):
