@@ -110,7 +110,8 @@ class DemoScenario:
     ``low`` … ``high`` simulated, other sizes synthesis only), the DES model of a size (``problem``,
     ``"module:function"``), the simulation's entry point (``demo``, ``"module:function"`` taking ``<size>=n``), the
     summary's agent count of a size, the supC table's title (``{n}``: the size), the size option's help
-    (``what``, then ``note``) and the scenario's one-line description (``--scenario``'s help)."""
+    (``what``, then ``note``), the scenario's one-line description (``--scenario``'s help) and its episode length
+    (``--steps``' default)."""
 
     name: str
     size: str
@@ -127,6 +128,7 @@ class DemoScenario:
     what: str
     note: str
     describe: str
+    steps: int = 400
 
     def count(self, args: argparse.Namespace) -> int:
         return getattr(args, self.size)
@@ -160,6 +162,10 @@ SCENARIOS: dict[str, DemoScenario] = {s.name: s for s in (
                  "jaxsim.fixture.demo:run_demo", lambda n: 3 + n, "supC for the fixture with {n} clamps",
                  "the fixture's clamps", "one for each locating face at least, two at most",
                  "fixture, three locators and --clamps clamps holding a part through a machining load sequence"),
+    DemoScenario("part_feeder", "fences", "N", "fences", 1, 2, 3, 2, "symsup.examples.part_feeder:part_feeder_problem",
+                 "jaxsim.part_feeder.demo:run_demo", lambda n: n, "supC for the part feeder with {n} fences",
+                 "the part feeder's fences", "one fence cannot turn a part, four need longer episodes",
+                 "part_feeder, a belt carrying parts past --fences active fences that orient them", steps=500),
 )}
 """The scenarios ``--scenario`` takes (those of :func:`jaxsim.scenarios.names` that this demo drives, listed here
 so that parsing the options imports no jaxsim)."""
@@ -188,7 +194,8 @@ def _simulate(sup: Supervisor, args: argparse.Namespace, console: Console) -> di
     except ImportError as exc:
         console.print(f"[yellow]simulation skipped: {exc} (install the 'sim' extra)[/yellow]")
         return {"simulation": "unavailable"}
-    return run_demo(**{sc.size: count}, supervisor=sup, n_envs=args.envs, steps=args.steps, seed=args.seed,
+    steps = sc.steps if args.steps is None else args.steps
+    return run_demo(**{sc.size: count}, supervisor=sup, n_envs=args.envs, steps=steps, seed=args.seed,
                     plot_dir=args.out_dir)
 
 
@@ -236,9 +243,10 @@ def add_arguments(m: argparse.ArgumentParser) -> None:
     m.add_argument("--envs", type=_int_at_least(1, "needs at least 1 environment"), default=1024, metavar="N",
                    help="simulated environments, N ≥ 1 (the batch is padded up to a multiple of the XLA device "
                         "count, one per core, said on stderr; only the N requested count in the results)")
-    m.add_argument("--steps", type=_int_at_least(1, "needs at least 1 step"), default=400, metavar="N",
-                   help="env-steps (one physics step of the scene each) per rollout, N ≥ 1 (run in up to 8 equal "
-                        "segments: the largest divisor of N that is ≤ 8)")
+    m.add_argument("--steps", type=_int_at_least(1, "needs at least 1 step"), default=None, metavar="N",
+                   help="env-steps (one physics step of the scene each) per rollout, N ≥ 1 (default: the scenario's "
+                        "episode, " + ", ".join(f"{sc.name} {sc.steps}" for sc in SCENARIOS.values())
+                        + "; run in up to 8 equal segments: the largest divisor of N that is ≤ 8)")
     m.add_argument("--seed", type=_int_at_least(-2 ** 63, "a seed fits in a signed 64-bit integer", 2 ** 63),
                    default=0, help="random seed of the rollouts")
     m.add_argument("--out-dir", default="demo_out", metavar="DIR",

@@ -47,7 +47,7 @@ def test_help_states_the_constraints(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert exc.value.code == 0
     assert "manipulating agents, N ≥ 3 (N = 3 … 8 simulated, other N synthesis only" in text
-    assert "--scenario {fingers,fixture}" in text and "lifting and turning a square under gravity" in text
+    assert "--scenario {fingers,fixture,part_feeder}" in text and "lifting and turning a square under gravity" in text
     assert "the fixture's clamps, C ≥ 1 (C = 2 … 4 simulated, other C synthesis only" in text
     assert "simulated environments, N ≥ 1" in text and "padded up to a multiple of the XLA device count" in text
     assert "per rollout, N ≥ 1" in text and "largest divisor of N that is ≤ 8" in text
@@ -93,27 +93,37 @@ def test_more_than_eight_agents_synthesize_only_and_say_so(tmp_path):
     assert "n_envs" not in s and not (tmp_path / "figs").exists()
 
 
-def test_fixture_synthesizes_its_model_and_more_than_four_clamps_only_synthesize(tmp_path):
-    """--scenario fixture --clamps 5: the fixture's model (its specifications, 3 + C agents, supC of the library's
-    problem), synthesis only with a one-line note, no jaxsim imported."""
+OVERSIZE = [  # scenario, size option, a size beyond the scene, the note's bound, summary agents, a specification
+    ("fixture", "--clamps", 5, "at most 4 clamps", 8, "SEATED"),
+    ("part_feeder", "--fences", 4, "at most 3 fences", 4, "SWEEP_3"),
+]
+
+
+@pytest.mark.parametrize("scenario, option, size, bound, agents, spec", OVERSIZE, ids=[o[0] for o in OVERSIZE])
+def test_scenario_models_beyond_the_scene_only_synthesize(tmp_path, scenario, option, size, bound, agents, spec):
+    """--scenario NAME with a size the scene does not simulate: the scenario's model (its specifications, agents,
+    supC of the library's problem), synthesis only with a one-line note, no jaxsim imported."""
+    import importlib
+
     import symsup
-    from symsup.examples.fixture import fixture_problem
+    from symsup.demo import SCENARIOS
 
     out = tmp_path / "s.json"
-    code = ("import sys; from symsup.cli import main; rc = main(['demo', '--scenario', 'fixture', '--clamps', '5', "
-            "'--json', sys.argv[1], '--out-dir', sys.argv[2]]); "
+    code = (f"import sys; from symsup.cli import main; rc = main(['demo', '--scenario', '{scenario}', '{option}', "
+            f"'{size}', '--json', sys.argv[1], '--out-dir', sys.argv[2]]); "
             "print('jaxsim imported' if 'jaxsim' in sys.modules else 'no jaxsim'); sys.exit(rc)")
     r = subprocess.run([sys.executable, "-c", code, str(out), str(tmp_path / "figs")], capture_output=True,
                        text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     notes = [ln for ln in r.stderr.splitlines() if "simulation skipped" in ln]
-    assert notes == ["note: simulation skipped: the fixture scene has at most 4 clamps, not 5 (synthesis only)"]
+    assert notes == [f"note: simulation skipped: the {scenario} scene has {bound}, not {size} (synthesis only)"]
     assert r.stdout.strip().splitlines()[-1] == "no jaxsim"
-    assert "supC for the fixture with 5 clamps" in " ".join(r.stdout.split())
+    assert SCENARIOS[scenario].title.format(n=size) in " ".join(r.stdout.split())
     s = json.loads(out.read_text())
-    problem = fixture_problem(5)
-    assert s["scenario"] == "fixture" and s["agents"] == 8 and s["simulation"] == "at most 4 clamps"
-    assert s["specifications"] == [a.name for a in problem.specs] and "SEATED" in s["specifications"]
+    module, name = SCENARIOS[scenario].problem.split(":")
+    problem = getattr(importlib.import_module(module), name)(size)
+    assert s["scenario"] == scenario and s["agents"] == agents and s["simulation"] == bound
+    assert s["specifications"] == [a.name for a in problem.specs] and spec in s["specifications"]
     assert s["controlled_states"] == symsup.synthesize(problem).controlled_states
     assert not (tmp_path / "figs").exists()
 
