@@ -14,6 +14,7 @@ explicitly, once, on first use.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -33,6 +34,7 @@ class ModularResult(Supervisor):
     docstring); ``closed_loop_check`` is None when some S_j is empty (then X = ∅)."""
 
     method = "modular"
+    problem: Problem  # always given (Supervisor's is None for a model without a problem)
 
     def __init__(self, problem: Problem, engine: str, modules: list[Module], local: list[LocalResult],
                  check: ClosedLoop | None, stats: dict[str, Any]) -> None:
@@ -140,7 +142,7 @@ class ModularResult(Supervisor):
         e = self.event_index(event)
         if not self.model.events[e][1]:
             return True
-        local = self._local_states(state)
+        local: Sequence[int | None] | None = self._local_states(state)
         for res, table, q in zip(self.local, self._tables, local or [None] * len(self.local)):
             k = res.automaton.event_index.get(event)
             if k is not None and (q is None or table[q, k] < 0):

@@ -44,8 +44,10 @@ def synthesize_modular(problem: Problem, method: str = "symbolic", scheduler: st
     t0 = time.perf_counter()
     mods = find_modules(problem, groups)
     opts = dict(options, **({} if time_limit is None else {"time_limit": time_limit}))
-    tasks = [LocalTask(m.name, *map(tuple, m.automata(problem)), method, tuple(sorted(opts.items())))
-             for m in mods]
+    tasks = []
+    for m in mods:
+        plants, specs = m.automata(problem)
+        tasks.append(LocalTask(m.name, tuple(plants), tuple(specs), method, tuple(sorted(opts.items()))))
     local = run_tasks(synthesize_local, tasks, scheduler, workers, parallel)
     t1 = time.perf_counter()
     check = None
