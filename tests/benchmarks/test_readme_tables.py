@@ -76,8 +76,9 @@ def test_shielded_rl_block_shows_the_last_evaluation_and_when_the_targets_were_r
                                 "unshielded": {"envs_failed": 5, "violations": 1200,
                                                "physical_failures": {"dropped": 6, "collision": 1}}}
     text = readme_tables.shielded_rl({"tasks": {"fingers": fingers}})
-    assert ("a uniformly random allowed command at every step (8 envs × 40 steps) fails physically in 2 envs shielded "
-            "(dropped 3, collision 0; 0 violations) and 5 unshielded (dropped 6, collision 1; 1,200 violations)") in text
+    assert ("a uniformly random allowed command at every step (8 envs × 40 steps) fails physically in 2 envs "
+            "shielded (dropped 3, collision 0; 0 violations) and 5 unshielded (dropped 6, collision 1; 1,200 "
+            "violations)") in text
     task["shielded"] = [row(10, 50.0, 0)]
     assert "(95% not reached)" in readme_tables.shielded_rl({"tasks": {"des_small_factory": task}})
 
