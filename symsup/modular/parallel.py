@@ -2,7 +2,8 @@
 
 ``distributed`` is imported only when a cluster is used; without it, sequential execution still works.  A
 ``LocalCluster`` started here has one single-threaded worker process per core (so each task builds its own BDD
-manager in its own process) and listens on the loopback interface only; ``scheduler`` names an existing one.
+manager in its own process) and listens on the loopback interface only (its dashboard on a free port);
+``scheduler`` names an existing one.
 """
 from __future__ import annotations
 
@@ -40,5 +41,5 @@ def run_tasks(fn: Callable[[T], R], items: Sequence[T], scheduler: str | None = 
             return list(client.gather(client.map(fn, list(items), pure=False)))
     n = min(workers or os.cpu_count() or 1, len(items))
     with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+                                  dashboard_address="127.0.0.1:0") as cluster, distributed.Client(cluster) as client:
         return list(client.gather(client.map(fn, list(items), pure=False)))
