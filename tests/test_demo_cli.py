@@ -203,6 +203,18 @@ def test_mujoco_warp_import_noise_is_dropped(module):
 
 # --- the shared simulated run -------------------------------------------------------------------------------------
 
+DEMO_KEYS = ("agents", "controlled_states", "controlled_transitions", "n_envs", "steps", "seed", "epsilon",
+             "machine", "table_bytes", "guide_bytes", "table_form", "env_steps_per_second",
+             "unsupervised_env_steps_per_second", "supervised_violations", "unsupervised_violations",
+             "supervised_envs_violating", "unsupervised_envs_violating", "success_rate",
+             "unsupervised_success_rate", "model_mismatches", "unsupervised_model_mismatches", "detections",
+             "unsupervised_detections", "mismatch_rate", "unsupervised_mismatch_rate", "resynchronised",
+             "unsupervised_resynchronised", "guided_commands", "supervised_env_steps", "blocked",
+             "unsupervised_blocked", "completed_rate", "unsupervised_completed_rate", "device", "devices",
+             "plots", "wall_seconds", "envs_failed", "unsupervised_envs_failed", "physical_failures",
+             "unsupervised_physical_failures", "per_spec", "failure_window", "scenario")
+"""The summary keys every scenario's demo writes (the fingers' set)."""
+
 @pytest.fixture(scope="module")
 def simulated(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("demo")
@@ -243,15 +255,7 @@ def test_simulation_json_timings_are_the_printed_ones(simulated):
     printed = re.search(r"synthesis_seconds\s*│\s*([0-9.]+)", r.stdout)
     assert printed and float(printed.group(1)) == s["synthesis_seconds"]
     assert s["tables_seconds"] > 0 and s["compile_seconds"] > 0
-    for key in ("agents", "controlled_states", "controlled_transitions", "n_envs", "steps", "seed", "epsilon",
-                "machine", "table_bytes", "guide_bytes", "table_form", "env_steps_per_second",
-                "unsupervised_env_steps_per_second", "supervised_violations", "unsupervised_violations",
-                "supervised_envs_violating", "unsupervised_envs_violating", "success_rate",
-                "unsupervised_success_rate", "model_mismatches", "unsupervised_model_mismatches", "detections",
-                "unsupervised_detections", "mismatch_rate", "unsupervised_mismatch_rate", "resynchronised",
-                "unsupervised_resynchronised", "guided_commands", "supervised_env_steps", "blocked",
-                "unsupervised_blocked", "completed_rate", "unsupervised_completed_rate", "device", "devices",
-                "plots", "wall_seconds"):
+    for key in DEMO_KEYS:
         assert key in s, key
     assert s["wall_seconds"] >= s["compile_seconds"]
     assert list(s["per_spec"]) == ["ORDER_1", "ORDER_2", "RELOC_3", "ADJUST", "ROTATE_FC", "LIFT_HOLD"]
@@ -298,3 +302,28 @@ def test_simulation_gif_pairs_the_failing_env_with_its_twin(simulated):
     top = 2 * lay.margin + len(demo.title_lines(draw, font, 2 * lay.width, lay.margin)) * lay.line
     gif = Image.open(out_dir / "manipulation.gif")
     assert gif.size == (2 * lay.width, top + lay.height) and gif.n_frames == 3        # steps 0, 8, 11
+
+
+SIMULATED = [  # scenario, size option and value, figures written
+    ("fixture", "--clamps", 2, {"fixture_deviation.png", "fixture.gif"}),
+    ("part_feeder", "--fences", 2, {"part_feeder_exit.png", "part_feeder.gif"}),
+]
+
+
+@pytest.mark.parametrize("scenario, option, size, figures", SIMULATED, ids=[s[0] for s in SIMULATED])
+def test_every_scenario_demo_writes_the_fingers_keys(tmp_path, scenario, option, size, figures):
+    """``symsup demo --scenario NAME``: a short simulated run writes the same summary keys as the fingers' demo,
+    its figures, and no supervised violation."""
+    env = dict(os.environ, SYMSUP_CACHE_DIR=str(tmp_path / "cache"),
+               XLA_FLAGS="--xla_force_host_platform_device_count=2")
+    out_json, out_dir = tmp_path / "s.json", tmp_path / "figs"
+    r = subprocess.run([*_symsup(), "demo", "--scenario", scenario, option, str(size), "--envs", "2", "--steps",
+                        "16", "--json", str(out_json), "--out-dir", str(out_dir)], capture_output=True, text=True,
+                       env=env, timeout=560)
+    assert r.returncode == 0, r.stderr[-3000:]
+    s = json.loads(out_json.read_text())
+    missing = [k for k in DEMO_KEYS if k not in s]
+    assert not missing and s["scenario"] == scenario and s[option[2:]] == size
+    assert s["supervised_violations"] == 0 and s["steps"] == 16 and s["supervised_env_steps"] == 2 * 16
+    assert {os.path.basename(p) for p in s["plots"]} == figures and all(Path(p).is_file() for p in s["plots"])
+    assert "supervised vs unsupervised (2 envs" in " ".join(r.stdout.split())

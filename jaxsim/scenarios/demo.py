@@ -176,3 +176,123 @@ def compare(runs: dict[str, Run], n_envs: int, steps: int, order: tuple[str, ...
         completed_rate=float((ms.steps > 0).mean()), unsupervised_completed_rate=float((mu.steps > 0).mean()),
         device=str(jax.devices()[0].platform), devices=len(jax.devices()),
         per_spec=per_spec(ms, mu, order))
+
+
+@dataclasses.dataclass(frozen=True)
+class DemoSpec:
+    """What a scenario's demo adds to :func:`run_scenario_demo`: its ``name`` and size option ``size`` (the
+    summary's agents from ``agents``), ``make(n, supervisor=, cache=)`` (the environment; raising ``ValueError``
+    for a size the scene does not simulate before any work: ``check(n)``), its outcome (``outcome``, e.g.
+    ``Outcome.of``), a rollout's per-step record (``frame``), its failure kinds, the task's name in the tables, its
+    extra summary entries (``extras(runs) -> dict``) and table rows (``rows(summary) -> [(label, sup, unsup)]``),
+    and its figures (``figures(plot_dir, runs, env, gif) -> [paths]``)."""
+
+    name: str
+    size: str
+    title: str
+    agents: Callable[[int], int]
+    make: Callable[..., Any]
+    check: Callable[[int], Any]
+    outcome: Callable[..., Any]
+    frame: Callable[..., Any]
+    kinds: tuple[str, ...]
+    task: str
+    extras: Callable[[dict], dict[str, Any]]
+    rows: Callable[[dict[str, Any]], list[tuple[str, str, str]]]
+    figures: Callable[..., list[str]]
+
+
+def run_scenario_demo(spec: DemoSpec, size: int, n_envs: int, steps: int, seed: int = 0,
+                      json_path: str | None = None, plot_dir: str | None = "docs/figures", epsilon: float = 0.3,
+                      quiet: bool = False, supervisor=None, segments: int = 8, gif: bool = True,
+                      cache: str | None = None) -> dict[str, Any]:
+    """A scenario's demo: build its environment for ``size`` (under ``supervisor``, one of its model; None: the
+    scenario's, synthesized or read from the cache), the policy's closed-loop guide and the two compiled programs
+    (kept in the user cache), roll out both arms in segments behind a progress bar (:func:`roll_arms`), print the
+    tables, draw the figures, write the summary (:func:`compare`'s keys and the scenario's extras) to
+    ``json_path`` atomically. Arguments as :func:`jaxsim.manipulation.demo.run_demo`'s."""
+    if n_envs < 1 or steps < 1 or segments < 1:
+        raise ValueError(f"n_envs ({n_envs}), steps ({steps}) and segments ({segments}) must be positive")
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from jaxsim import rollout
+    from jaxsim.cache import cache_dir
+    from jaxsim.des import table_bytes
+
+    spec.check(size)                                   # a size the scene does not simulate: before any work
+    wall = time.perf_counter()
+    segments = segment_count(steps, segments)
+    cache = cache_dir() if cache is None else cache or None
+    console, out = Console(quiet=quiet, stderr=True), Console(quiet=quiet)
+    n_sim = rollout.padded_batch(n_envs, len(jax.devices()))
+    summary: dict[str, Any] = {"scenario": spec.name, "agents": spec.agents(size), spec.size: size,
+                               "n_envs": n_envs, "simulated_envs": n_sim, "steps": steps, "segments": segments,
+                               "seed": seed, "epsilon": epsilon, "machine": machine()}
+    columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+               TimeElapsedColumn())
+    with Progress(*columns, console=console, transient=True) as prog:
+        stage = prog.add_task("1/4 synthesizing supC (symbolic; cached after the first run)" if supervisor is None
+                              else "1/4 compiling the supervisor to tables", total=None)
+        t0 = time.perf_counter()
+        env = spec.make(size, supervisor=supervisor, cache=cache or "")
+        if supervisor is None:
+            summary["synthesis_seconds"] = time.perf_counter() - t0
+            t0 = time.perf_counter()
+        prog.update(stage, description="2/4 closed-loop paths of the supervisor (the policy's guide)")
+        policy = env.policy(epsilon=epsilon, cache_dir=cache and os.path.join(cache, "guides"))
+        summary.update(controlled_states=int(env.synthesis["controlled_states"]),
+                       tables_seconds=time.perf_counter() - t0, table_bytes=table_bytes(env.tables),
+                       guide_bytes=guide_bytes(policy), table_form=type(env.tables.psi).__name__,
+                       failure_window=int(env.failure_window))
+        keys = jax.random.split(jax.random.PRNGKey(seed), n_sim)
+        prog.update(stage, description=f"3/4 compiling the rollout ({n_sim} envs, both runs)")
+        runs, info = roll_arms(env, env.tables, policy, keys, steps, segments, spec.outcome, n_envs, prog, stage,
+                               trace_fn=spec.frame, cache=cache or "")
+    summary.update(info)
+    summary.update(compare(runs, n_envs, steps, env.components.names))
+    summary.update(spec.extras(runs))
+    for t in results_tables(spec, summary):
+        out.print(t)
+    out.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs; compile "
+              f"{summary['compile_seconds']:.1f} s")
+    if plot_dir:
+        summary["plots"] = spec.figures(plot_dir, runs, env, gif)
+        for path in summary["plots"]:
+            console.print(f"wrote {path}", highlight=False, markup=False, soft_wrap=True)
+    summary["wall_seconds"] = time.perf_counter() - wall
+    if json_path:
+        write_json(json_path, summary)
+        console.print(f"summary written to {json_path}", highlight=False, markup=False, soft_wrap=True)
+    return summary
+
+
+def results_tables(spec: DemoSpec, summary: dict[str, Any]) -> list:
+    """Supervised vs unsupervised (violations, mismatches, physical failures by kind, the task, the scenario's
+    rows), and per specification (violations and the failures within K steps)."""
+    from rich.table import Table
+
+    n = summary["n_envs"]
+    table = Table(title=f"{spec.title.format(n=summary[spec.size])}: supervised vs unsupervised ({n} envs, same "
+                        "seeds, same policy)")
+    for col in ("", "supervised", "unsupervised"):
+        table.add_column(col, justify="left" if not col else "right")
+    table.add_row("violations", str(summary["supervised_violations"]), str(summary["unsupervised_violations"]))
+    table.add_row("model mismatches", str(summary["model_mismatches"]), str(summary["unsupervised_model_mismatches"]))
+    table.add_row("envs with a physical failure", f"{summary['envs_failed']} ({summary['envs_failed'] / n:.1%})",
+                  f"{summary['unsupervised_envs_failed']} ({summary['unsupervised_envs_failed'] / n:.1%})")
+    for kind in spec.kinds:
+        table.add_row(f"  failures: {kind.replace('_', ' ')}", str(summary["physical_failures"][kind]),
+                      str(summary["unsupervised_physical_failures"][kind]))
+    table.add_row(spec.task, f"{summary['success_rate']:.1%}", f"{summary['unsupervised_success_rate']:.1%}")
+    for row in spec.rows(summary):
+        table.add_row(*row)
+    k = summary["failure_window"]
+    specs = Table(title=f"per specification: unsupervised violations and the failures within K = {k} steps")
+    for col in ("specification", "violations", "envs", f"failures within {k} steps (envs)", "supervised"):
+        specs.add_column(col, justify="left" if col == "specification" else "right")
+    for name, row in summary["per_spec"].items():
+        specs.add_row(name, str(row["unsupervised_violations"]), str(row["unsupervised_envs_violating"]),
+                      consequence_cell(row),
+                      f"{row['supervised_violations']} viol., {row['supervised_failures_within_k']} fail.")
+    return [table, specs]
