@@ -41,9 +41,8 @@ def _frame(state):
     return frame(state)
 
 
-def _extras(runs) -> dict[str, Any]:
-    return {"left_rate": {label: float(runs[label].outcome.left.mean()) for label in runs},
-            "max_exit_error_rad": {label: float(runs[label].outcome.exit_error.max()) for label in runs}}
+def _arm_extras(outcome) -> dict[str, Any]:
+    return {"left_rate": float(outcome.left.mean()), "max_exit_error_rad": float(outcome.exit_error.max())}
 
 
 def _rows(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
@@ -63,7 +62,7 @@ def _figures(plot_dir: str, runs, env, gif: bool) -> list[str]:
 
 SPEC = DemoSpec(name="part_feeder", size="fences", title="part feeder, {n} fences", agents=lambda n: n,
                 make=_make, check=_check, outcome=_outcome, frame=_frame, kinds=KINDS,
-                task="parts out in the target orientation", extras=_extras, rows=_rows, figures=_figures)
+                task="parts out in the target orientation", arm_extras=_arm_extras, rows=_rows, figures=_figures)
 """The part feeder's part of :func:`jaxsim.scenarios.demo.run_scenario_demo`."""
 
 

@@ -184,8 +184,9 @@ class DemoSpec:
     summary's agents from ``agents``), ``make(n, supervisor=, cache=)`` (the environment; raising ``ValueError``
     for a size the scene does not simulate before any work: ``check(n)``), its outcome (``outcome``, e.g.
     ``Outcome.of``), a rollout's per-step record (``frame``), its failure kinds, the task's name in the tables, its
-    extra summary entries (``extras(runs) -> dict``) and table rows (``rows(summary) -> [(label, sup, unsup)]``),
-    and its figures (``figures(plot_dir, runs, env, gif) -> [paths]``)."""
+    own measures of an arm (``arm_extras(outcome) -> {key: number}``; the summary's ``key`` maps each arm to its
+    value) and table rows (``rows(summary) -> [(label, sup, unsup)]``), and its figures
+    (``figures(plot_dir, runs, env, gif) -> [paths]``)."""
 
     name: str
     size: str
@@ -197,7 +198,7 @@ class DemoSpec:
     frame: Callable[..., Any]
     kinds: tuple[str, ...]
     task: str
-    extras: Callable[[dict], dict[str, Any]]
+    arm_extras: Callable[[Any], dict[str, Any]]
     rows: Callable[[dict[str, Any]], list[tuple[str, str, str]]]
     figures: Callable[..., list[str]]
 
@@ -251,7 +252,9 @@ def run_scenario_demo(spec: DemoSpec, size: int, n_envs: int, steps: int, seed: 
                                trace_fn=spec.frame, cache=cache or "")
     summary.update(info)
     summary.update(compare(runs, n_envs, steps, env.components.names))
-    summary.update(spec.extras(runs))
+    for label, run in runs.items():
+        for key, value in spec.arm_extras(run.outcome).items():
+            summary.setdefault(key, {})[label] = value
     for t in results_tables(spec, summary):
         out.print(t)
     out.print(f"{summary['env_steps_per_second']:,.0f} supervised env-steps/s on {n_envs} envs; compile "
