@@ -10,6 +10,7 @@ F_d ∧ B ≠ ∅, one state picked there and a predecessor picked in each earli
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cached_property
 
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
@@ -36,10 +37,14 @@ class ClosedLoop:
         self.reach = explorer.forward(rels.initial, None, rels.clusters, "reach(C)")
         self.coreach = explorer.backward(rels.marked & self.reach, self.reach, rels.clusters, "coreach(C)")
         self.blocking = self.reach & ~self.coreach
-        current = list(self.enc.current_vars)
-        self.states = b.count(self.reach, current)
-        self.transitions = sum(b.count(self.reach & b.exist(r.qnext, r.rel), current)
-                               for r in rels.events.values() if r.rel != b.false)
+        self.states = b.count(self.reach, list(self.enc.current_vars))
+
+    @cached_property
+    def transitions(self) -> int:
+        """|{(x, σ) : x ∈ R, σ defined at x}| (C is deterministic: one successor per pair)."""
+        b, current = self.b, list(self.enc.current_vars)
+        return sum(b.count(self.reach & b.exist(r.qnext, r.rel), current)
+                   for r in self.rels.events.values() if r.rel != b.false)
 
     @property
     def nonconflicting(self) -> bool:
