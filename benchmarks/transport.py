@@ -9,7 +9,8 @@
 2. **Rollouts.** For each N of ``--rollout-robots`` (the scene's 3 … 6): ``--envs`` environments × ``--steps``
    steps, supervised and unsupervised with the same seeds and the scripted policy (ε = ``--epsilon``), through
    :func:`jaxsim.rollout.run` over :class:`jaxsim.shield.SupervisorWrapper`; one compiled program per N serves
-   both arms. Records per arm: the object at its goal, violations, environments with a physical failure,
+   both arms (in chunks of ``--chunk`` environments on one device: the scene's step at 1,024 environments a
+   chunk, or on two devices, left XLA:CPU's threads waiting on one another for good). Records per arm: the object at its goal, violations, environments with a physical failure,
    failures by kind, model mismatches, the largest heading error, per specification the environments violating
    it and those failing within K steps of a violation, and the rollout's seconds.
 
@@ -47,7 +48,7 @@ def size(robots: int, cap: float, explicit: bool) -> dict:
     return rec
 
 
-def rollouts(robots: int, envs: int, steps: int, epsilon: float, seed: int) -> dict:
+def rollouts(robots: int, envs: int, steps: int, epsilon: float, seed: int, chunk: int) -> dict:
     """Both arms of the transport for ``robots`` robots (module docstring)."""
     import jax
     import numpy as np
@@ -60,7 +61,7 @@ def rollouts(robots: int, envs: int, steps: int, epsilon: float, seed: int) -> d
     t0 = time.perf_counter()
     env = transport(robots, cache="")
     policy = env.policy(epsilon=epsilon)
-    rec = {"robots": robots, "envs": envs, "steps": steps,
+    rec = {"robots": robots, "envs": envs, "steps": steps, "chunk": chunk,
            "controlled_states": int(env.synthesis["controlled_states"]),
            "setup_seconds": time.perf_counter() - t0, "failure_window": env.failure_window}
     keys = jax.random.split(jax.random.PRNGKey(seed), envs)
@@ -68,7 +69,7 @@ def rollouts(robots: int, envs: int, steps: int, epsilon: float, seed: int) -> d
             for label in ("supervised", "unsupervised")}
     t0 = time.perf_counter()
     carry = rollout.start(arms["supervised"], policy, keys)
-    exe = rollout.compiled(envs, steps).lower(arms["supervised"], policy, carry, jax.numpy.int32(0)).compile()
+    exe = rollout.compiled(envs, steps, chunk=chunk).lower(arms["supervised"], policy, carry, jax.numpy.int32(0)).compile()
     rec["compile_seconds"] = time.perf_counter() - t0
     for label, wrapped in arms.items():
         carry = rollout.start(wrapped, policy, keys)
@@ -98,7 +99,8 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=500)
     ap.add_argument("--epsilon", type=float, default=0.3)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--devices", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--chunk", type=int, default=256, help="environments per vmapped chunk (1,024: XLA:CPU hangs)")
+    ap.add_argument("--devices", type=int, default=1)
     ap.add_argument("--part", choices=("sizes", "rollouts", "both"), default="both")
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
@@ -128,7 +130,7 @@ def main() -> None:
         if sym["status"] != "ok" or sym["seconds"] > args.cap:
             break
     for n in (args.rollout_robots if args.part != "sizes" else ()):
-        rec = rollouts(n, args.envs, args.steps, args.epsilon, args.seed)
+        rec = rollouts(n, args.envs, args.steps, args.epsilon, args.seed, args.chunk)
         out["rollouts"].append(rec)
         save()
         s, u = rec["supervised"], rec["unsupervised"]
