@@ -7,6 +7,7 @@ manager in its own process) and listens on the loopback interface only (its dash
 """
 from __future__ import annotations
 
+import importlib
 import os
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
@@ -18,12 +19,12 @@ R = TypeVar("R")
 
 
 def _distributed() -> Any:
+    """The ``distributed`` module (by name: it is an optional dependency, absent from the type check too)."""
     try:
-        import distributed
+        return importlib.import_module("distributed")
     except ImportError:
         raise InputError("parallel modular synthesis needs Dask's 'distributed' package "
                          "(pip install distributed); or run it sequentially (parallel=False)") from None
-    return distributed
 
 
 def run_tasks(fn: Callable[[T], R], items: Sequence[T], scheduler: str | None = None, workers: int | None = None,

@@ -216,3 +216,12 @@ def test_local_plant_needs_the_whole_subsystem():
     assert r.modules[0].plants == (0, 1) and r.nonconflicting
     assert r.enabled("a", [0, 0, 0])
     assert_matches_monolithic(problem, r)
+
+
+def test_without_distributed(monkeypatch):
+    """Sequential runs need no Dask; a parallel one names the missing package."""
+    import sys
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    assert synthesize_modular(small_factory(), workers=1).controlled_states == 12
+    with pytest.raises(InputError, match="distributed"):
+        synthesize_modular(small_factory(), workers=2)
