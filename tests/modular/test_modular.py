@@ -193,6 +193,11 @@ def test_cli_run(tmp_path, capsys, as_json):
         assert "module_seconds" in s and "witness" not in s
     else:
         assert "2 modules, nonconflicting" in out and "controlled states 12" in out
+    run([str(tmp_path / "M1.gen"), str(tmp_path / "M2.gen")], [str(tmp_path / "BUF.gen"), str(tmp_path / "BR.gen")],
+        "explicit", None, True, workers=1, groups=[["BUF", "BR"]], output_dir=str(tmp_path / "out"))
+    s = json.loads(capsys.readouterr().out)
+    assert [m["specs"] for m in s["modules"]] == [["BUF", "BR"]] and s["controlled_states"] == 12
+    assert s["output"] == [str(tmp_path / "out" / "S_BUF+BR.gen")]
 
 
 def test_bad_arguments():
