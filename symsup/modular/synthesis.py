@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from symsup.errors import InputError
-from symsup.modular.decompose import modules as find_modules
+from symsup.modular.decompose import Module, modules as find_modules
 from symsup.modular.local import LocalTask, synthesize_local
 from symsup.modular.nonconflict import ClosedLoop
 from symsup.modular.parallel import run_tasks
@@ -36,13 +36,23 @@ def synthesize_modular(problem: Problem, method: str = "symbolic", scheduler: st
     (:class:`symsup.errors.BudgetExceeded`).  ``stats``: ``module_seconds`` (the modules' seconds summed),
     ``max_module_states``, ``nonconflict_seconds`` and ``seconds`` (wall time of the call).
     """
+    _check(problem, method)
+    return run_modules(problem, find_modules(problem, groups), method, scheduler, workers, parallel, time_limit,
+                       options)
+
+
+def _check(problem: Problem, method: str) -> None:
     if method not in ENGINES:
         raise InputError(f"method: {method!r} is not one of {', '.join(ENGINES)}")
     if not isinstance(problem, Problem):
         raise InputError(f"modular synthesis takes a Problem (plants and specifications), not a "
                          f"{type(problem).__name__}")
+
+
+def run_modules(problem: Problem, mods: list[Module], method: str, scheduler: str | None, workers: int | None,
+                parallel: bool, time_limit: float | None, options: dict[str, Any]) -> ModularResult:
+    """S_j = supC(E_{M_j}, G_{M_j}) for the given modules, as tasks, then the check of their conjunction."""
     t0 = time.perf_counter()
-    mods = find_modules(problem, groups)
     opts = dict(options, **({} if time_limit is None else {"time_limit": time_limit}))
     tasks = []
     for m in mods:
