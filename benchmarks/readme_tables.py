@@ -242,7 +242,7 @@ def shielded_rl(data: dict) -> str:
             bold = (lambda x: f"**{x:,}**") if arm != "unshielded" else (lambda x: f"{x:,}")  # noqa: E731
             failures = last.get("physical_failures")
             lines.append(f"| {label} | {arm} | {last['env_steps']:,} | {last['return']:.2f} | {frac} | {success} | "
-                         f"{bold(last['violations'])} | {'–' if failures is None else bold(failures)} | "
+                         f"{bold(last['violations'])} | {'–' if failures is None else f'{failures:,}'} | "
                          f"{last['env_steps_per_second']:,.0f} |")
         if scripted is not None:
             notes.append(f"{label}: the scripted policy's success {scripted:.0%} (supervised, ε = 0, same horizon)")

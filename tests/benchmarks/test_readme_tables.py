@@ -62,11 +62,11 @@ def test_shielded_rl_block_shows_the_last_evaluation_and_when_the_targets_were_r
                "shaped": [row(5, 1.5, 0, 0.9)], "unshielded": [row(5, -1.0, 3, 0.1, 7)]}
     text = readme_tables.shielded_rl({"tasks": {"des_small_factory": task, "fingers": fingers}})
     lines = text.splitlines()
-    assert lines[2] == ("| Small Factory (DES) | shielded | 30 | 94.00 | 94.0% (95% by 20) | 100% | **0** | **0** | "
+    assert lines[2] == ("| Small Factory (DES) | shielded | 30 | 94.00 | 94.0% (95% by 20) | 100% | **0** | 0 | "
                         "1,000 |")
     assert lines[3] == "| Small Factory (DES) | unshielded | 30 | 99.00 | 99.0% (95% by 30) | 100% | 12 | 0 | 1,000 |"
-    assert lines[4] == "| fingers | shielded | 9 | 2.00 | – | 85% (80% by 9) | **0** | **0** | 1,000 |"
-    assert lines[5] == "| fingers | shaped | 5 | 1.50 | – | 90% (80% by 5) | **0** | **0** | 1,000 |"
+    assert lines[4] == "| fingers | shielded | 9 | 2.00 | – | 85% (80% by 9) | **0** | 0 | 1,000 |"
+    assert lines[5] == "| fingers | shaped | 5 | 1.50 | – | 90% (80% by 5) | **0** | 0 | 1,000 |"
     assert lines[6] == "| fingers | unshielded | 5 | -1.00 | – | 10% (80% not reached) | 3 | 7 | 1,000 |"
     assert "optimum 100.00 per 50-step episode" in text and "7 states" in text
     assert "fingers: the scripted policy's success 90%" in text
