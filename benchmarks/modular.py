@@ -6,8 +6,9 @@
    (symbolic modules, run in this process, then the nonconflict check), each in a child process of its own with
    a ``--cap`` second limit and a ``--memory`` GiB address-space limit.  Records per size: the module count,
    the largest module's states, the modules' seconds, the check's seconds, the wall seconds of both, whether
-   the modules are nonconflicting, and both controlled-state counts (equal wherever nonconflicting).  A family
-   stops growing once both methods are over the cap.
+   the modules are nonconflicting, and both controlled-state counts (equal wherever nonconflicting:
+   ``controlled_states_match``).  ``--methods … multilevel`` adds multilevel synthesis, recorded alike
+   (``multilevel_controlled_states_match``).  A family stops growing once every method is over the cap.
 2. **Parallel.** The module tasks of one problem with ``--lines`` independent heavy modules (one per line of a
    factory network, a chain of ``--length`` machines with buffers of ``--capacity``, plus the small repair-crew
    modules between lines): their wall seconds with 1 worker (this process), on a fresh 2-worker
@@ -58,7 +59,7 @@ def case(family: str, size: int, method: str, cap: float) -> dict:
     """One measurement (run in a child process)."""
     import symsup
     from symsup.errors import BudgetExceeded
-    from symsup.modular import synthesize_modular
+    from symsup.modular import synthesize_modular, synthesize_multilevel
     problem, groups = problem_of(family, size)
     t0 = time.perf_counter()
     try:
@@ -66,7 +67,8 @@ def case(family: str, size: int, method: str, cap: float) -> dict:
             sup = symsup.synthesize(problem, method="symbolic", time_limit=cap)
             rec = {"controlled_states": int(sup.controlled_states)}
         else:
-            r = synthesize_modular(problem, parallel=False, groups=groups, time_limit=cap)
+            r = (synthesize_modular(problem, parallel=False, groups=groups, time_limit=cap) if method == "modular"
+                 else synthesize_multilevel(problem, parallel=False, time_limit=cap))
             rec = {"modules": len(r.modules), "max_module_states": r.stats["max_module_states"],
                    "module_seconds": r.stats["module_seconds"], "nonconflict_seconds": r.stats["nonconflict_seconds"],
                    "nonconflicting": r.nonconflicting, "controlled_states": int(r.controlled_states)}
@@ -139,6 +141,8 @@ def main() -> None:
     ap.add_argument("--memory", type=float, default=4.0, help="GiB of address space per child (default 4)")
     ap.add_argument("--families", nargs="*", default=list(FAMILIES))
     ap.add_argument("--sizes", nargs="*", type=int, default=None, help="these sizes instead of each family's")
+    ap.add_argument("--methods", nargs="*", default=["monolithic", "modular"],
+                    choices=["monolithic", "modular", "multilevel"])
     ap.add_argument("--lines", type=int, default=8)
     ap.add_argument("--length", type=int, default=5)
     ap.add_argument("--capacity", type=int, default=2)
@@ -161,17 +165,21 @@ def main() -> None:
     for family in args.families:
         for size in args.sizes or FAMILIES[family]:
             rec: dict = {"family": family, "size": size}
-            for method in ("monolithic", "modular"):
+            for method in args.methods:
                 rec[method] = in_child([family, str(size), method], args.cap, args.memory)
-            mono, mod = rec["monolithic"], rec["modular"]
-            if mono["status"] == mod["status"] == "ok" and mod["nonconflicting"]:
-                rec["controlled_states_match"] = mono["controlled_states"] == mod["controlled_states"]
+            mono = rec.get("monolithic", {})
+            for method in ("modular", "multilevel"):
+                mod = rec.get(method)
+                if mod and mono.get("status") == mod["status"] == "ok" and mod["nonconflicting"]:
+                    key = "controlled_states_match" if method == "modular" else "multilevel_controlled_states_match"
+                    rec[key] = mono["controlled_states"] == mod["controlled_states"]
             out["families"].append(rec)
             save()
-            print(f"{family} {size}: monolithic {mono['status']} {mono['seconds']:.2f} s, modular {mod['status']} "
-                  f"{mod['seconds']:.2f} s, nonconflicting {mod.get('nonconflicting')}, "
-                  f"match {rec.get('controlled_states_match')}", flush=True)
-            if mono["status"] != "ok" and mod["status"] != "ok":
+            print(f"{family} {size}: " + ", ".join(
+                f"{m} {rec[m]['status']} {rec[m]['seconds']:.2f} s"
+                + (f" (nonconflicting {rec[m].get('nonconflicting')})" if m != "monolithic" else "")
+                for m in args.methods), flush=True)
+            if all(rec[m]["status"] != "ok" for m in args.methods):
                 break
     if not args.no_parallel:
         out["parallel"] = parallel_part(args.lines, args.length, args.capacity)

@@ -6,10 +6,11 @@ stay together).  The DSM D has D[a, b] = the number of specifications whose alph
 b (a ≠ b).  The tree is built bottom-up: starting from one leaf per subsystem, the two clusters with the largest
 coupling Σ_{a ∈ A, b ∈ B} D[a, b] are merged (ties: the smaller merged cluster, then the first in order), until
 one root remains.  Each specification E_k is placed at the smallest node whose subsystems hold every plant
-automaton sharing an event with E_k; a node with specifications is a module whose local plant is all plant
-automata of its subtree, and its supervisor is supC(E_node, G_node).  The node supervisors are then checked for
-nonconflict as in local modular synthesis; where nonconflicting, their conjunction equals supC(E, G) (the local
-plant of a node contains that of each of its specifications, so the conditions of :mod:`.decompose` hold).
+automaton sharing an event with E_k; a node with specifications is a module, its supervisor supC(E_node,
+G_node).  G_node is the subsystems of the node that its specifications touch: the rest of the subtree shares no
+event with them, so taking it in would leave the lifted supervisor the same and only enlarge it.  The node
+supervisors are then checked for nonconflict as in local modular synthesis; where nonconflicting, their
+conjunction equals supC(E, G) (G_node is whole subsystems, so the conditions of :mod:`.decompose` hold).
 """
 from __future__ import annotations
 
@@ -87,13 +88,17 @@ def nodes_with_specs(root: Node) -> list[Node]:
 def synthesize_multilevel(problem: Problem, method: str = "symbolic", scheduler: str | None = None,
                           workers: int | None = None, parallel: bool = True, time_limit: float | None = None,
                           **options: Any) -> ModularResult:
-    """One supervisor per node of the multilevel tree that holds specifications, over its subtree's plant
-    automata, then their nonconflict check; arguments as for :func:`symsup.modular.synthesize_modular`.  The
+    """One supervisor per node of the multilevel tree that holds specifications (over the node's subsystems
+    that they touch), then their nonconflict check; arguments as for :func:`symsup.modular.synthesize_modular`.  The
     result's ``stats["tree"]`` is the tree as plain data."""
     _check(problem, method)
     root, sub = tree(problem)
-    mods = [Module("+".join(problem.specs[k].name for k in n.specs), tuple(sorted(n.specs)),
-                   tuple(i for i, s in enumerate(sub) if s in n.subsystems)) for n in nodes_with_specs(root)]
+    _, _, touched = dsm(problem)
+    mods = []
+    for n in nodes_with_specs(root):
+        used = set().union(*(touched[k] for k in n.specs))
+        mods.append(Module("+".join(problem.specs[k].name for k in n.specs), tuple(sorted(n.specs)),
+                           tuple(i for i, s in enumerate(sub) if s in used)))
     result = run_modules(problem, mods, method, scheduler, workers, parallel, time_limit, options)
     result.method = "multilevel"
     result.stats["tree"] = root.as_dict(problem, sub)

@@ -24,7 +24,7 @@ def test_dsm_and_tree_of_a_chain():
     assert sorted(len(c.subsystems) for c in root.children) == [2, 2]
     r = synthesize_multilevel(p, **SEQ)
     assert r.method == "multilevel" and r.stats["tree"]["specs"] == ["B2", "BR2"]
-    assert [len(m.plants) for m in r.modules] == [2, 2, 4]
+    assert [len(m.plants) for m in r.modules] == [2, 2, 2]
     assert r.nonconflicting
     assert_matches_monolithic(p, r)
 
