@@ -10,8 +10,9 @@
    steps, supervised and unsupervised with the same seeds and the scripted policy (ε = ``--epsilon``), through
    :func:`jaxsim.rollout.run` over :class:`jaxsim.shield.SupervisorWrapper`; one compiled program per N serves
    both arms (in chunks of ``--chunk`` environments on one device: the scene's step at 1,024 environments a
-   chunk, or on two devices, left XLA:CPU's threads waiting on one another for good). Records per arm: the object at its goal, violations, environments with a physical failure,
-   failures by kind, model mismatches, the largest heading error, per specification the environments violating
+   chunk, or on two devices, left XLA:CPU's threads waiting on one another for good). Records per arm: the
+   object at its goal, violations, environments with a physical failure, failures by kind, model mismatches,
+   the largest heading error, per specification the environments violating
    it and those failing within K steps of a violation, and the rollout's seconds.
 
 The record is written after every measurement (atomically), so an interrupted run keeps what it measured.
@@ -69,7 +70,8 @@ def rollouts(robots: int, envs: int, steps: int, epsilon: float, seed: int, chun
             for label in ("supervised", "unsupervised")}
     t0 = time.perf_counter()
     carry = rollout.start(arms["supervised"], policy, keys)
-    exe = rollout.compiled(envs, steps, chunk=chunk).lower(arms["supervised"], policy, carry, jax.numpy.int32(0)).compile()
+    program = rollout.compiled(envs, steps, chunk=chunk)
+    exe = program.lower(arms["supervised"], policy, carry, jax.numpy.int32(0)).compile()
     rec["compile_seconds"] = time.perf_counter() - t0
     for label, wrapped in arms.items():
         carry = rollout.start(wrapped, policy, keys)

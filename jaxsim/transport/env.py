@@ -139,7 +139,7 @@ class Outcome(base.Outcome):
     KINDS = tsim.KINDS
 
     @classmethod
-    def of(cls, totals, n: int | None = None) -> "Outcome":
+    def of(cls, totals, n: int | None = None) -> Outcome:
         """The outcome of the first ``n`` environments (all: None) of a rollout's totals."""
         fields, t = cls.common(totals, n)
         return cls(**fields, turn=t.maxes["turn"])

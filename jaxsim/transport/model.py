@@ -54,8 +54,8 @@ class Params:
     crossing: float = 0.16           # ... the lane-out row behind that (the routes' oblique leg) ...
     lane_out: float = 0.12           # ... and the depot row behind that
     speed: float = 0.8               # m/s: a robot's top speed on its route
-    gain: float = 12.0
-    hold_gain: float = 40.0          # 1/s: a docked robot's position gain on its slot (the formation's stiffness)               # 1/s: its position gain toward a waypoint
+    gain: float = 12.0               # 1/s: its position gain toward a waypoint
+    hold_gain: float = 40.0          # 1/s: a docked robot's gain on its slot (the formation's stiffness)
     reach: float = 0.03              # m: a waypoint passed within this
     approach: float = 0.01           # m: a docking robot's set-point inside the face until it touches
     settle: float = 0.01             # m: the safe stop reached within this

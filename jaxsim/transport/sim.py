@@ -9,23 +9,23 @@ Floor. The drag on the object, −c v_P at its friction centre P (velocity v_P) 
 as an external wrench each step (``xfrc_applied``).
 
 Controllers. Robot j drives toward the waypoint ``wp_j`` of its route (:mod:`jaxsim.transport.model`) with
-velocity v = d · min(``gain``, ``speed`` / |d|), d the waypoint less its centre. While the team moves (u > 0), the
-slots are a formation across the path (at the object's x, each in its lane: the object with heading 0 on its
-path): a tilted face is turned back, and the contacts' friction holds the object on the path. ``dock_j`` (mode DOCK) goes on
-along the route, a waypoint passed within ``reach``, to the slot (its set-point ``approach`` inside the face
-until it touches, then on the face, with the position gain ``hold_gain``); ``undock_j`` (mode HOME) turns back along it
-to its safe stop (the staging point when it was in its lane, waypoint ≥ staging; else the depot) and halts
-there. ``push`` sets the team pushing: the team's speed u ramps (``push_accel``) toward
-min(``push_speed``, ``goal_gain`` (goal − x)), and every robot docking at its slot adds u along x and holds its
-set-point ``press`` · u / ``push_speed`` inside the face. ``stop`` ends the push, u ramping down at
-``stop_decel`` (the pushers stay on the decelerating object in their formation), and halts every robot that does
-not touch the object (mode IDLE: zero velocity); a halted robot that touches the object at its slot is docking
-again.
+velocity v = d · min(``gain``, ``speed`` / |d|), d the waypoint less its centre. While the team moves (u > 0),
+the slots are a formation across the path (at the object's x, each in its lane: the object with heading 0 on
+its path): a tilted face is turned back, and the contacts' friction holds the object on the path. ``dock_j``
+(mode DOCK) goes on along the route, a waypoint passed within ``reach``, to the slot (its set-point
+``approach`` inside the face until it touches, then on the face, with the position gain ``hold_gain``);
+``undock_j`` (mode HOME) turns back along it to its safe stop (the staging point when it was in its lane,
+waypoint ≥ staging; else the depot) and halts there. ``push`` sets the team pushing: the team's speed u ramps
+(``push_accel``) toward min(``push_speed``, ``goal_gain`` (goal − x)), and every robot docking at its slot adds
+u along x and holds its set-point ``press`` · u / ``push_speed`` inside the face. ``stop`` ends the push, u
+ramping down at ``stop_decel`` (the pushers stay on the decelerating object in their formation), and halts
+every robot that does not touch the object (mode IDLE: zero velocity); a halted robot that touches the object
+at its slot is docking again.
 
 Detectors (levels with hysteresis; an event is an edge): ``contact_j``/``lost_j`` (robot–face distance below
-``contact_dist`` / above ``lost_dist``), ``home_j`` (the robot reached its safe stop), ``halted`` (after a stop of the push, once u = 0 and the object is at rest: below ``rest_speed`` and
-``rest_spin``), ``near``/``clear`` (the
-smallest gap between two disks below ``near_gap`` / every gap above ``clear_gap``), ``slip``/``aligned`` (the
+``contact_dist`` / above ``lost_dist``), ``home_j`` (the robot reached its safe stop), ``halted`` (after a stop
+of the push, once u = 0 and the object is at rest: below ``rest_speed`` and ``rest_spin``), ``near``/``clear``
+(the smallest gap between two disks below ``near_gap`` / every gap above ``clear_gap``), ``slip``/``aligned`` (the
 object turned from the push heading by more than ``slip_angle`` / less than ``aligned_angle``),
 ``at_goal``/``left_goal`` (the object within ``goal_tol`` of the goal along the path, ``goal_lateral`` across
 it and ``goal_angle`` of its heading / beyond ``goal_leave`` along it or ``goal_lateral`` across it).
@@ -182,8 +182,9 @@ class TransportSim(PipelineEnv):
         friction centre at ``centre``)."""
         n = self.params.robots
         none = jnp.zeros(len(KINDS), bool)
-        return State(pipeline_state=ps, depot=depot, centre=centre, mode=jnp.zeros(n, jnp.int32), wp=jnp.zeros(n, jnp.int32),
-                     safe=jnp.zeros(n, jnp.int32), pushing=jnp.array(False), u=jnp.zeros(()), braking=jnp.array(False), touching=jnp.zeros(n, bool),
+        return State(pipeline_state=ps, depot=depot, centre=centre, mode=jnp.zeros(n, jnp.int32),
+                     wp=jnp.zeros(n, jnp.int32), safe=jnp.zeros(n, jnp.int32), pushing=jnp.array(False),
+                     u=jnp.zeros(()), braking=jnp.array(False), touching=jnp.zeros(n, bool),
                      near=jnp.array(False), slipping=jnp.array(False), at_goal=jnp.array(False),
                      gap=smallest_gap(self.centres(ps.q), self.params), failing=none,
                      detected=jnp.zeros(len(self.channels), bool), failed=none)
@@ -270,5 +271,6 @@ class TransportSim(PipelineEnv):
                        up(state.slipping, slipping),
                        up(slipping, state.slipping), up(state.at_goal, at_goal), up(at_goal, state.at_goal)])])
         return State(pipeline_state=ps, depot=state.depot, centre=state.centre, mode=mode, wp=wp, safe=state.safe,
-                     pushing=state.pushing, u=u, braking=state.braking & ~halted, touching=touching, near=near, slipping=slipping, at_goal=at_goal,
+                     pushing=state.pushing, u=u, braking=state.braking & ~halted, touching=touching, near=near,
+                     slipping=slipping, at_goal=at_goal,
                      gap=gap, failing=failing, detected=detected, failed=failing & ~state.failing)

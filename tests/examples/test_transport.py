@@ -245,7 +245,7 @@ class Walk:
     def row(self) -> list[int]:
         return [a.states.index(s) for a, s in zip(self.problem.components, self.state)]
 
-    def fire(self, *events: str) -> "Walk":
+    def fire(self, *events: str) -> Walk:
         for e in events:
             assert self.sup.enabled(e, self.row()), f"{e} is not allowed at {self.state}"
             for k, a in enumerate(self.problem.components):
