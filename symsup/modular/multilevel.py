@@ -60,13 +60,18 @@ def tree(problem: Problem) -> tuple[Node, list[int]]:
     sub, d, touched = dsm(problem)
     clusters: list[frozenset[int]] = [frozenset([a]) for a in range(d.shape[0])]
     made: dict[frozenset[int], tuple[frozenset[int], ...]] = {c: () for c in clusters}
+    w = d.copy()  # w[i, j]: the coupling of clusters i and j, kept as clusters merge
     while len(clusters) > 1:
-        best = max(((int(d[np.ix_(sorted(a), sorted(b))].sum()), -(len(a) + len(b)), -i, -j)
-                    for i, a in enumerate(clusters) for j, b in enumerate(clusters) if i < j))
-        i, j = -best[2], -best[3]
+        iu, ju = np.triu_indices(len(clusters), 1)
+        size = np.array([len(c) for c in clusters])
+        b = np.lexsort((ju, iu, size[iu] + size[ju], -w[iu, ju]))[0]
+        i, j = int(iu[b]), int(ju[b])
         merged = clusters[i] | clusters[j]
         made[merged] = (clusters[i], clusters[j])
         clusters = [c for k, c in enumerate(clusters) if k not in (i, j)] + [merged]
+        row = np.delete(w[i] + w[j], [i, j])
+        w = np.delete(np.delete(w, [i, j], axis=0), [i, j], axis=1)
+        w = np.block([[w, row[:, None]], [row[None, :], np.zeros((1, 1), dtype=w.dtype)]])
     place: dict[frozenset[int], list[int]] = {}
     for k, t in enumerate(touched):
         node = min((c for c in made if t <= c), key=len)
