@@ -14,15 +14,20 @@ from symsup.modular.synthesis import synthesize_modular
 def run(plant_paths: Sequence[str], spec_paths: Sequence[str], method: str = "symbolic",
         scheduler: str | None = None, as_json: bool = False, workers: int | None = None,
         output_dir: str | None = None, time_limit: float | None = None,
-        groups: Sequence[Sequence[str]] | None = None) -> int:
+        groups: Sequence[Sequence[str]] | None = None, multilevel: bool = False) -> int:
     """Synthesize the local supervisors of the problem in the files (modules: ``groups`` of specification
-    names, default one per specification), check them, print the summary; with ``output_dir`` also write each
-    S_j there as a ``.gen`` file.  Returns 0 (errors raise
+    names, default one per specification; ``multilevel``: the nodes of the multilevel tree instead), check
+    them, print the summary; with ``output_dir`` also write each S_j there as a ``.gen`` file.  Returns 0 (errors raise
     :class:`symsup.errors.InputError`, exit status 2, or :class:`~symsup.errors.BudgetExceeded`, 3)."""
     from symsup.cli import load_problem
     problem = load_problem(plant_paths, spec_paths)
-    result = synthesize_modular(problem, method=method, scheduler=scheduler, workers=workers,
-                                time_limit=time_limit, groups=groups)
+    if multilevel:
+        from symsup.modular.multilevel import synthesize_multilevel
+        result = synthesize_multilevel(problem, method=method, scheduler=scheduler, workers=workers,
+                                       time_limit=time_limit)
+    else:
+        result = synthesize_modular(problem, method=method, scheduler=scheduler, workers=workers,
+                                    time_limit=time_limit, groups=groups)
     summary = result.summary()
     if output_dir is not None:
         summary["output"] = [str(p) for p in result.write_gen_files(output_dir)]

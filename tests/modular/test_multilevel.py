@@ -53,3 +53,18 @@ def test_random(seed):
             assert_matches_monolithic(p, r)
         else:
             assert_witness_replays(r)
+
+
+def test_cli_multilevel(tmp_path, capsys):
+    import json
+
+    from symsup.io.gen import write_gen
+    from symsup.modular.cli import run
+    p = two_resources()
+    for a in p.components:
+        write_gen(a, tmp_path / f"{a.name}.gen")
+    run([str(tmp_path / "A.gen"), str(tmp_path / "B.gen")], [str(tmp_path / "R1.gen"), str(tmp_path / "R2.gen")],
+        "symbolic", None, True, workers=1, multilevel=True)
+    s = json.loads(capsys.readouterr().out)
+    assert s["method"] == "multilevel" and s["nonconflicting"] and [m["specs"] for m in s["modules"]] == [["R1", "R2"]]
+    assert s["tree"]["specs"] == ["R1", "R2"]
