@@ -12,9 +12,9 @@ supervisor and without it (``benchmarks/fixture.py``, ``benchmarks/part_feeder.p
    ``--steps`` steps (default: the scenario's episode), supervised and unsupervised with the same seeds and the
    scripted policy (ε = ``--epsilon``), through :func:`jaxsim.rollout.run` over
    :class:`jaxsim.shield.SupervisorWrapper`; one compiled program per n serves both arms. Records per arm: the
-   task reached, violations, environments with a physical failure, failures by kind, model mismatches, the
-   scenario's own measures (its demo's ``arm_extras``), per specification the environments violating it and
-   those failing within K steps of a violation, and the rollout's seconds.
+   task reached, done (reached and the DES marked), violations, environments with a physical failure, failures
+   by kind, model mismatches, the scenario's own measures (its demo's ``arm_extras``), per specification the
+   environments violating it and those failing within K steps of a violation, and the rollout's seconds.
 
 The record is written after every measurement (atomically), so an interrupted run keeps what it measured.
 """
@@ -28,8 +28,12 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULTS = {"fixture": (64, 5, [2, 3, 4]), "part_feeder": (64, 4, [2, 3]), "transport": (64, 4, [3, 4, 5, 6])}
-"""Per scenario: the largest size tried, the largest the explicit engine runs, the sizes rolled out."""
+DEFAULTS = {"fixture": dict(most=64, explicit=5, sizes=[2, 3, 4]),
+            "part_feeder": dict(most=64, explicit=4, sizes=[2, 3]),
+            "transport": dict(most=64, explicit=5, sizes=[3, 4, 5, 6], steps=500, devices=1)}
+"""Per scenario: the largest size tried, the largest the explicit engine runs, the sizes rolled out, and where
+they differ from the defaults the steps (the scenario's episode) and the XLA devices (one per core; the
+transport's scene on two devices left XLA:CPU's threads waiting on one another for good)."""
 
 
 def _demo_spec(name: str):
@@ -58,25 +62,30 @@ def size(name: str, n: int, cap: float, explicit: bool) -> dict:
     return rec
 
 
-def rollouts(name: str, n: int, envs: int, steps: int, epsilon: float, seed: int) -> dict:
-    """Both arms of scenario ``name`` at size ``n`` (module docstring)."""
+def rollouts(name: str, n: int, envs: int, steps: int, epsilon: float, seed: int, chunk: int | None) -> dict:
+    """Both arms of scenario ``name`` at size ``n`` (module docstring), in vmapped chunks of ``chunk`` environments
+    (None: the scenario's demo chunk, else :data:`jaxsim.rollout.CHUNK`)."""
     import jax
 
     from jaxsim import rollout
     from jaxsim.shield import SupervisorWrapper
 
     spec = _demo_spec(name)
+    if chunk is None:
+        chunk = rollout.CHUNK if spec.chunk is None else spec.chunk(n)
     t0 = time.perf_counter()
     env = spec.make(n, cache="")
     policy = env.policy(epsilon=epsilon)
-    rec = {spec.size: n, "envs": envs, "steps": steps, "controlled_states": int(env.synthesis["controlled_states"]),
+    rec = {spec.size: n, "envs": envs, "steps": steps, "chunk": min(chunk, envs),
+           "controlled_states": int(env.synthesis["controlled_states"]),
            "setup_seconds": time.perf_counter() - t0, "failure_window": env.failure_window}
     keys = jax.random.split(jax.random.PRNGKey(seed), envs)
     arms = {label: SupervisorWrapper(env, env.tables, shielded=label == "supervised")
             for label in ("supervised", "unsupervised")}
     t0 = time.perf_counter()
     carry = rollout.start(arms["supervised"], policy, keys)
-    exe = rollout.compiled(envs, steps).lower(arms["supervised"], policy, carry, jax.numpy.int32(0)).compile()
+    program = rollout.compiled(envs, steps, chunk=chunk)
+    exe = program.lower(arms["supervised"], policy, carry, jax.numpy.int32(0)).compile()
     rec["compile_seconds"] = time.perf_counter() - t0
     for label, wrapped in arms.items():
         carry = rollout.start(wrapped, policy, keys)
@@ -84,7 +93,8 @@ def rollouts(name: str, n: int, envs: int, steps: int, epsilon: float, seed: int
         end, _ = exe(wrapped, policy, carry, jax.numpy.int32(0))
         m = spec.outcome(jax.block_until_ready(end.totals))
         seconds = time.perf_counter() - t0
-        rec[label] = {"reached": float(m.reached.mean()), "violations": int(m.violations.sum()),
+        rec[label] = {"reached": float(m.reached.mean()), "completed": float((m.steps >= 0).mean()),
+                      "violations": int(m.violations.sum()),
                       "envs_violating": int((m.violations > 0).sum()), "envs_failed": int(m.failed.sum()),
                       "physical_failures": {k: int(v.sum()) for k, v in m.failures.items()},
                       "mismatches": int(m.mismatches.sum()), "detections": int(m.detections.sum()),
@@ -100,18 +110,19 @@ def main(name: str, argv: list[str] | None = None) -> None:
     from symsup.demo import SCENARIOS
 
     sc = SCENARIOS[name]
-    most, explicit, sizes = DEFAULTS[name]
+    d = DEFAULTS[name]
     ap = argparse.ArgumentParser(description=f"The {name} scenario: {__doc__.splitlines()[0]}")
     ap.add_argument("--cap", type=float, default=60.0, help="seconds per engine and size")
-    ap.add_argument("--max-size", f"--max-{sc.size}", dest="max_size", type=int, default=most)
-    ap.add_argument("--explicit-up-to", type=int, default=explicit, help="the explicit engine up to this size")
+    ap.add_argument("--max-size", f"--max-{sc.size}", dest="max_size", type=int, default=d["most"])
+    ap.add_argument("--explicit-up-to", type=int, default=d["explicit"], help="the explicit engine up to this size")
     ap.add_argument("--rollout-sizes", f"--rollout-{sc.size}", dest="rollout_sizes", type=int, nargs="*",
-                    default=sizes)
+                    default=d["sizes"])
     ap.add_argument("--envs", type=int, default=2048)
-    ap.add_argument("--steps", type=int, default=sc.steps)
+    ap.add_argument("--steps", type=int, default=d.get("steps", sc.steps))
+    ap.add_argument("--chunk", type=int, default=None, help="environments per vmapped chunk (default: the scenario's)")
     ap.add_argument("--epsilon", type=float, default=0.3)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--devices", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--devices", type=int, default=d.get("devices", os.cpu_count() or 1))
     ap.add_argument("--part", choices=("sizes", "rollouts", "both"), default="both")
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
@@ -141,7 +152,7 @@ def main(name: str, argv: list[str] | None = None) -> None:
         if sym["status"] != "ok" or sym["seconds"] > args.cap:
             break
     for n in (args.rollout_sizes if args.part != "sizes" else ()):
-        rec = rollouts(name, n, args.envs, args.steps, args.epsilon, args.seed)
+        rec = rollouts(name, n, args.envs, args.steps, args.epsilon, args.seed, args.chunk)
         out["rollouts"].append(rec)
         save()
         s, u = rec["supervised"], rec["unsupervised"]

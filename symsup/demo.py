@@ -166,6 +166,10 @@ SCENARIOS: dict[str, DemoScenario] = {s.name: s for s in (
                  "jaxsim.part_feeder.demo:run_demo", lambda n: n, "supC for the part feeder with {n} fences",
                  "the part feeder's fences", "one fence cannot turn a part, four need longer episodes",
                  "part_feeder, a belt carrying parts past --fences active fences that orient them", steps=500),
+    DemoScenario("transport", "robots", "N", "robots", 1, 3, 6, 4, "symsup.examples.transport:transport_problem",
+                 "jaxsim.transport.demo:run_demo", lambda n: n, "supC for the transport with {n} robots",
+                 "the transport's robots", "the push needs all of them docked",
+                 "transport, --robots mobile robots docking on and pushing a box to its goal"),
 )}
 """The scenarios ``--scenario`` takes (those of :func:`jaxsim.scenarios.names` that this demo drives, listed here
 so that parsing the options imports no jaxsim)."""

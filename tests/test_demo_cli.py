@@ -47,7 +47,8 @@ def test_help_states_the_constraints(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert exc.value.code == 0
     assert "manipulating agents, N ≥ 3 (N = 3 … 8 simulated, other N synthesis only" in text
-    assert "--scenario {fingers,fixture,part_feeder}" in text and "lifting and turning a square under gravity" in text
+    assert "--scenario {fingers,fixture,part_feeder,transport}" in text
+    assert "lifting and turning a square under gravity" in text
     assert "the fixture's clamps, C ≥ 1 (C = 2 … 4 simulated, other C synthesis only" in text
     assert "simulated environments, N ≥ 1" in text and "padded up to a multiple of the XLA device count" in text
     assert "per rollout, N ≥ 1" in text and "largest divisor of N that is ≤ 8" in text
@@ -96,6 +97,7 @@ def test_more_than_eight_agents_synthesize_only_and_say_so(tmp_path):
 OVERSIZE = [  # scenario, size option, a size beyond the scene, the note's bound, summary agents, a specification
     ("fixture", "--clamps", 5, "at most 4 clamps", 8, "SEATED"),
     ("part_feeder", "--fences", 4, "at most 3 fences", 4, "SWEEP_3"),
+    ("transport", "--robots", 7, "at most 6 robots", 7, "QUORUM"),
 ]
 
 
@@ -307,6 +309,7 @@ def test_simulation_gif_pairs_the_failing_env_with_its_twin(simulated):
 SIMULATED = [  # scenario, size option and value, figures written
     ("fixture", "--clamps", 2, {"fixture_deviation.png", "fixture.gif"}),
     ("part_feeder", "--fences", 2, {"part_feeder_exit.png", "part_feeder.gif"}),
+    ("transport", "--robots", 3, {"transport_heading.png", "transport.gif"}),
 ]
 
 

@@ -35,9 +35,6 @@ from jaxsim.scenarios.base import EventMap, PhysicsEventEnv, apply_detections, i
 
 METRICS = ("violations", "mismatches", "fired", "commanded", "detections", "resynchronised", "left", "reached",
            "completed", "exit_error") + fsim.KINDS + ("failed",)
-SPEC_METRIC = "violations:"
-AFTER_METRIC = "failed_after:"
-NEVER = 1 << 30
 EPISODE = ("sim", "pending", "des", "intact", "left", "since")
 """The episode-local entries of ``state.info``."""
 
@@ -80,16 +77,14 @@ class Env(PhysicsEventEnv):
         return {"sim": dataclasses.replace(s, pipeline_state=None),       # the pipeline state is the env's
                 "pending": jnp.zeros(len(self.channels), bool), "des": des.init(tables),
                 "intact": jnp.array(True), "left": jnp.array(False),
-                "since": jnp.full(len(self._specs), NEVER, jnp.int32)}
+                "since": self.never_since()}
 
     def reset(self, rng: jax.Array) -> State:
         s = self.sim.reset(rng)
         info = self._episode_info(s, self.tables)
         z = jnp.zeros(())
-        names = [self.component_names[c] for c in self._specs]
         return State(pipeline_state=s.pipeline_state, obs=self.observe(self.tables, s, info["des"].q), reward=z,
-                     done=z, metrics={**{k: z for k in METRICS}, **{SPEC_METRIC + n: z for n in names},
-                                      **{AFTER_METRIC + n: z for n in names}}, info=info)
+                     done=z, metrics={**{k: z for k in METRICS}, **self.spec_metric_zeros()}, info=info)
 
     def begin(self, state: State, tables: DESTables) -> State:
         fresh = is_fresh(state.pipeline_state.time)
@@ -103,9 +98,7 @@ class Env(PhysicsEventEnv):
         state = self.begin(state, t)
         info = state.info
         d0 = info["des"]
-        d1 = des.apply(t, d0, event)
-        accepted = (event >= 0) & (d1.mismatches == d0.mismatches)
-        cmd = self.events.command[jnp.maximum(event, 0)] * accepted
+        d1, accepted, cmd = self.fire(t, d0, event)
         s = self.sim.step(dataclasses.replace(info["sim"], pipeline_state=state.pipeline_state), cmd)
         det = s.detected & (self.events.event >= 0)
         d, pending, resynced, detected_hits = apply_detections(t, self.events, d1, det, info["pending"])
@@ -124,12 +117,8 @@ class Env(PhysicsEventEnv):
                    "completed": reached & des.is_marked(t, d), "exit_error": jnp.where(exiting, error, 0.0),
                    "failed": failed}
         metrics.update({k: failed_now[j] for j, k in enumerate(fsim.KINDS)})
-        per_spec = des.violated(t, d0, event) + detected_hits
-        specs = jnp.asarray(self._specs, jnp.int32)
-        since = jnp.where(per_spec[specs] > 0, 0, jnp.minimum(info["since"] + 1, NEVER))
-        after = failed * (since <= self.failure_window)
-        metrics.update({SPEC_METRIC + self.component_names[c]: per_spec[c] for c in self._specs})
-        metrics.update({AFTER_METRIC + self.component_names[c]: after[j] for j, c in enumerate(self._specs)})
+        spec_metrics, since = self.spec_metrics(des.violated(t, d0, event) + detected_hits, info["since"], failed)
+        metrics.update(spec_metrics)
         metrics = {k: jnp.asarray(v, jnp.float32) for k, v in metrics.items()}
         reward = self.bonus * (good.astype(jnp.float32) - failed)
         info = dict(info, sim=dataclasses.replace(s, pipeline_state=None), pending=pending, des=d, intact=intact,

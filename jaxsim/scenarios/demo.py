@@ -113,20 +113,21 @@ ARMS = ("unsupervised", "supervised")
 
 
 def roll_arms(env, tables, policy, keys: jax.Array, steps: int, segments: int, outcome_of: Callable[[Any], Any],
-              n_envs: int, prog, stage, trace_fn: Callable | None = None,
-              cache: str = "") -> tuple[dict[str, Run], dict]:
+              n_envs: int, prog, stage, trace_fn: Callable | None = None, cache: str = "",
+              chunk: int | None = None) -> tuple[dict[str, Run], dict]:
     """Compile the closed loop's two programs once (:func:`jaxsim.rollout.programs`, kept in ``cache``) and roll
     out both arms of :class:`jaxsim.shield.SupervisorWrapper` over ``env`` with ``tables`` in ``segments``
     pieces of ``steps // segments``, advancing a bar of the rich ``prog`` per piece; returns the arms (outcomes
     ``outcome_of(totals, n_envs)``: the padding dropped) and the summary's ``compile_seconds`` and
-    ``programs_loaded``."""
+    ``programs_loaded``; ``chunk``: the vmapped chunk (None: :data:`jaxsim.rollout.CHUNK`)."""
     from jaxsim import rollout
     from jaxsim.shield import SupervisorWrapper
 
     seg = steps // segments
     wrapped = {label: SupervisorWrapper(env, tables, shielded=label == "supervised") for label in ARMS}
     t0 = time.perf_counter()
-    progs = rollout.programs(wrapped["supervised"], policy, keys, seg, trace_fn=trace_fn, cache=cache)
+    progs = rollout.programs(wrapped["supervised"], policy, keys, seg, trace_fn=trace_fn, cache=cache,
+                             chunk=rollout.CHUNK if chunk is None else chunk)
     info = {"compile_seconds": time.perf_counter() - t0, "programs_loaded": list(progs.loaded)}
     prog.remove_task(stage)
     runs = {}
@@ -186,7 +187,8 @@ class DemoSpec:
     ``Outcome.of``), a rollout's per-step record (``frame``), its failure kinds, the task's name in the tables, its
     own measures of an arm (``arm_extras(outcome) -> {key: number}``; the summary's ``key`` maps each arm to its
     value) and table rows (``rows(summary) -> [(label, sup, unsup)]``), and its figures
-    (``figures(plot_dir, runs, env, gif) -> [paths]``)."""
+    (``figures(plot_dir, runs, env, gif) -> [paths]``); ``chunk(n)``: the vmapped chunk the rollout runs in, where
+    the scene needs a smaller one than :data:`jaxsim.rollout.CHUNK` (None: the default)."""
 
     name: str
     size: str
@@ -201,6 +203,7 @@ class DemoSpec:
     arm_extras: Callable[[Any], dict[str, Any]]
     rows: Callable[[dict[str, Any]], list[tuple[str, str, str]]]
     figures: Callable[..., list[str]]
+    chunk: Callable[[int], int] | None = None
 
 
 def run_scenario_demo(spec: DemoSpec, size: int, n_envs: int, steps: int, seed: int = 0,
@@ -249,7 +252,8 @@ def run_scenario_demo(spec: DemoSpec, size: int, n_envs: int, steps: int, seed: 
         keys = jax.random.split(jax.random.PRNGKey(seed), n_sim)
         prog.update(stage, description=f"3/4 compiling the rollout ({n_sim} envs, both runs)")
         runs, info = roll_arms(env, env.tables, policy, keys, steps, segments, spec.outcome, n_envs, prog, stage,
-                               trace_fn=spec.frame, cache=cache or "")
+                               trace_fn=spec.frame, cache=cache or "",
+                               chunk=None if spec.chunk is None else spec.chunk(size))
     summary.update(info)
     summary.update(compare(runs, n_envs, steps, env.components.names))
     for label, run in runs.items():

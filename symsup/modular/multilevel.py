@@ -21,7 +21,7 @@ import numpy as np
 
 from symsup.modular.decompose import Module, subsystems
 from symsup.modular.result import ModularResult
-from symsup.modular.synthesis import _check, run_modules
+from symsup.modular.synthesis import check_problem, run_modules
 from symsup.model.problem import Problem
 
 
@@ -96,7 +96,7 @@ def synthesize_multilevel(problem: Problem, method: str = "symbolic", scheduler:
     """One supervisor per node of the multilevel tree that holds specifications (over the node's subsystems
     that they touch), then their nonconflict check; arguments as for :func:`symsup.modular.synthesize_modular`.  The
     result's ``stats["tree"]`` is the tree as plain data."""
-    _check(problem, method)
+    check_problem(problem, method)
     root, sub = tree(problem)
     _, _, touched = dsm(problem)
     mods = []

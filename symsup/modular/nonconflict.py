@@ -14,7 +14,7 @@ from functools import cached_property
 
 from symsup.model.automaton import Automaton
 from symsup.model.problem import Problem
-from symsup.symbolic import _freeing, _setup
+from symsup.symbolic import freeing, setup
 from symsup.symbolic.backend import Node
 from symsup.symbolic.fixpoints import DEFAULT_STRATEGY, Explorer
 from symsup.symbolic.ordering import DEFAULT_ORDER
@@ -27,10 +27,10 @@ class ClosedLoop:
     def __init__(self, automata: Sequence[Automaton], backend: str = "cudd", order: str = DEFAULT_ORDER,
                  strategy: str = DEFAULT_STRATEGY, time_limit: float | None = None) -> None:
         self.problem = Problem(automata)
-        _freeing(lambda: self._build(backend, order, strategy, time_limit))
+        freeing(lambda: self._build(backend, order, strategy, time_limit))
 
     def _build(self, backend: str, order: str, strategy: str, time_limit: float | None) -> None:
-        self.enc, self.rels, budget = _setup(self.problem.efa, backend, order, False, None, time_limit, None)
+        self.enc, self.rels, budget = setup(self.problem.efa, backend, order, False, None, time_limit, None)
         b, rels = self.rels.b, self.rels
         self.b = b
         explorer = Explorer(b, strategy, budget)

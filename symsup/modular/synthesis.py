@@ -36,12 +36,12 @@ def synthesize_modular(problem: Problem, method: str = "symbolic", scheduler: st
     (:class:`symsup.errors.BudgetExceeded`).  ``stats``: ``module_seconds`` (the modules' seconds summed),
     ``max_module_states``, ``nonconflict_seconds`` and ``seconds`` (wall time of the call).
     """
-    _check(problem, method)
+    check_problem(problem, method)
     return run_modules(problem, find_modules(problem, groups), method, scheduler, workers, parallel, time_limit,
                        options)
 
 
-def _check(problem: Problem, method: str) -> None:
+def check_problem(problem: Problem, method: str) -> None:
     if method not in ENGINES:
         raise InputError(f"method: {method!r} is not one of {', '.join(ENGINES)}")
     if not isinstance(problem, Problem):

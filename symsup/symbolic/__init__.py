@@ -30,7 +30,7 @@ T = TypeVar("T")
 Progress = Callable[[str], None]
 
 
-def _freeing(run: Callable[[], T]) -> T:
+def freeing(run: Callable[[], T]) -> T:
     """``run()``; on failure its frames' locals (BDD nodes) are cleared before the exception travels on.
 
     Left to the cycle collector (when a caller keeps the exception, as pytest.raises does), the manager may be
@@ -42,7 +42,7 @@ def _freeing(run: Callable[[], T]) -> T:
         raise
 
 
-def _setup(model: Efa, backend: str, order: str, reorder: bool, max_nodes: int | None,
+def setup(model: Efa, backend: str, order: str, reorder: bool, max_nodes: int | None,
            time_limit: float | None, progress: Progress | None) -> tuple[Encoding, Relations, Budget]:
     """Manager, encoding, relations and budget of one run; the budget's time counts from the variable order on
     and is checked while the relations are built."""
@@ -74,7 +74,7 @@ def synthesize(model: Problem | Efa, *, backend: str = "cudd", order: str = DEFA
     """
     problem = model if isinstance(model, Problem) else None
     efa = model.efa if isinstance(model, Problem) else model
-    return _freeing(lambda: _synthesize(efa, problem, backend, order, strategy, fixpoint_order, reorder,
+    return freeing(lambda: _synthesize(efa, problem, backend, order, strategy, fixpoint_order, reorder,
                                         max_nodes, time_limit, progress))
 
 
@@ -82,7 +82,7 @@ def _synthesize(model: Efa, problem: Problem | None, backend: str, order: str, s
                 fixpoint_order: str, reorder: bool, max_nodes: int | None, time_limit: float | None,
                 progress: Progress | None) -> SymbolicSupervisor:
     t0 = time.perf_counter()
-    enc, rels, budget = _setup(model, backend, order, reorder, max_nodes, time_limit, progress)
+    enc, rels, budget = setup(model, backend, order, reorder, max_nodes, time_limit, progress)
     b = rels.b
     seconds = {"encode": time.perf_counter() - t0}
     budget.tick("encoding", 0, force=True, image=False)
@@ -114,10 +114,10 @@ def plant_states(model: Problem | Efa, *, backend: str = "cudd", order: str = DE
     hidden = [] if isinstance(model, Problem) else model.requirement_variables()
 
     def run() -> int:
-        enc, rels, budget = _setup(efa, backend, order, reorder, max_nodes, time_limit, progress)
+        enc, rels, budget = setup(efa, backend, order, reorder, max_nodes, time_limit, progress)
         b = rels.b
         reach = Explorer(b, strategy, budget).forward(rels.initial, None, rels.clusters, "reach(G)")
         drop = [n for i in hidden for n in enc.components[i].current]
         keep = [n for n in enc.current_vars if n not in set(drop)]
         return b.count(b.exist(drop, reach), keep)
-    return _freeing(run)
+    return freeing(run)

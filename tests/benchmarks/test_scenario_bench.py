@@ -12,7 +12,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 import scenario  # noqa: E402
 
 
-@pytest.mark.parametrize("name, key", [("fixture", "clamps"), ("part_feeder", "fences")])
+@pytest.mark.parametrize("name, key", [("fixture", "clamps"), ("part_feeder", "fences"), ("transport", "robots")])
 def test_sizes_record_both_engines_per_size(tmp_path, monkeypatch, name, key):
     out = tmp_path / "s.json"
     argv = ["--part", "sizes", "--max-size", "2", "--explicit-up-to", "2", "--devices", "1", "--out", str(out)]

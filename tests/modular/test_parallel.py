@@ -1,6 +1,8 @@
 """The module tasks on Dask: a 2-worker LocalCluster on the loopback interface gives the sequential result."""
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from symsup.examples.textbook import small_factory_chain
@@ -8,7 +10,12 @@ from symsup.explicit.language import equivalent
 from symsup.modular import synthesize_modular
 from symsup.modular.families import two_resources
 
-distributed = pytest.importorskip("distributed")
+try:
+    import distributed
+except ImportError:  # a declared test dependency: under CI its absence fails the run, elsewhere it skips
+    if os.environ.get("SYMSUP_CI"):
+        raise
+    pytest.skip("distributed is in the test extra (pip install -e .[test])", allow_module_level=True)
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import pytest
 
 from symsup.errors import BudgetExceeded
 from symsup.examples.towers import cat_mouse_tower
-from symsup.symbolic import _setup, saturation, synthesize
+from symsup.symbolic import setup, saturation, synthesize
 from symsup.symbolic.fixpoints import Budget, Explorer
 from symsup.symbolic.saturation import Saturation
 
@@ -42,7 +42,7 @@ def test_native_equals_python_equals_chaining(native, seed):
     """Forward and backward, with and without a random constraint W: the same BDD node from all three."""
     rng = random.Random(seed)
     model = random_problem(seed).efa
-    enc, rels, _ = _setup(model, "cudd", "force", False, None, None, None)
+    enc, rels, _ = setup(model, "cudd", "force", False, None, None, None)
     b = rels.b
     start = _random_subset(b, enc, rng, rng.randint(1, 4)) | rels.initial
     within = None if seed % 2 else _random_subset(b, enc, rng, rng.randint(3, 30)) | start
@@ -60,7 +60,7 @@ def test_native_step_equals_preimage(native, seed):
     """W ∧ Pre_T(Z) in one walk equals CUDD's rename-and-product, for every event relation."""
     rng = random.Random(seed)
     model = random_problem(100 + seed).efa
-    enc, rels, _ = _setup(model, "cudd", "force", False, None, None, None)
+    enc, rels, _ = setup(model, "cudd", "force", False, None, None, None)
     b = rels.b
     z = _random_subset(b, enc, rng, rng.randint(1, 20))
     w = _random_subset(b, enc, rng, rng.randint(1, 20)) | z
@@ -81,7 +81,7 @@ def test_after_sifting(backend):
     """After sifting, saturation reads the new levels; on CUDD the current/next pairs stay grouped (so it
     saturates), on autoref they may come apart (then the fixpoint falls back to chaining): same sets."""
     problem = cat_mouse_tower(2, 1)
-    enc, rels, _ = _setup(problem.efa, backend, "model", False, None, None, None)
+    enc, rels, _ = setup(problem.efa, backend, "model", False, None, None, None)
     b = rels.b
     b.keep_adjacent(zip(enc.current_vars, enc.next_vars))  # what synthesize(reorder=True) does
     before = [b.level(v) for v in enc.variables]
@@ -104,7 +104,7 @@ def test_explorer_accounts_every_firing(native, in_kernel, monkeypatch):
     firing or the Python reference every one: the budget's image count, the phase's iteration count (summed over
     the phase's calls) and the iteration each budget check names agree with the firings of a bare Saturation."""
     monkeypatch.setenv("SYMSUP_NATIVE", "1" if in_kernel else "0")
-    enc, rels, _ = _setup(cat_mouse_tower(2, 1).efa, "cudd", "force", False, None, None, None)
+    enc, rels, _ = setup(cat_mouse_tower(2, 1).efa, "cudd", "force", False, None, None, None)
     b = rels.b
     fires = []
     for forward, start in ((True, rels.initial), (False, rels.bad)):

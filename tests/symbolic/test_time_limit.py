@@ -166,11 +166,11 @@ def test_setup_hands_the_budget_to_the_relations(monkeypatch, clock):
         return event(*args)
     monkeypatch.setattr(Relations, "_event", late_event)
     with pytest.raises(BudgetExceeded, match="during encoding"):
-        symbolic._setup(small_factory_chain(2, 1).efa, "autoref", "model", False, None, 5, None)
+        symbolic.setup(small_factory_chain(2, 1).efa, "autoref", "model", False, None, 5, None)
 
 
 def test_setup_hands_the_budget_to_the_encoding(clock, counters):
-    enc, _, _ = symbolic._setup(counters, "autoref", "model", False, None, 5, None)
+    enc, _, _ = symbolic.setup(counters, "autoref", "model", False, None, 5, None)
     clock.now += 10
     with pytest.raises(BudgetExceeded, match="during encoding"):
         enc.pred(guard(counters, "reset"))
