@@ -70,6 +70,8 @@ def main() -> None:
         print(json.dumps(out, indent=2))
     else:
         for k, v in out.items():
+            if k in ("machine", "command"):
+                continue
             print(k, ", ".join(f"{a}={b:.4g}" if isinstance(b, float) else f"{a}={b}" for a, b in v.items()))
 
 

@@ -208,3 +208,29 @@ def test_scenario_summary_has_a_row_per_scenario_with_results_from_either_record
         "| transport | N = 3 robots | 2,048 × 500 | object at the goal: **93.0%** (50.0%) | **0** (77) | "
         "**0** (1,024 = 50%) | 9,000 | `transport.json` |"]
     assert "`benchmarks/results/demo.json` (" in lines[-1] and "`benchmarks/results/transport.json` (" in lines[-1]
+
+
+def test_lut_and_planners_blocks_read_their_records():
+    machine = {"cpu": "X", "cores": 2}
+    lut = {"command": "python benchmarks/lut.py", "machine": machine, "envs": 64, "device": "cpu:cpu",
+           "cases": [{"model": "m4", "engine": "explicit", "form": "dense", "components_read": 8, "components": 13,
+                      "care": "controlled", "controlled_states": 277830, "table_bytes": 72628,
+                      "lookups_per_s": 3.6e8, "evals_per_s": 2.0e7, "closed_loop_steps_per_s": 1.1e6},
+                     {"model": "m4", "engine": "symbolic", "form": "nodes", "nodes": 8, "depth": 3,
+                      "care": "controlled", "controlled_states": 277830, "table_bytes": 316,
+                      "lookups_per_s": 5.8e7, "evals_per_s": 3.2e6, "closed_loop_steps_per_s": 1.3e6}]}
+    lines = readme_tables.lut(lut).splitlines()
+    assert "| m4 | explicit | dense (8 of 13 components read) | controlled | 277830 | 72,628 | 3.60e+08 | " \
+           "2.00e+07 | 1.10e+06 |" in lines
+    assert "| m4 | symbolic | nodes (8 nodes, depth 3) | controlled | 277830 | 316 | 5.80e+07 | 3.20e+06 | " \
+           "1.30e+06 |" in lines
+    planners = {"command": "python benchmarks/planners.py", "machine": machine,
+                "3r_planner": {"plan_time_s": 4.4, "ms_per_expansion": 0.63, "expanded": 6934, "segments": 5,
+                               "time_scaling_wall_s_incl_compile": 9.4, "time_scaling_max_torque_ratio": 1.067},
+                "3r_planner_unbatched": {"plan_time_s": 15.1},
+                "one_joint_jax-exact": {"nit": 20, "nfev": 20, "time_s": 0.45},
+                "one_joint_finite-difference": {"nit": 21, "nfev": 149, "time_s": 0.76}}
+    text = readme_tables.planners(planners)
+    assert "3R best-first planner 4.4 s (0.63 ms per expansion, 6,934 expansions, 5 segments; one node per step: " \
+           "15.1 s)" in text
+    assert "exact JAX gradients 20 iterations / 20 evaluations / 0.45 s" in text and "149 evaluations" in text
