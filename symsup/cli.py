@@ -65,6 +65,20 @@ def engine_options(args: argparse.Namespace, progress: Callable[[str], None] | N
     return {**options, "progress": progress}
 
 
+def _modular(args: argparse.Namespace) -> int:
+    """``synth --method modular|multilevel``: :func:`symsup.modular.cli.run` on the ``.gen`` files; ``-o DIR``
+    writes each local supervisor there."""
+    if args.model:
+        raise InputError(f"--method {args.method} takes .gen files (--plant/--spec), not a CIF model")
+    if not args.plant:
+        raise InputError("no plant given (use --plant P.gen ...)")
+    if args.output == DEFAULT_OUTPUT:
+        raise InputError(f"-o with --method {args.method} needs a directory for the local supervisors")
+    from symsup.modular.cli import run
+    return run(args.plant, args.spec or [], args.module_engine, args.scheduler, args.json, workers=args.workers,
+               output_dir=args.output, time_limit=args.time_limit, multilevel=args.method == "multilevel")
+
+
 def cmd_synth(args: argparse.Namespace) -> int:
     import symsup
     progress = None if args.quiet else _stderr
@@ -78,6 +92,8 @@ def cmd_synth(args: argparse.Namespace) -> int:
     elif args.output is None and args.model and (args.sup_name is not None or args.sup_namespace is not None):
         from symsup.cif.writer import default_output  # a supervisor name asks for the controlled system
         args.output = str(default_output(args.model))
+    if args.method in ("modular", "multilevel"):
+        return _modular(args)
     check_synth_output(args)
     model: CifModel | Problem
     if args.model:
@@ -268,7 +284,16 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("model", nargs="?", help="a CIF model (instead of --plant/--spec)")
     s.add_argument("--plant", nargs="+", metavar="P.gen", help="plant components (.gen)")
     s.add_argument("--spec", nargs="+", metavar="E.gen", help="specification components (.gen)")
-    s.add_argument("--method", choices=("explicit", "symbolic"), default="symbolic", help="synthesis engine")
+    s.add_argument("--method", choices=("explicit", "symbolic", "modular", "multilevel"), default="symbolic",
+                   help="synthesis engine; modular: one supervisor per specification over its local plant, "
+                   "multilevel: one per node of a clustered tree, both with a nonconflict check (.gen "
+                   "--plant/--spec input; docs/modular.md)")
+    s.add_argument("--module-engine", choices=("symbolic", "explicit"), default="symbolic",
+                   help="the engine of each local synthesis (--method modular|multilevel)")
+    s.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler for the local syntheses (--method "
+                   "modular|multilevel; default: a local cluster, one worker per core)")
+    s.add_argument("--workers", type=positive_int, help="local Dask workers (--method modular|multilevel; 1: one "
+                   "after the other, no Dask)")
     s.add_argument("--backend", choices=tuple(BACKENDS), default="cudd", help="BDD package (symbolic)")
     s.add_argument("--order", choices=ORDERS, default=DEFAULT_ORDER, help="static BDD variable order (symbolic)")
     s.add_argument("--strategy", choices=STRATEGIES, default=DEFAULT_STRATEGY,
