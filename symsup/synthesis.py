@@ -19,6 +19,8 @@ from symsup.model.problem import Problem
 from symsup.supervisor import Supervisor
 
 METHODS = ("symbolic", "explicit")
+COMPOSITE = ("modular", "multilevel")
+"""Methods that compose local supervisors, each synthesized by one of :data:`METHODS` (:mod:`symsup.modular`)."""
 Model = Any  # Problem | Efa | CifModel | str | Path
 
 
@@ -80,8 +82,15 @@ def synthesize(model: Model, *, method: str = "symbolic", **options: Any) -> Sup
     """supC(E, G) of ``model`` by the ``symbolic`` (BDD) or ``explicit`` engine; ``stats["seconds"]`` is the
     wall time of the call.  Symbolic options: ``backend``, ``order``, ``strategy``, ``fixpoint_order``,
     ``reorder``, ``max_nodes``, ``time_limit``, ``progress``; explicit: ``max_states``, ``time_limit``,
-    ``progress`` (see :func:`symsup.symbolic.synthesize`, :func:`symsup.explicit.synthesize`)."""
-    _choice("method", method, METHODS)
+    ``progress`` (see :func:`symsup.symbolic.synthesize`, :func:`symsup.explicit.synthesize`).
+
+    ``method="modular"`` or ``"multilevel"`` (a :class:`~symsup.model.problem.Problem` only): local supervisors
+    and their nonconflict check (:func:`symsup.modular.synthesize_modular`,
+    :func:`symsup.modular.multilevel.synthesize_multilevel`), with ``engine`` (the local engine, default
+    symbolic), ``scheduler``, ``workers``, ``parallel``, ``groups`` (modular) and the engine's options."""
+    if method in COMPOSITE:
+        return _composite(model, method, options)
+    _choice("method", method, METHODS + COMPOSITE)
     _validate(method, options)
     t0 = time.perf_counter()
     m = as_model(model)
@@ -93,6 +102,22 @@ def synthesize(model: Model, *, method: str = "symbolic", **options: Any) -> Sup
     sup = engine(m, **options)
     sup.stats["seconds"] = time.perf_counter() - t0
     return sup
+
+
+def _composite(model: Model, method: str, options: dict[str, Any]) -> Supervisor:
+    engine = options.pop("engine", "symbolic")
+    _choice("engine", engine, METHODS)
+    keys = ("scheduler", "workers", "parallel") + (("groups",) if method == "modular" else ())
+    composite = {k: options.pop(k) for k in keys if k in options}
+    _validate(engine, options)
+    if not isinstance(model, Problem):
+        raise InputError(f"{method} synthesis takes a Problem (plants and specifications), not a "
+                         f"{type(model).__name__}")
+    if method == "modular":
+        from symsup.modular import synthesize_modular
+        return synthesize_modular(model, method=engine, **composite, **options)
+    from symsup.modular.multilevel import synthesize_multilevel
+    return synthesize_multilevel(model, method=engine, **composite, **options)
 
 
 def plant_states(model: Model, *, method: str = "symbolic", **options: Any) -> int:

@@ -38,3 +38,17 @@ def test_a_cif_model_is_refused(tmp_path, capsys):
     (tmp_path / "m.cif").write_text("plant automaton p: controllable a; location: initial; marked; edge a; end\n")
     assert main(["synth", str(tmp_path / "m.cif"), "--method", "modular"]) == 2
     assert "--method modular takes .gen files (--plant/--spec), not a CIF model" in capsys.readouterr().err
+
+
+def test_synthesize_takes_the_composite_methods():
+    import symsup
+    from symsup.examples.textbook import small_factory
+    from symsup.modular.result import ModularResult
+
+    for method in ("modular", "multilevel"):
+        result = symsup.synthesize(small_factory(), method=method, engine="explicit", workers=1)
+        assert isinstance(result, ModularResult) and result.controlled_states == 12, method
+    with pytest.raises(symsup.InputError, match="unknown option 'groups' for the symbolic engine"):
+        symsup.synthesize(small_factory(), method="multilevel", groups=[["BUF"]])
+    with pytest.raises(symsup.InputError, match="modular synthesis takes a Problem"):
+        symsup.synthesize("model.cif", method="modular")
