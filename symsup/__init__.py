@@ -10,7 +10,8 @@ from symsup.model.automaton import Automaton, Event
 from symsup.model.efa import Efa
 from symsup.model.problem import Problem
 from symsup.supervisor import Supervisor
-from symsup.synthesis import METHODS, synthesize
+from symsup.api import synthesize
+from symsup.synthesis import METHODS
 
 __all__ = ["Automaton", "Event", "Problem", "Efa", "Supervisor", "ExplicitSupervisor", "SymbolicSupervisor",
            "synthesize", "reduce", "METHODS", "InputError", "BudgetExceeded", "SymsupError"]

@@ -23,6 +23,7 @@ from collections.abc import Callable, Sequence
 
 from symsup.errors import BudgetExceeded, InputError, SymsupError
 from symsup.io.atomic import check_writable, write_text_atomic
+from symsup.io.gen import read_problem as load_problem
 from symsup.io.gen import read_gen, write_gen
 from symsup.model.problem import Problem
 from symsup.escet import (ESCET_FIXED_POINT_ORDERS, ESCET_STRATEGIES, check_edge_orders, escet_options,
@@ -37,17 +38,6 @@ _clock = time.perf_counter  # the command's own clock (the engines keep theirs)
 
 def _stderr(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
-
-
-def load_problem(plants: Sequence[str], specs: Sequence[str]) -> Problem:
-    """Read plant and specification ``.gen`` files; plain-Generator specs take the plants' Σc."""
-    plant_automata = [read_gen(p) for p in plants]
-    flags = {e.name: e.controllable for a in plant_automata for e in a.events}
-    spec_automata = [read_gen(s, controllability=flags) for s in specs]
-    try:
-        return Problem(plant_automata, spec_automata)
-    except InputError as exc:
-        raise exc.located(", ".join(list(plants) + list(specs))) from None
 
 
 def engine_options(args: argparse.Namespace, progress: Callable[[str], None] | None) -> dict[str, Any]:

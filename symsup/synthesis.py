@@ -19,12 +19,10 @@ from symsup.model.problem import Problem
 from symsup.supervisor import Supervisor
 
 METHODS = ("symbolic", "explicit")
-COMPOSITE = ("modular", "multilevel")
-"""Methods that compose local supervisors, each synthesized by one of :data:`METHODS` (:mod:`symsup.modular`)."""
 Model = Any  # Problem | Efa | CifModel | str | Path
 
 
-def _choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
+def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
     if value not in choices:
         raise InputError(f"{name}: {value!r} is not one of {', '.join(choices)}")
 
@@ -37,7 +35,7 @@ def _positive(name: str, value: Any, integral: bool) -> None:
                          f"got {value!r}")
 
 
-def _validate(method: str, options: dict[str, Any]) -> None:
+def validate_options(method: str, options: dict[str, Any]) -> None:
     from symsup.symbolic import BACKENDS, FIXPOINT_ORDERS, ORDERS, STRATEGIES
     checks: dict[str, Callable[[Any], None]] = {
         "time_limit": lambda v: _positive("time_limit", v, False),
@@ -45,10 +43,10 @@ def _validate(method: str, options: dict[str, Any]) -> None:
     }
     if method == "symbolic":
         checks.update({
-            "backend": lambda v: _choice("backend", v, tuple(BACKENDS)),
-            "order": lambda v: _choice("order", v, ORDERS),
-            "strategy": lambda v: _choice("strategy", v, STRATEGIES),
-            "fixpoint_order": lambda v: _choice("fixpoint_order", v, FIXPOINT_ORDERS),
+            "backend": lambda v: check_choice("backend", v, tuple(BACKENDS)),
+            "order": lambda v: check_choice("order", v, ORDERS),
+            "strategy": lambda v: check_choice("strategy", v, STRATEGIES),
+            "fixpoint_order": lambda v: check_choice("fixpoint_order", v, FIXPOINT_ORDERS),
             "reorder": lambda v: None if isinstance(v, bool) else _raise("reorder: expected True or False"),
             "max_nodes": lambda v: _positive("max_nodes", v, True),
         })
@@ -82,16 +80,10 @@ def synthesize(model: Model, *, method: str = "symbolic", **options: Any) -> Sup
     """supC(E, G) of ``model`` by the ``symbolic`` (BDD) or ``explicit`` engine; ``stats["seconds"]`` is the
     wall time of the call.  Symbolic options: ``backend``, ``order``, ``strategy``, ``fixpoint_order``,
     ``reorder``, ``max_nodes``, ``time_limit``, ``progress``; explicit: ``max_states``, ``time_limit``,
-    ``progress`` (see :func:`symsup.symbolic.synthesize`, :func:`symsup.explicit.synthesize`).
-
-    ``method="modular"`` or ``"multilevel"`` (a :class:`~symsup.model.problem.Problem` only): local supervisors
-    and their nonconflict check (:func:`symsup.modular.synthesize_modular`,
-    :func:`symsup.modular.multilevel.synthesize_multilevel`), with ``engine`` (the local engine, default
-    symbolic), ``scheduler``, ``workers``, ``parallel``, ``groups`` (modular) and the engine's options."""
-    if method in COMPOSITE:
-        return _composite(model, method, options)
-    _choice("method", method, METHODS + COMPOSITE)
-    _validate(method, options)
+    ``progress`` (see :func:`symsup.symbolic.synthesize`, :func:`symsup.explicit.synthesize`). The composite
+    methods (modular, multilevel) are :func:`symsup.api.synthesize`'s."""
+    check_choice("method", method, METHODS)
+    validate_options(method, options)
     t0 = time.perf_counter()
     m = as_model(model)
     engine: Callable[..., Supervisor]
@@ -104,27 +96,11 @@ def synthesize(model: Model, *, method: str = "symbolic", **options: Any) -> Sup
     return sup
 
 
-def _composite(model: Model, method: str, options: dict[str, Any]) -> Supervisor:
-    engine = options.pop("engine", "symbolic")
-    _choice("engine", engine, METHODS)
-    keys = ("scheduler", "workers", "parallel") + (("groups",) if method == "modular" else ())
-    composite = {k: options.pop(k) for k in keys if k in options}
-    _validate(engine, options)
-    if not isinstance(model, Problem):
-        raise InputError(f"{method} synthesis takes a Problem (plants and specifications), not a "
-                         f"{type(model).__name__}")
-    if method == "modular":
-        from symsup.modular import synthesize_modular
-        return synthesize_modular(model, method=engine, **composite, **options)
-    from symsup.modular.multilevel import synthesize_multilevel
-    return synthesize_multilevel(model, method=engine, **composite, **options)
-
-
 def plant_states(model: Model, *, method: str = "symbolic", **options: Any) -> int:
     """Reachable states of the plant G alone, by the chosen engine (options as for :func:`synthesize`;
     synthesis-only ones are ignored)."""
-    _choice("method", method, METHODS)
-    _validate(method, options)
+    check_choice("method", method, METHODS)
+    validate_options(method, options)
     m = as_model(model)
     count: Callable[..., int]
     if method == "symbolic":

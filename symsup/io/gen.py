@@ -13,12 +13,13 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from xml.parsers import expat
 
 from symsup.errors import InputError
 from symsup.io.atomic import write_text_atomic
 from symsup.model.automaton import Automaton, Event
+from symsup.model.problem import Problem
 
 _TOKEN = re.compile(r'''
     (?P<ws>[ \t\r\f\v]+) | (?P<nl>\n) | (?P<comment>%[^\n]*)
@@ -364,3 +365,14 @@ def format_gen(a: Automaton) -> str:
 def write_gen(a: Automaton, path: str | os.PathLike) -> None:
     """Write ``a`` as a libFAUDES System file, atomically."""
     write_text_atomic(path, format_gen(a))
+
+
+def read_problem(plants: Sequence[str], specs: Sequence[str]) -> Problem:
+    """Read plant and specification ``.gen`` files; plain-Generator specs take the plants' Σc."""
+    plant_automata = [read_gen(p) for p in plants]
+    flags = {e.name: e.controllable for a in plant_automata for e in a.events}
+    spec_automata = [read_gen(s, controllability=flags) for s in specs]
+    try:
+        return Problem(plant_automata, spec_automata)
+    except InputError as exc:
+        raise exc.located(", ".join(list(plants) + list(specs))) from None

@@ -19,8 +19,8 @@ def run(plant_paths: Sequence[str], spec_paths: Sequence[str], method: str = "sy
     names, default one per specification; ``multilevel``: the nodes of the multilevel tree instead), check
     them, print the summary; with ``output_dir`` also write each S_j there as a ``.gen`` file.  Returns 0 (errors raise
     :class:`symsup.errors.InputError`, exit status 2, or :class:`~symsup.errors.BudgetExceeded`, 3)."""
-    from symsup.cli import load_problem
-    problem = load_problem(plant_paths, spec_paths)
+    from symsup.io.gen import read_problem
+    problem = read_problem(plant_paths, spec_paths)
     if multilevel:
         from symsup.modular.multilevel import synthesize_multilevel
         result = synthesize_multilevel(problem, method=method, scheduler=scheduler, workers=workers,
