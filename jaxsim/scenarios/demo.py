@@ -188,7 +188,8 @@ class DemoSpec:
     own measures of an arm (``arm_extras(outcome) -> {key: number}``; the summary's ``key`` maps each arm to its
     value) and table rows (``rows(summary) -> [(label, sup, unsup)]``), and its figures
     (``figures(plot_dir, runs, env, gif) -> [paths]``); ``chunk(n)``: the vmapped chunk the rollout runs in, where
-    the scene needs a smaller one than :data:`jaxsim.rollout.CHUNK` (None: the default)."""
+    the scene needs a smaller one than :data:`jaxsim.rollout.CHUNK` (None: the default); ``keep_programs``: keep
+    the compiled rollout programs in the user cache (:func:`jaxsim.rollout.programs`)."""
 
     name: str
     size: str
@@ -204,6 +205,7 @@ class DemoSpec:
     rows: Callable[[dict[str, Any]], list[tuple[str, str, str]]]
     figures: Callable[..., list[str]]
     chunk: Callable[[int], int] | None = None
+    keep_programs: bool = True
 
 
 def run_scenario_demo(spec: DemoSpec, size: int, n_envs: int, steps: int, seed: int = 0,
@@ -252,7 +254,7 @@ def run_scenario_demo(spec: DemoSpec, size: int, n_envs: int, steps: int, seed: 
         keys = jax.random.split(jax.random.PRNGKey(seed), n_sim)
         prog.update(stage, description=f"3/4 compiling the rollout ({n_sim} envs, both runs)")
         runs, info = roll_arms(env, env.tables, policy, keys, steps, segments, spec.outcome, n_envs, prog, stage,
-                               trace_fn=spec.frame, cache=cache or "",
+                               trace_fn=spec.frame, cache=(cache or "") if spec.keep_programs else "",
                                chunk=None if spec.chunk is None else spec.chunk(size))
     summary.update(info)
     summary.update(compare(runs, n_envs, steps, env.components.names))

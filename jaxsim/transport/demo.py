@@ -5,7 +5,8 @@ same seeds and policy), its physical failures counted and attributed to the spec
 The summary has the fingers demo's keys (:func:`jaxsim.scenarios.demo.compare`) and ``max_turn_rad`` (the
 object's largest heading error per arm); plots: the object's heading error over time and (``gif``) an animated top
 view (:mod:`jaxsim.transport.drawing`). The rollout runs in chunks of 256 environments (128 from five robots): with
-larger chunks XLA:CPU's threads were seen waiting on one another for good.
+larger chunks XLA:CPU's threads were seen waiting on one another for good. Its compiled programs are not kept in
+the user cache: a second run that loaded them crashed (SIGSEGV) while rolling out; the cause is not found.
 """
 from __future__ import annotations
 
@@ -63,7 +64,7 @@ def chunk(robots: int) -> int:
 
 SPEC = DemoSpec(name="transport", size="robots", title="transport, {n} robots", agents=lambda n: n, make=_make,
                 check=_check, outcome=_outcome, frame=_frame, kinds=KINDS, task="object at its goal",
-                arm_extras=_arm_extras, rows=_rows, figures=_figures, chunk=chunk)
+                arm_extras=_arm_extras, rows=_rows, figures=_figures, chunk=chunk, keep_programs=False)
 """The transport's part of :func:`jaxsim.scenarios.demo.run_scenario_demo`."""
 
 
