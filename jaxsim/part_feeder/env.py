@@ -31,7 +31,7 @@ from jaxsim.des import Components, DESTables
 from jaxsim.part_feeder import sim as fsim
 from jaxsim.part_feeder.model import Params
 from jaxsim.scenarios import base
-from jaxsim.scenarios.base import EventMap, PhysicsEventEnv, apply_detections, is_fresh
+from jaxsim.scenarios.base import PhysicsEventEnv, apply_detections, is_fresh
 
 METRICS = ("violations", "mismatches", "fired", "commanded", "detections", "resynchronised", "left", "reached",
            "completed", "exit_error") + fsim.KINDS + ("failed",)
@@ -39,26 +39,13 @@ EPISODE = ("sim", "pending", "des", "intact", "left", "since")
 """The episode-local entries of ``state.info``."""
 
 
-def event_map(comps: Components, p: Params) -> EventMap:
-    """The model's events ↔ the physics' commands and detection channels, by name."""
-    names = list(comps.events)
-    command = np.array([fsim.command_id(p, e) for e in names], np.int32)
-    event = np.array([names.index(c) if c in names else -1 for c in fsim.channels(p)], np.int32)
-    return EventMap(command=jnp.asarray(command), event=jnp.asarray(event), partner=jnp.asarray(fsim.partners(p)))
-
-
 class Env(PhysicsEventEnv):
     """A belt carrying a part past N fences under DES events (module docstring)."""
 
     def __init__(self, comps: Components, tables: DESTables, params: Params = Params(), n_frames: int = 1,
                  bonus: float = 10.0, failure_window: int = 50):
-        self.sim = fsim.FeederSim(params, n_frames)
-        self.params = params
-        self.channels = self.sim.channels
-        self.tables = tables
-        self.events = event_map(comps, params)
-        self.failure_window = int(failure_window)
-        self.index_model(comps)
+        self.bind(fsim.FeederSim(params, n_frames), params, comps, tables, failure_window,
+                  lambda name: fsim.command_id(params, name), fsim.partners(params))
         self.bonus = float(bonus)
         self._exit = self.channels.index(f"passed_{params.fences}")
 

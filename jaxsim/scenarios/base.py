@@ -120,6 +120,17 @@ def apply_detections(tables: DESTables, events: EventMap, d: runtime.DESState, d
     return jax.lax.fori_loop(0, detected.shape[0], one, (d, pending, jnp.int32(0), hits))
 
 
+def physics_event_map(comps, command_id, channels, partners) -> EventMap:
+    """The model's events ↔ a scene's physics, by name: ``command_id(name)`` the physics command of an event (0:
+    none), ``channels`` the detection channels in order, ``partners`` (int[K]) the channel undoing each."""
+    import numpy as np
+
+    names = list(comps.events)
+    command = np.array([command_id(e) for e in names], np.int32)
+    event = np.array([names.index(c) if c in names else -1 for c in channels], np.int32)
+    return EventMap(command=jnp.asarray(command), event=jnp.asarray(event), partner=jnp.asarray(partners))
+
+
 def mjcf_system(xml: str):
     """The Brax ``System`` (MJX backend) of an MJCF model, MuJoCo's warnings and mujoco.mjx's warp notice kept
     off the streams (:mod:`jaxsim._quiet`)."""
@@ -239,6 +250,16 @@ class PhysicsEventEnv(EventEnv):
     sim: Any
     events: EventMap
     failure_window: int
+
+    def bind(self, sim, params, comps, tables: DESTables, failure_window: int, command_id, partners) -> None:
+        """Set the physics ``sim`` (its detection ``channels``), its ``params``, the default ``tables``, the events'
+        map to the physics (:func:`physics_event_map` of ``command_id(name)`` and ``partners``), the failure window
+        and the model's index (:meth:`index_model`)."""
+        self.sim, self.params, self.tables = sim, params, tables
+        self.channels = sim.channels
+        self.events = physics_event_map(comps, command_id, sim.channels, partners)
+        self.failure_window = int(failure_window)
+        self.index_model(comps)
 
     def index_model(self, comps) -> None:
         import numpy as np

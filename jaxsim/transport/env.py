@@ -27,7 +27,7 @@ from brax.envs.base import State
 from jaxsim import des
 from jaxsim.des import Components, DESTables
 from jaxsim.scenarios import base
-from jaxsim.scenarios.base import EventMap, PhysicsEventEnv, apply_detections, is_fresh
+from jaxsim.scenarios.base import PhysicsEventEnv, apply_detections, is_fresh
 from jaxsim.transport import sim as tsim
 from jaxsim.transport.model import Params
 
@@ -35,26 +35,13 @@ METRICS = ("violations", "mismatches", "fired", "commanded", "detections", "resy
            "completed", "turn") + tsim.KINDS + ("failed",)
 
 
-def event_map(comps: Components, p: Params) -> EventMap:
-    """The model's events ↔ the physics' commands and detection channels, by name."""
-    names = list(comps.events)
-    command = np.array([tsim.command_id(p, e) for e in names], np.int32)
-    event = np.array([names.index(c) if c in names else -1 for c in tsim.channels(p)], np.int32)
-    return EventMap(command=jnp.asarray(command), event=jnp.asarray(event), partner=jnp.asarray(tsim.partners(p)))
-
-
 class Env(PhysicsEventEnv):
     """N robots docking on a box and pushing it to a goal, under DES events (module docstring)."""
 
     def __init__(self, comps: Components, tables: DESTables, params: Params = Params(), n_frames: int = 1,
                  bonus: float = 10.0, failure_window: int = 50):
-        self.sim = tsim.TransportSim(params, n_frames)
-        self.params = params
-        self.channels = self.sim.channels
-        self.tables = tables
-        self.events = event_map(comps, params)
-        self.failure_window = int(failure_window)
-        self.index_model(comps)
+        self.bind(tsim.TransportSim(params, n_frames), params, comps, tables, failure_window,
+                  lambda name: tsim.command_id(params, name), tsim.partners(params))
         self.bonus = float(bonus)
 
     @property
