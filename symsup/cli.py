@@ -6,6 +6,8 @@
   symsup demo [--json OUT]               symsup example [NAME [DIR]]   (write an example's files)
   symsup synth ... --minimal A.gen [...]      symsup explain --plant ... --spec ... --state q1.q2... --event e
   symsup synth MODEL.cif --minimal [NAME ...] symsup explain MODEL.cif --state p1=left,... --event e
+  symsup synth --plant ... --spec ... --unobservable E1,E2 [--observation normal|relative] [--json] [-o S.gen]
+  symsup sensors --plant ... --spec ... [--candidates E1,E2] [--costs E1=2.5,E2=1] [--max-tests N] [--json]
 
 Exit status: 0 success (an empty supervisor is a success), 1 internal failure, 2 bad input
 (``file:line: message``), 3 a resource budget ran out.
@@ -28,6 +30,10 @@ from symsup.io.gen import read_gen, write_gen
 from symsup.model.problem import Problem
 from symsup.escet import (ESCET_FIXED_POINT_ORDERS, ESCET_STRATEGIES, check_edge_orders, escet_options,
                           escet_statistics)
+
+ESCET_NAMES = ("forward_reach", "fixed_point_order", "exploration_strategy", "edge_granularity",
+               "backward_edge_order", "forward_edge_order", "edge_order_duplicate_events", "state_req_invs",
+               "bdd_simplify", "sup_name", "sup_namespace", "stats")
 
 if TYPE_CHECKING:
     from symsup.cif.model import CifModel
@@ -73,6 +79,14 @@ def cmd_synth(args: argparse.Namespace) -> int:
     import symsup
     progress = None if args.quiet else _stderr
     t0 = _clock()
+    if args.observation == "full" and args.unobservable is not None:
+        raise InputError("--observation full observes every event: it takes no --unobservable")
+    if args.observation not in (None, "full") or args.unobservable is not None:
+        return _observed_synth(args, t0, progress, declared=frozenset())
+    if args.plant and args.observation is None and not args.model:  # libFAUDES +o+ flags: partial observation
+        declared = declared_unobservable(args.plant, args.spec or [])
+        if declared:
+            return _observed_synth(args, t0, progress, declared)
     escet = escet_options(args)
     if args.output == DEFAULT_OUTPUT:
         if not args.model:
@@ -147,6 +161,166 @@ def cmd_synth(args: argparse.Namespace) -> int:
 
 
 DEFAULT_OUTPUT = "\0default"  # ``-o`` given without a path
+
+
+def event_list(text: str) -> list[str]:
+    """argparse type: comma-separated event names (``a,b``; blanks around names ignored; may be empty)."""
+    names = [n.strip() for n in text.split(",")]
+    if any(not n for n in names) and text.strip():
+        raise argparse.ArgumentTypeError(f"expected event names separated by commas, got {text!r}")
+    return [n for n in names if n]
+
+
+def cost_list(text: str) -> dict[str, float]:
+    """argparse type: ``E1=2.5,E2=1`` (finite costs >= 0)."""
+    costs: dict[str, float] = {}
+    for item in (i.strip() for i in text.split(",")):
+        name, eq, value = item.partition("=")
+        try:
+            cost = float(value)
+        except ValueError:
+            cost = math.nan
+        if not eq or not name.strip() or not (math.isfinite(cost) and cost >= 0):
+            raise argparse.ArgumentTypeError(f"expected EVENT=COST pairs separated by commas (costs finite and "
+                                             f">= 0), got {item!r}")
+        if name.strip() in costs:
+            raise argparse.ArgumentTypeError(f"event {name.strip()!r} has two costs")
+        costs[name.strip()] = cost
+    return costs
+
+
+class _StoreGiven(argparse.Action):
+    """``store``, and remember that the option was given (``args.<dest>_given``)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        setattr(namespace, self.dest, values)
+        setattr(namespace, f"{self.dest}_given", True)
+
+
+def declared_unobservable(plants: Sequence[str], specs: Sequence[str]) -> frozenset[str]:
+    """The events the ``.gen`` files declare unobservable (libFAUDES ``+o+``; :func:`symsup.io.gen.read_unobservable`),
+    in any of them."""
+    from symsup.io.gen import read_unobservable
+    return frozenset().union(*(read_unobservable(f) for f in [*plants, *specs]))
+
+
+def observed_problem(args: argparse.Namespace) -> tuple[Problem, str]:
+    """The plain-automata problem of ``--plant/--spec`` or of a CIF model (which must be one, see
+    :mod:`symsup.io.plain`), and the files it came from."""
+    if args.model:
+        if args.plant or args.spec:
+            raise InputError("give either a CIF model or --plant/--spec files, not both")
+        from symsup.cif.minimal import load_model
+        from symsup.io.plain import efa_problem
+        model, _ = load_model(args.model, None)
+        return efa_problem(model.efa, args.model), args.model
+    if not args.plant:
+        raise InputError("no plant given (use --plant P.gen ... or a MODEL.cif)")
+    return load_problem(args.plant, args.spec or []), ", ".join([*args.plant, *(args.spec or [])])
+
+
+def _observed_synth(args: argparse.Namespace, t0: float, progress: Callable[[str], None] | None,
+                    declared: frozenset[str]) -> int:
+    """``synth`` under partial observation (:func:`symsup.observation.supervise`, explicit): Σuo is
+    ``--unobservable`` together with the events the ``.gen`` files declare unobservable; ``-o`` writes the
+    supervisor over the observations (``.gen``)."""
+    from symsup.observation import is_normal, is_observable, supervise
+    why = ("--unobservable/--observation" if not declared
+           else f"the .gen files declare {', '.join(sorted(declared))} unobservable, libFAUDES +o+")
+    hint = "" if not declared else "; --observation full ignores the +o+ flags"
+    if getattr(args, "method_given", False) and args.method != "explicit":
+        raise InputError(f"partial observation ({why}) is synthesized by the explicit engine only: use --method "
+                         f"explicit, not {args.method}{hint}")
+    unsupported = [flag for flag, given in (("--reduce", args.reduce), ("--minimal", args.minimal is not None),
+                                            ("--reorder", args.reorder))
+                   if given]
+    unsupported += ["--" + k.replace("_", "-") for k in ESCET_NAMES if getattr(args, k, None) is not None]
+    if unsupported:
+        raise InputError(f"{unsupported[0]} does not apply to partial observation ({why}){hint}")
+    if args.output == DEFAULT_OUTPUT:
+        raise InputError("-o without a path names a controlled CIF system; under partial observation -o writes "
+                         "the supervisor: give a .gen path")
+    if args.output is not None:
+        if not args.output:
+            raise InputError("-o: the output path is empty")
+        check_writable(args.output)
+        if not args.output.endswith(".gen"):
+            raise InputError(f"{args.output}: under partial observation, -o writes the supervisor as .gen")
+    problem, files = observed_problem(args)
+    if not args.model and not declared:
+        declared = declared_unobservable(args.plant, args.spec or [])
+    hidden = sorted(set(args.unobservable or ()) | declared, key=lambda n: problem.event_index.get(n, -1))
+    observation = args.observation or "normal"
+    limit = args.time_limit
+    try:
+        sup = supervise(problem, hidden, observation, max_states=args.max_nodes, time_limit=limit,
+                        progress=progress)
+    except InputError as exc:
+        raise exc.located(files) from None
+    import symsup
+    budgets: dict[str, Any] = {}
+    if args.max_nodes is not None:
+        budgets["max_states"] = args.max_nodes
+    if limit is not None:
+        budgets["time_limit"] = time_left(limit, t0)
+    summary = sup.summary()
+    result: dict[str, Any] = {"plant_states": symsup.synthesis.plant_states(problem, method="explicit", **budgets),
+                              "method": "explicit", "controlled_states": summary["controlled_states"],
+                              "controlled_transitions": summary["controlled_transitions"],
+                              "empty": summary["empty"], "observation": observation,
+                              "observable_events": summary["observable_events"],
+                              "unobservable_events": summary["unobservable_events"],
+                              "supervisor_states": summary["supervisor_states"],
+                              "completed_product_states": summary["product_states"],  # G ‖ Ē, not G ‖ E
+                              "iterations": {observation: summary["iterations"]}}
+    s = sup.to_automaton(Path(args.output).stem if args.output else "S")
+    closed = None if sup.empty else Problem(problem.plants, [s])
+    result["normal"] = None if closed is None else is_normal(closed, hidden)
+    result["observable"] = None if closed is None else is_observable(closed, hidden)
+    if args.output:
+        write_gen(s, args.output)
+        result["output"] = args.output
+    result["seconds"] = round(_clock() - t0, 6)
+    _report(result, args.json)
+    return 0
+
+
+def cmd_sensors(args: argparse.Namespace) -> int:
+    """``sensors``: the minimal sets of events to observe that keep supC (:func:`symsup.observation.sensors.
+    select_sensors`)."""
+    from symsup.observation.sensors import select_sensors
+    problem, files = observed_problem(args)
+    costs = args.costs or {}
+    candidates = args.candidates
+    named = set(costs) - set(problem.event_index)
+    if named:
+        raise InputError(f"--costs: events that no plant has: {', '.join(sorted(named))}", files)
+    pool = set(candidates) if candidates is not None else {e.name for e in problem.events if not e.controllable}
+    stray = sorted(set(costs) - pool)
+    if stray:
+        raise InputError(f"--costs: events that are not sensor candidates: {', '.join(stray)}", files)
+    try:
+        report = select_sensors(problem, candidates, costs, max_tests=args.max_tests)
+    except InputError as exc:
+        raise exc.located(files) from None
+    result = report.as_json()
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    print(f"candidates         {', '.join(report.candidates) or '(none)'}")
+    print(f"supervisor_states  {report.supervisor_states}")
+    print(f"tests              {report.tests} ({'exhaustive' if report.exhaustive else 'stopped at --max-tests'})")
+    rows = [(f"{c.cost:g}", ", ".join(c.observed) or "(none)", ", ".join(c.unobserved) or "(none)")
+            for c in report.choices]
+    if not rows:
+        print("no sensor set found")
+        return 0
+    head = ("cost", "sensors", "unobserved")
+    widths = [max(len(r[i]) for r in [head, *rows]) for i in range(3)]
+    for r in [head, *rows]:
+        print("  ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip())
+    return 0
 
 
 def check_synth_output(args: argparse.Namespace) -> None:
@@ -275,6 +449,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plant", nargs="+", metavar="P.gen", help="plant components (.gen)")
     s.add_argument("--spec", nargs="+", metavar="E.gen", help="specification components (.gen)")
     s.add_argument("--method", choices=("explicit", "symbolic", "modular", "multilevel"), default="symbolic",
+                   action=_StoreGiven,
                    help="synthesis engine; modular: one supervisor per specification over its local plant, "
                    "multilevel: one per node of a clustered tree, both with a nonconflict check (.gen "
                    "--plant/--spec input; docs/modular.md)")
@@ -305,6 +480,14 @@ def build_parser() -> argparse.ArgumentParser:
                    "L(R) ∩ L(G) = L(S/G), Lm(R) ∩ Lm(G) = Lm(S/G); -o then writes R (.gen)")
     s.add_argument("--minimal", nargs="*", metavar="A.gen", help="minimal behaviour A: check A ⊆ L(S/G) "
                    "(CIF: the model's minimal_* automata, or the automata NAME ...)")
+    o = s.add_argument_group("partial observation (explicit engine; symsup.observation)")
+    o.add_argument("--unobservable", type=event_list, action="extend", metavar="E1,E2,...",
+                   help="events the supervisor does not observe (added to those the .gen files declare "
+                   "unobservable, libFAUDES +o+); -o then writes the supervisor over the observations")
+    o.add_argument("--observation", choices=("normal", "relative", "full"),
+                   help="the supervisor under partial observation: supremal controllable normal (normal, the "
+                   "default under partial observation) or relatively observable (relative); full: every event "
+                   "observed, +o+ flags ignored")
     e = s.add_argument_group("ESCET cifdatasynth options (docs/cif.md)")
     e.add_argument("--forward-reach", metavar="on|off", help="forward reachability (ESCET; off: the count is of "
                    "every controllable nonblocking state); not given: as --fixpoint-order says")
@@ -330,7 +513,21 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--stats", metavar="LIST", help="ESCET statistics to report (ctrl-sys-states, "
                    "bdd-perf-max-nodes, bdd-perf-cache, timing, max-memory; the others are accepted): JSON key "
                    "escet_stats, else printed")
-    s.set_defaults(func=cmd_synth)
+    s.set_defaults(func=cmd_synth, method_given=False)
+
+    so = sub.add_parser("sensors", help="the minimal sets of events to observe so that supC stays achievable",
+                        **fmt)
+    so.add_argument("model", nargs="?", help="a CIF model of plain automata (instead of --plant/--spec)")
+    so.add_argument("--plant", nargs="+", metavar="P.gen", help="plant components (.gen)")
+    so.add_argument("--spec", nargs="+", metavar="E.gen", help="specification components (.gen)")
+    so.add_argument("--candidates", type=event_list, metavar="E1,E2,...",
+                    help="the events that may go without a sensor (default: the uncontrollable ones); the other "
+                    "events are always observed")
+    so.add_argument("--costs", type=cost_list, metavar="E1=2.5,E2=1", help="sensor cost per candidate (default 1)")
+    so.add_argument("--max-tests", type=positive_int, default=4096,
+                    help="observability tests before the search stops (then not exhaustive)")
+    so.add_argument("--json", action="store_true", help="print one JSON object")
+    so.set_defaults(func=cmd_sensors)
 
     x = sub.add_parser("explain", help="why an event is disabled, why A ⊄ L(S/G), why G ‖ E blocks", **fmt)
     from symsup.explain.command import add_arguments

@@ -2,10 +2,16 @@
 
 Token format: ``<Generator> "name"`` or ``<Generator name="M1" ftype="System">`` holding the sections
 ``<Alphabet> <States> <TransRel> <InitStates> <MarkedStates>``; ``%`` starts a comment; names are quoted or bare;
-``+C+`` after an event marks it controllable (other flags such as ``+O+`` are accepted and ignored); a state is a
+``+C+`` after an event marks it controllable (other flags such as ``+O+`` are accepted; ``+o+``, libFAUDES'
+unobservable, is read by :func:`read_unobservable`, not by :func:`read_gen`); a state is a
 name, a name with an explicit index (``s1#3``), a bare index (an unnamed state), or an index range
 ``<Consecutive> 1 20 </Consecutive>``.  XML format: ``<Alphabet><Event name=..><Controllable/></Event>``,
 ``<StateSet><State id=.. name=..><Initial/><Marked/></State>``, ``<TransitionRelation><Transition x1 event x2/>``.
+
+Observability (libFAUDES' ``AttributeCFlags``): an event is observable unless its flags clear it — in the token
+format the letters of its ``+…+`` flags are applied in order, ``O`` sets and ``o`` clears (libFAUDES writes an
+unobservable event as ``+o+``, a controllable unobservable one as ``+Co+``); in the XML format
+``<Observable value="false"/>`` clears it, ``<Observable/>`` sets it.
 """
 from __future__ import annotations
 
@@ -376,3 +382,69 @@ def read_problem(plants: Sequence[str], specs: Sequence[str]) -> Problem:
         return Problem(plant_automata, spec_automata)
     except InputError as exc:
         raise exc.located(", ".join(list(plants) + list(specs))) from None
+
+
+class _AlphabetDone(Exception):
+    """Raised by the XML handlers at ``</Alphabet>``: the rest of the file is not needed."""
+
+
+def gen_unobservable(text: str, file: str = "<string>") -> frozenset[str]:
+    """The events that generator text declares unobservable (libFAUDES ``+o+`` flags, ``<Observable
+    value="false"/>``; see the module docstring); only the ``<Alphabet>`` section is read."""
+    observable: dict[str, bool] = {}
+    stripped = text.lstrip()
+    if stripped.startswith("<?xml") or re.search(r"<StateSet\b|<TransitionRelation\b", text):
+        parser = expat.ParserCreate("UTF-8")
+        stack: list[str] = []
+        current: list[str] = []
+
+        def start(tag: str, attrs: dict) -> None:
+            parent = stack[-1] if stack else None
+            stack.append(tag)
+            if tag == "Event" and parent == "Alphabet" and "name" in attrs:
+                current[:] = [attrs["name"]]
+                observable.setdefault(attrs["name"], True)
+            elif tag == "Observable" and parent == "Event" and current:
+                observable[current[0]] = attrs.get("value", "true").strip().lower() != "false"
+
+        def end(tag: str) -> None:
+            stack.pop()
+            if tag == "Alphabet":
+                raise _AlphabetDone
+        parser.StartElementHandler = start
+        parser.EndElementHandler = end
+        try:
+            parser.Parse(stripped.encode("utf-8"), True)
+        except _AlphabetDone:
+            pass
+        except expat.ExpatError as exc:
+            raise InputError(f"malformed XML: {expat.errors.messages[exc.code]}", file, exc.lineno) from None
+    else:
+        inside = False
+        last: str | None = None
+        for tok in _tokens(text, file):
+            if tok.kind == "begin" and tok.value == "Alphabet":
+                inside = True
+            elif tok.kind == "end" and tok.value == "Alphabet":
+                break
+            elif inside and tok.kind == "option" and last is not None:
+                for ch in tok.value.strip("+"):
+                    if ch in "Oo":
+                        observable[last] = ch == "O"
+            elif inside and tok.kind in ("string", "word"):
+                last = tok.value
+                observable.setdefault(last, True)
+    return frozenset(n for n, o in observable.items() if not o)
+
+
+def read_unobservable(path: str | os.PathLike) -> frozenset[str]:
+    """The events a ``.gen`` file declares unobservable (:func:`gen_unobservable`); errors name the file."""
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror}", str(path)) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")
+    return gen_unobservable(text, str(path))
