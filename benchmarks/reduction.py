@@ -66,10 +66,10 @@ def families() -> dict[str, dict[str, Any]]:
 
 # -- the tools (child side) -------------------------------------------------------------------------------------------
 def tct_supreduce(problem, workdir: str) -> dict[str, Any]:
-    """TCT: SUP = supcon(PLANT, SPEC) (benchmarks/tct_bridge.py), then DAT = condat(PLANT, SUP) and
+    """TCT: SUP = supcon(PLANT, SPEC) (symsup/io/tct_bridge.py), then DAT = condat(PLANT, SUP) and
     SIM = supreduce(PLANT, SUP, DAT), the last two timed."""
     import pitct
-    from tct_bridge import supcon
+    from symsup.io.tct_bridge import supcon
     res = supcon(problem, workdir)
     t = time.perf_counter()
     pitct.condat("DAT", "PLANT", "SUP")

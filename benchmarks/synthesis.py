@@ -174,7 +174,7 @@ def _solve(tool: str, problem, setting: dict[str, Any] | None) -> dict[str, Any]
         return {"controlled_states": int(r.Size()), "plant_states": int(g.Size()), "seconds": t2 - t,
                 "core_seconds": t2 - t1}
     if tool == "tct":
-        from tct_bridge import supcon
+        from symsup.io.tct_bridge import supcon
         with tempfile.TemporaryDirectory(prefix="symsup-tct-") as d:
             t = time.perf_counter()
             res = supcon(problem, d + "/tct")

@@ -36,7 +36,7 @@ import numpy as np
 from jaxsim.des.components import Components, StateMap, des_components
 from jaxsim.des.tables import DENSE_MAX_BYTES, DESTables, dense_bytes, dense_from_nodes, node_table, read_sizes
 from symsup.explicit.psi import psi_nodes_from_rows
-from symsup.observation import ObservedSupervisor
+from symsup.observation import ObservedSupervisor, supervise
 from symsup.observation.checks import observable_mask
 
 OBSERVER = "OBSERVER"
@@ -171,19 +171,6 @@ def naive_supervisor(problem, unobservable: Iterable[str], full: ObservedSupervi
 
 
 def full_observation_supervisor(problem) -> ObservedSupervisor:
-    """K* = supC(E, G) with every event observed, as an :class:`ObservedSupervisor` (its recognizer the
-    states of G' = G ‖ Ē in K*, its observer classes singletons): the first step of
-    ``supervise(problem, (), "relative")``, without the observability fixpoint that cannot cut anything when
-    nothing is hidden."""
-    import time
-
-    from symsup.explicit.budget import Budget
-    from symsup.observation.graph import completed_product
-    from symsup.observation.synthesis import _supc, restrict
-
-    t0 = time.perf_counter()
-    g = completed_product(problem)
-    every = np.ones(g.num_edges, dtype=bool)
-    k = restrict(g, _supc(g, every, ~g.inside, g.marked, Budget()), every)
-    return ObservedSupervisor(problem, g, k, "full", {"iterations": 0, "product_states": g.num_states,
-                                                      "seconds": round(time.perf_counter() - t0, 6)})
+    """K* = supC(E, G) with every event observed, as an :class:`ObservedSupervisor` (its observer classes
+    singletons): ``supervise(problem, ())``, which needs no observability fixpoint when nothing is hidden."""
+    return supervise(problem, ())

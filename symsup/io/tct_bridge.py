@@ -7,12 +7,16 @@ uncontrollable.  So: events get codes in order of ``problem.events`` (controllab
 on no transition (which it blocks in a synchronous product) gets one extra, unreachable state carrying a
 self-loop of every event of its alphabet, so the event is in TCT's alphabet of it and is still never enabled.
 
-``supcon(problem, workdir)``: PLANT = sync(plants), SPEC = sync(specs) with a self-loop of every plant event
-that no specification has (the lift to the plant alphabet), SUP = supcon(PLANT, SPEC); returns the state counts.
+``load(problem, workdir)``: PLANT = sync(plants), SPEC = sync(specs) with a self-loop of every plant event that no
+specification has (the lift to the plant alphabet). ``supcon``: SUP = supcon(PLANT, SPEC), its state counts;
+``supconrobs``: SUP = supconrobs(PLANT, SPEC, Σuo) under partial observation, as an automaton.
 """
 from __future__ import annotations
 
+import contextlib
+import multiprocessing
 import time
+from collections.abc import Sequence
 from typing import Any
 
 from symsup.model.automaton import Automaton
@@ -46,11 +50,11 @@ def _sync(pitct, name: str, parts: list[str]) -> None:
     pitct.sync(name, *parts) if len(parts) > 1 else pitct.sync(name, parts[0], parts[0])
 
 
-def supcon(problem: Problem, workdir: str) -> dict[str, Any]:
-    """supC through TCT in ``workdir`` (created; must not be shared with another run)."""
-    import pitct
+def load(problem: Problem, workdir: str):
+    """PLANT = sync(plants) and SPEC = sync(specs) lifted to the plant alphabet, in a fresh TCT ``workdir``;
+    returns ``pitct`` and the event codes."""
+    import pitct  # noqa: PLC0415 — optional (test/benchmark) dependency
     pitct.init(workdir, overwrite=True)
-    t0 = time.perf_counter()
     codes = event_codes(problem)
     plants = []
     for i, a in enumerate(problem.plants):
@@ -60,7 +64,6 @@ def supcon(problem: Problem, workdir: str) -> dict[str, Any]:
     for i, a in enumerate(problem.specs):
         _create(pitct, f"E{i}", a, codes)
         specs.append(f"E{i}")
-    t1 = time.perf_counter()
     _sync(pitct, "PLANT", plants)
     if specs:
         _sync(pitct, "SPEC0", specs)
@@ -73,7 +76,57 @@ def supcon(problem: Problem, workdir: str) -> dict[str, Any]:
         pitct.selfloop("SPEC", "SPEC0", missing)
     else:
         _sync(pitct, "SPEC", ["SPEC0"])
+    return pitct, codes
+
+
+def supcon(problem: Problem, workdir: str) -> dict[str, Any]:
+    """supC through TCT in ``workdir`` (created; must not be shared with another run)."""
+    t0 = time.perf_counter()
+    pitct, _ = load(problem, workdir)
+    t1 = time.perf_counter()
     pitct.supcon("SUP", "PLANT", "SPEC")
     t2 = time.perf_counter()
     return {"plant_states": pitct.statenum("PLANT"), "controlled_states": pitct.statenum("SUP"),
             "controlled_transitions": pitct.transnum("SUP"), "convert_seconds": t1 - t0, "core_seconds": t2 - t1}
+
+
+def supconrobs(problem: Problem, unobservable: Sequence[str], workdir: str,
+               timeout: float | None = None) -> Automaton:
+    """TCT's supremal controllable relatively observable sublanguage ``supconrobs(PLANT, SPEC, Σuo)``, as an
+    :class:`Automaton` over ``problem.events`` (initial state 0; an empty result has one unmarked state).
+    With ``timeout`` it runs in a child process that is killed after that many seconds (TCT's fixpoint can
+    take very long; it cannot be interrupted otherwise): then :class:`TimeoutError`."""
+    if timeout is None:
+        return _supconrobs(problem, unobservable, workdir)
+    ctx = multiprocessing.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_send, args=(child, problem, list(unobservable), workdir), daemon=True)
+    proc.start()
+    child.close()
+    ready = parent.poll(timeout)
+    if not ready:
+        proc.kill()
+        proc.join()
+        raise TimeoutError(f"TCT supconrobs did not finish within {timeout:g} s")
+    result = parent.recv()
+    proc.join()
+    return result
+
+
+def _send(conn, problem: Problem, unobservable: list[str], workdir: str) -> None:
+    conn.send(_supconrobs(problem, unobservable, workdir))
+    conn.close()
+
+
+def _supconrobs(problem: Problem, unobservable: Sequence[str], workdir: str) -> Automaton:
+    pitct, codes = load(problem, workdir)
+    with contextlib.chdir(workdir):  # supconrobs writes a scratch file into the working directory
+        pitct.supconrobs("SUP", "PLANT", "SPEC", [codes[n] for n in unobservable])
+    events = problem.events
+    name_of = {codes[e.name]: i for i, e in enumerate(events)}
+    n = pitct.statenum("SUP")
+    if n == 0:
+        return Automaton("SUP", events, ("empty",), 0, frozenset(), (), True)
+    triples = tuple((int(t[0]), name_of[int(t[1])], int(t[2])) for t in pitct.trans("SUP", convert=False))
+    marked = frozenset(int(q) for q in pitct.marker("SUP", convert=False))
+    return Automaton("SUP", events, tuple(f"q{i}" for i in range(n)), 0, marked, triples)

@@ -84,63 +84,85 @@ def observable_mask(problem: Problem, unobservable: Iterable[str]) -> np.ndarray
 
 def twin_search(h: LabeledGraph, right: np.ndarray, kind: str) -> Lookalikes | None:
     """The shortest violation of ``kind`` (``"normal"`` or ``"observable"``) over lookalikes s ∈ K̄ and
-    s' ∈ ``right``, breadth first over the twin's pairs."""
+    s' ∈ ``right``, breadth first over the twin's pairs (x, x'), coded x·n + x', one level at a time."""
     n = h.num_states
     if not (h.inside[h.initial] and right[h.initial]):
         return None
     table = h.successor_table()
-    hidden, shown = np.flatnonzero(~h.observable), np.flatnonzero(h.observable)
-    parent: dict[int, tuple[int, int, int] | None] = {h.initial * n + h.initial: None}
-    a = b = np.array([h.initial], dtype=np.int64)
-    while len(a):
+    hidden, shown = np.flatnonzero(~h.observable).tolist(), np.flatnonzero(h.observable).tolist()
+    seen = _Visited(n * n)
+    start = np.array([h.initial * n + h.initial], dtype=np.int64)
+    seen.add(start)
+    levels = [(start, start, np.zeros(1, dtype=np.int8), np.zeros(1, dtype=np.int64))]  # code, parent, who, σ
+    while len(levels[-1][0]):
+        code = levels[-1][0]
+        a, b = code // n, code % n
         ta, tb = table[a], table[b]  # successors of both copies, −1 where undefined
         a_stays = (ta >= 0) & h.inside[np.maximum(ta, 0)]
         b_leaves = (tb >= 0) & ~h.inside[np.maximum(tb, 0)]
         b_moves = (tb >= 0) & right[np.maximum(tb, 0)]
-        if kind == "normal":
-            bad = b_leaves & (~h.observable | a_stays)
-        else:
-            bad = a_stays & b_leaves
+        bad = b_leaves & (~h.observable | a_stays) if kind == "normal" else a_stays & b_leaves
         hit = np.argwhere(bad)
         if len(hit):
             i, e = (int(v) for v in hit[0])
-            return _lookalikes(h, parent, int(a[i] * n + b[i]), e, "event")
+            return _lookalikes(h, levels, int(code[i]), e, "event")
         if kind == "observable":
             lost = np.flatnonzero(h.marked[a] & h.plant_marked[b] & ~h.marked[b])
             if len(lost):
-                i = int(lost[0])
-                return _lookalikes(h, parent, int(a[i] * n + b[i]), None, "marking")
-        moves = []  # (new a, new b, parent pair, which copy moved: 0 s, 1 s', 2 both, event)
+                return _lookalikes(h, levels, int(code[lost[0]]), None, "marking")
+        moves = []  # (new pair, parent pair, which copy moved: 0 s, 1 s', 2 both, σ)
         for e in hidden:
             ok = a_stays[:, e]
-            moves.append((ta[ok, e], b[ok], a[ok] * n + b[ok], 0, e))
+            moves.append((ta[ok, e] * n + b[ok], code[ok], 0, e))
             ok = b_moves[:, e]
-            moves.append((a[ok], tb[ok, e], a[ok] * n + b[ok], 1, e))
+            moves.append((a[ok] * n + tb[ok, e], code[ok], 1, e))
         for e in shown:
             ok = a_stays[:, e] & b_moves[:, e]
-            moves.append((ta[ok, e], tb[ok, e], a[ok] * n + b[ok], 2, e))
-        new_a: list[int] = []
-        new_b: list[int] = []
-        for x, y, from_pair, who, e in moves:
-            for xi, yi, pi in zip(x.tolist(), y.tolist(), from_pair.tolist()):
-                code = xi * n + yi
-                if code not in parent:
-                    parent[code] = (pi, who, int(e))
-                    new_a.append(xi)
-                    new_b.append(yi)
-        a, b = np.array(new_a, dtype=np.int64), np.array(new_b, dtype=np.int64)
+            moves.append((ta[ok, e] * n + tb[ok, e], code[ok], 2, e))
+        new = np.concatenate([m[0] for m in moves]) if moves else np.zeros(0, dtype=np.int64)
+        parent = np.concatenate([m[1] for m in moves]) if moves else np.zeros(0, dtype=np.int64)
+        who = np.concatenate([np.full(len(m[0]), m[2], dtype=np.int8) for m in moves]) if moves \
+            else np.zeros(0, dtype=np.int8)
+        event = np.concatenate([np.full(len(m[0]), m[3], dtype=np.int64) for m in moves]) if moves \
+            else np.zeros(0, dtype=np.int64)
+        new, first = np.unique(new, return_index=True)  # sorted: the level is searched by code later
+        fresh = ~seen.contains(new)
+        new, first = new[fresh], first[fresh]
+        seen.add(new)
+        levels.append((new, parent[first], who[first], event[first]))
     return None
 
 
-def _lookalikes(h: LabeledGraph, parent: dict, code: int, event: int | None, reason: str) -> Lookalikes:
+class _Visited:
+    """A set of pair codes in [0, size): a bitmap while it fits in 256 MiB, else a Python set."""
+
+    def __init__(self, size: int) -> None:
+        self.bits = np.zeros((size + 7) // 8, dtype=np.uint8) if size <= 8 * 2 ** 28 else None
+        self.codes: set[int] = set()
+
+    def contains(self, codes: np.ndarray) -> np.ndarray:
+        if self.bits is not None:
+            return ((self.bits[codes >> 3] >> (codes & 7).astype(np.uint8)) & 1).astype(bool)
+        return np.fromiter((c in self.codes for c in codes.tolist()), dtype=bool, count=len(codes))
+
+    def add(self, codes: np.ndarray) -> None:
+        if self.bits is not None:
+            np.bitwise_or.at(self.bits, codes >> 3, (1 << (codes & 7)).astype(np.uint8))
+        else:
+            self.codes.update(codes.tolist())
+
+
+def _lookalikes(h: LabeledGraph, levels: list, code: int, event: int | None, reason: str) -> Lookalikes:
+    """Walk the parents back from ``code`` (in the last level) to the start pair."""
     names = h.event_names
     s: list[int] = []
     t: list[int] = []
-    while (step := parent[code]) is not None:
-        code, who, e = step
-        if who != 1:
+    for new, parent, who, ev in reversed(levels[1:]):
+        i = int(np.searchsorted(new, code))
+        code, w, e = int(parent[i]), int(who[i]), int(ev[i])
+        if w != 1:
             s.append(e)
-        if who != 0:
+        if w != 0:
             t.append(e)
     return Lookalikes(tuple(names[e] for e in reversed(s)), tuple(names[e] for e in reversed(t)),
                       None if event is None else names[event], reason)

@@ -78,7 +78,7 @@ def completed_product(problem: Problem, ambient: Sequence[Automaton] = (),
     observable here (set ``observable`` afterwards).
 
     Only strings of K̄ or C̄ are ever continued: every state outside both is merged into one dead state, the
-    last, ``OUT`` (its ``base`` is −1), so the product is no larger than K̄ ∪ C̄ and its one-step exits."""
+    last, ``OUT``, so the product is no larger than K̄ ∪ C̄ and its one-step exits."""
     extra = tuple(ambient)
     parts = problem.plants + tuple(complete(s, bool(extra)) for s in problem.specs) + \
         tuple(complete(s, False) for s in extra)
@@ -120,5 +120,5 @@ def completed_product(problem: Problem, ambient: Sequence[Automaton] = (),
     initial = int(space.initial_index[0])
     return LabeledGraph(len(rows_kept) + 1, int(new[initial]), triples[:, 0], triples[:, 1], triples[:, 2],
                         flag(in_k), flag(in_k_marked), flag(plant_marked), flag(ambient),
-                        np.append(rows_kept, -1), controllable, np.ones(len(controllable), dtype=bool),
+                        np.arange(len(rows_kept) + 1), controllable, np.ones(len(controllable), dtype=bool),
                         tuple(e.name for e in problem.events))

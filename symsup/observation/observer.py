@@ -81,16 +81,16 @@ def observer(h: LabeledGraph, budget: Budget | None = None,
             for e in shown:
                 z = np.asarray(f @ post[e]) > 0
                 packed = np.packbits(z, axis=1)
-                for i in np.flatnonzero(z.any(axis=1)):
-                    k = packed[i].tobytes()
-                    c = key.get(k)
-                    if c is None:
-                        c = key[k] = len(members)
-                        members.append(np.flatnonzero(z[i]))
+                for row in np.flatnonzero(z.any(axis=1)).tolist():
+                    bits = packed[row].tobytes()
+                    found = key.get(bits)
+                    if found is None:
+                        found = key[bits] = len(members)
+                        members.append(np.flatnonzero(z[row]))
                         held += len(members[-1])
                         if expand(members[-1]):
-                            nxt.append(c)
-                    table[i, e] = c
+                            nxt.append(found)
+                    table[row, e] = found
                 budget.check_size(held, 0, 8)
             for i, c in enumerate(part):
                 rows[c] = table[i]

@@ -9,12 +9,13 @@ Both work on G' = G ‖ Ē (:func:`~symsup.observation.graph.completed_product`)
   there has a lookalike in L(G) − K̄, so P⁻¹P(L(G) − K̄) contains every string of the class. Stop when no
   class is removed.
 * **Relatively observable** (Cai, Zhang & Wonham 2015, TCT's ``supconrobs``): the supremal controllable
-  nonblocking K ⊆ C = Lm(G) ∩ Lm(E) that is C-observable: for lookalikes s, s' (P(s) = P(s')) and σ ∈ Σ,
-  (i) sσ ∈ K̄, s' ∈ C̄, s'σ ∈ L(G) ⇒ s'σ ∈ K̄ and (ii) s ∈ K, s' ∈ C̄ ∩ Lm(G) ⇒ s' ∈ K. Start from
-  K = supC(E, G); then repeat: T = the recognizer of K completed to L(G) (:func:`candidate`), H'' = T × Obs(T);
-  in every class where (i) fails for σ, remove σ from every pair of K̄ in the class, where (ii) fails, unmark
-  the class; K ← supC of what is left; stop when nothing fails. Each removal is necessary: a violation depends
-  only on the end states of the lookalikes, and every string with the class's observation ends in the class.
+  nonblocking K ⊆ C that is C-observable, with the ambient C = supC(E, G) (TCT's choice, checked against it):
+  for lookalikes s, s' (P(s) = P(s')) and σ ∈ Σ, (i) sσ ∈ K̄, s' ∈ C̄, s'σ ∈ L(G) ⇒ s'σ ∈ K̄ and
+  (ii) s ∈ K, s' ∈ C̄ ∩ Lm(G) ⇒ s' ∈ K. Start from K = C; then repeat: T = the recognizer of K completed to
+  L(G) (:func:`candidate`), H'' = T × Obs(T); in every class where (i) fails for σ, remove σ from every pair of
+  K̄ in the class, where (ii) fails, unmark the class; K ← supC of what is left; stop when nothing fails. Each
+  removal is necessary: a violation depends only on the end states of the lookalikes, and every string with
+  the class's observation ends in the class.
 
 The result is a :class:`~symsup.observation.supervisor.ObservedSupervisor`: the recognizer of K (minimised,
 each state tied to its state of G') and the supervisor over the observations.
@@ -22,6 +23,7 @@ each state tied to its state of G') and the supervisor over the observations.
 from __future__ import annotations
 
 import time
+from functools import partial
 from collections.abc import Callable, Iterable
 
 import numpy as np
@@ -51,8 +53,12 @@ def supervise(problem: Problem, unobservable: Iterable[str], observation: str = 
     t0 = time.perf_counter()
     g = completed_product(problem, budget=budget)
     g.observable = observable_mask(problem, unobservable)
-    run = _normal if observation == "normal" else _relative
-    k, iterations = run(g, budget, progress or (lambda _: None))
+    if g.observable.all():  # every language is normal and observable under P = id: K = supC(E, G)
+        every = np.ones(g.num_edges, dtype=bool)
+        k, iterations = minimize(restrict(g, _supc(g, every, ~g.inside, g.marked, budget), every)), 0
+    else:
+        run = _normal if observation == "normal" else _relative
+        k, iterations = run(g, budget, progress or (lambda _: None))
     stats = {"iterations": iterations, "product_states": g.num_states, "seconds": round(time.perf_counter() - t0, 6)}
     return ObservedSupervisor(problem, g, k, observation, stats)
 
@@ -87,15 +93,17 @@ def _normal(g: LabeledGraph, budget: Budget, progress: Callable[[str], None]) ->
 
 def _relative(g: LabeledGraph, budget: Budget, progress: Callable[[str], None]) -> tuple[LabeledGraph, int]:
     every = np.ones(g.num_edges, dtype=bool)
-    k = restrict(g, _supc(g, every, ~g.inside, g.marked, budget), every)
+    keep = _supc(g, every, ~g.inside, g.marked, budget)
+    ambient = keep.copy()  # C = supC(E, G), a set of states of G'
+    k = restrict(g, keep, every)
     iterations = 0
     while True:
         iterations += 1
         budget.check_time("the relative-observability fixpoint")
         if k.num_states == 0:
             return k, iterations
-        t = candidate(g, k)
-        h, klass, obs = observer_product(t, budget, lambda members, inside=t.inside: bool(inside[members].any()))
+        t = candidate(g, k, ambient)
+        h, klass, obs = observer_product(t, budget, partial(_any_inside, t.inside))
         cut, unmark = violations(h, klass, obs.num_classes)
         progress(f"relative: iteration {iterations}, K has {k.num_states} states, {int(cut.sum())} transitions "
                  f"and {int(unmark.sum())} markings removed")
@@ -107,6 +115,10 @@ def _relative(g: LabeledGraph, budget: Budget, progress: Callable[[str], None]) 
         h.marked = h.marked & ~unmark
         keep = _supc(h, allowed, bad, h.marked, budget)
         k = minimize(restrict(h, keep, allowed))
+
+
+def _any_inside(inside: np.ndarray, members: np.ndarray) -> bool:
+    return bool(inside[members].any())
 
 
 def violations(h: LabeledGraph, klass: np.ndarray, num_classes: int) -> tuple[np.ndarray, np.ndarray]:
@@ -143,23 +155,25 @@ def restrict(h: LabeledGraph, keep: np.ndarray, allowed: np.ndarray) -> LabeledG
                         h.observable, h.event_names)
 
 
-def candidate(g: LabeledGraph, k: LabeledGraph) -> LabeledGraph:
+def candidate(g: LabeledGraph, k: LabeledGraph, ambient: np.ndarray) -> LabeledGraph:
     """T: the recognizer ``k`` of K̄ (its states tied to G' by ``base``) completed to L(G): every event G'
-    allows at a state of K̄ that K̄ does not lead to the copy of G' (the strings of L(G) − K̄, absorbing).
-    ``inside`` marks K̄, ``marked`` K, ``ambient`` C̄ (from G')."""
+    allows at a state of K̄ that K̄ does not lead to a copy of G' (the strings of L(G) − K̄). C̄ is the set of
+    strings whose path in G' stays in the states ``ambient``: the copy keeps only the edges among them, so a
+    string that leaves C̄ stops (nothing after it matters). ``inside`` marks K̄, ``marked`` K, ``ambient`` C̄."""
     n = k.num_states
     table = k.successor_table()
     gs = g.successor_table()
     rows, evs = np.nonzero((gs[k.base] >= 0) & (table < 0))  # G' allows σ at base(r), K̄ does not
-    src = np.concatenate([k.src, rows, n + g.src])
-    event = np.concatenate([k.event, evs, g.event])
-    dst = np.concatenate([k.dst, n + gs[k.base[rows], evs], n + g.dst])
+    within = ambient[g.src] & ambient[g.dst]
+    src = np.concatenate([k.src, rows, n + g.src[within]])
+    event = np.concatenate([k.event, evs, g.event[within]])
+    dst = np.concatenate([k.dst, n + gs[k.base[rows], evs], n + g.dst[within]])
     inside = np.concatenate([np.ones(n, dtype=bool), np.zeros(g.num_states, dtype=bool)])
     marked = np.concatenate([k.marked, np.zeros(g.num_states, dtype=bool)])
     base = np.concatenate([k.base, g.base])
     return LabeledGraph(n + g.num_states, k.initial, src, event, dst, inside, marked,
-                        g.plant_marked[base], g.ambient[base], base, g.controllable, g.observable,
-                        g.event_names)
+                        g.plant_marked[base], np.concatenate([np.ones(n, dtype=bool), ambient]), base, g.controllable,
+                        g.observable, g.event_names)
 
 
 def minimize(k: LabeledGraph) -> LabeledGraph:

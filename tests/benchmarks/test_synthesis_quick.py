@@ -47,7 +47,7 @@ def _problems():
 def test_tct_agrees_with_explicit(name, problem, tmp_path):
     import pitct  # noqa: F401  (a declared test dependency)
     from symsup.explicit import plant_states, synthesize
-    from tct_bridge import supcon
+    from symsup.io.tct_bridge import supcon
     res = supcon(problem, str(tmp_path / "tct"))
     assert res["controlled_states"] == synthesize(problem).controlled_states, name
     assert res["plant_states"] == plant_states(problem), name
@@ -55,7 +55,7 @@ def test_tct_agrees_with_explicit(name, problem, tmp_path):
 
 def test_tct_event_codes():
     from symsup.examples.textbook import small_factory
-    from tct_bridge import event_codes
+    from symsup.io.tct_bridge import event_codes
     p = small_factory(1)
     codes = event_codes(p)
     assert len(set(codes.values())) == len(codes)

@@ -23,7 +23,7 @@ RANDOM = dict(plants=2, specs=2, max_states=6, events=6, tolerance=0.5, cyclic=T
 def tct_size(problem: Problem, workdir: Path) -> int:
     """States of TCT's supreduce(PLANT, SUP, condat(PLANT, SUP)), SUP = TCT's own supcon."""
     import pitct
-    from tct_bridge import supcon
+    from symsup.io.tct_bridge import supcon
     supcon(problem, str(workdir))
     pitct.condat("DAT", "PLANT", "SUP")
     pitct.supreduce("SIM", "PLANT", "SUP", "DAT")
