@@ -83,3 +83,36 @@ def _full(plant):
         g.InsEvent(plant.EventName(e))
         g.SetTransition(x, g.EventIndex(plant.EventName(e)), x)
     return g
+
+
+def trim_plant(problem):
+    """``problem`` with its plant replaced by the trim of G = G1 ‖ … ‖ Gn (``faudes.Trim``), and the
+    specifications whose events the trim plant still has. libFAUDES' ``SupConNorm`` takes the plant's language
+    as the closure of Lm(G), which is L(G) only for a trim plant."""
+    from symsup.model.problem import Problem  # noqa: PLC0415
+    faudes = _faudes()
+    g = compose([to_faudes(p) for p in problem.plants])
+    faudes.Trim(g)
+    if g.Size() == 0:
+        return problem
+    plant = from_faudes(g, {e.name: e.controllable for e in problem.events})
+    return Problem([plant], [s for s in problem.specs if {e.name for e in s.events} <= set(plant.event_names)])
+
+
+def supconnorm(problem, unobservable):
+    """libFAUDES' ``SupConNorm(G, Σc, Σo, G ‖ E)`` of a problem (the specification taken with G, since
+    SupConNorm marks by its specification only); returns the ``faudes.Generator`` result."""
+    faudes = _faudes()
+    plant, spec = supcon_inputs([to_faudes(a) for a in problem.plants], [to_faudes(a) for a in problem.specs])
+    both = faudes.Generator()
+    faudes.Parallel(plant, spec, both)
+    hidden = set(unobservable)
+    ctrl, obs = faudes.EventSet(), faudes.EventSet()
+    for e in problem.events:
+        if e.controllable:
+            ctrl.Insert(e.name)
+        if e.name not in hidden:
+            obs.Insert(e.name)
+    result = faudes.Generator()
+    faudes.SupConNorm(plant, ctrl, obs, both, result)
+    return result

@@ -1,7 +1,8 @@
 """Seeded random partial-observation problems for the peer comparisons: small plants and specifications (TCT's
 ``supconrobs`` and libFAUDES' ``SupConNorm`` grow fast), each event unobservable with probability 0.5 and at
 least one unobservable. For libFAUDES the plant is the trim of G = G1 ‖ G2: its ``SupConNorm`` takes the plant's
-language as the closure of Lm(G), which equals L(G) only for a trim G."""
+language as the closure of Lm(G), which equals L(G) only for a trim G
+(:func:`symsup.io.faudes_bridge.trim_plant`)."""
 from __future__ import annotations
 
 import numpy as np
@@ -21,17 +22,3 @@ def case(seed: int) -> tuple[Problem, list[str]]:
     names = [e.name for e in problem.events]
     hidden = [n for n in names if rng.random() < 0.5] or [names[int(rng.integers(len(names)))]]
     return problem, hidden
-
-
-def trim_plant(problem: Problem) -> Problem:
-    """The problem with its plant replaced by the trim of G (through libFAUDES)."""
-    import faudes  # noqa: PLC0415 — a test dependency
-
-    from symsup.io.faudes_bridge import compose, from_faudes, to_faudes
-    g = compose([to_faudes(p) for p in problem.plants])
-    faudes.Trim(g)
-    kinds = {e.name: e.controllable for e in problem.events}
-    if g.Size() == 0:
-        return problem
-    plant = from_faudes(g, kinds)
-    return Problem([plant], [s for s in problem.specs if {e.name for e in s.events} <= set(plant.event_names)])

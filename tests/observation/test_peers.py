@@ -11,11 +11,11 @@ import pytest
 
 from symsup.explicit import synthesize
 from symsup.explicit.language import distinguishing_string
-from symsup.io.faudes_bridge import from_faudes, supcon_inputs, to_faudes
+from symsup.io.faudes_bridge import from_faudes, supcon_inputs, supconnorm, to_faudes, trim_plant
 from symsup.io.tct_bridge import supconrobs
 from symsup.observation import is_normal, supervise
 
-from observation.cases import case, trim_plant
+from observation.cases import case
 
 BLOCK = 100
 BLOCKS = 10  # 1,000 cases per peer (TCT: fewer, those past TCT_SECONDS are not compared)
@@ -65,10 +65,7 @@ def test_normal_against_supconnorm(block):
     nonempty = mattered = 0
     for seed in range(block * BLOCK, (block + 1) * BLOCK):
         problem, hidden = _trimmed(seed)
-        plant, spec = _faudes_inputs(problem)
-        result = faudes.Generator()
-        faudes.SupConNorm(plant, _events(e.name for e in problem.events if e.controllable),
-                          _events(e.name for e in problem.events if e.name not in hidden), spec, result)
+        result = supconnorm(problem, hidden)
         kinds = {e.name: e.controllable for e in problem.events}
         ours = supervise(problem, hidden, "normal")
         nonempty += _compare(ours, None if result.Size() == 0 else from_faudes(result, kinds))
