@@ -330,16 +330,19 @@ def _parse_xml(text: str, file: str, controllability: Mapping[str, bool] | None,
 
 def read_gen(path: str | os.PathLike, controllability: Mapping[str, bool] | None = None) -> Automaton:
     """Read a ``.gen`` file (token or XML format); errors name the file and line."""
-    p = Path(path)
+    return parse_gen(_read_text(path), str(path), controllability)
+
+
+def _read_text(path: str | os.PathLike) -> str:
+    """The file's text (UTF-8, else Latin-1); a file that cannot be read is an :class:`InputError`."""
     try:
-        raw = p.read_bytes()
+        raw = Path(path).read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", str(path)) from None
     try:
-        text = raw.decode("utf-8")
+        return raw.decode("utf-8")
     except UnicodeDecodeError:
-        text = raw.decode("latin-1")
-    return parse_gen(text, str(path), controllability)
+        return raw.decode("latin-1")
 
 
 _VALID_SYMBOL = re.compile(r'^[^\s"<>%#+]+$')
@@ -439,12 +442,4 @@ def gen_unobservable(text: str, file: str = "<string>") -> frozenset[str]:
 
 def read_unobservable(path: str | os.PathLike) -> frozenset[str]:
     """The events a ``.gen`` file declares unobservable (:func:`gen_unobservable`); errors name the file."""
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", str(path)) from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        text = raw.decode("latin-1")
-    return gen_unobservable(text, str(path))
+    return gen_unobservable(_read_text(path), str(path))
