@@ -407,6 +407,44 @@ def planners(data: dict) -> str:
             f"differences {fd['nit']} iterations / {fd['nfev']} evaluations / {fd['time_s']:.2f} s.")
 
 
+def observation(data: dict) -> str:
+    """Partial-observation synthesis against libFAUDES and TCT (``observation.json``, ``benchmarks/observation.py``)."""
+    cap = data["cap"]
+    lines = [f"From `benchmarks/results/observation.json` (`{data['command']}`; {machine_line(data['machine'])}). "
+             f"Cap {cap:g} s per tool and size; `—`: over the cap:", "",
+             "| family | observation | size | hidden events | ours s | peer | peer s | peer / ours | "
+             "supervisor states (ours, peer) | same languages |", "|---|---|---:|---:|---:|---|---:|---:|---:|---|"]
+
+    def sec(x):
+        return "—" if x is None else f"{x:.3f}"
+    for r in data["rows"]:
+        if r["ours_seconds"] is None and r["peer_seconds"] is None:
+            continue
+        ratio = f"{r['peer_seconds'] / r['ours_seconds']:.2f}×" if r["ours_seconds"] and r["peer_seconds"] else "—"
+        states = f"{r['ours_states'] if r['ours_states'] is not None else '—'}, " \
+                 f"{r['peer_states'] if r['peer_states'] is not None else '—'}"
+        same = {True: "yes", False: "**no**", None: "—"}[r["equal"]]
+        lines.append(f"| {r['family']} | {r['observation']} | {r['size']} | {r['hidden']} | {sec(r['ours_seconds'])} "
+                     f"| {r['peer']} | {sec(r['peer_seconds'])} | {ratio} | {states} | {same} |")
+    return "\n".join(lines)
+
+
+def sensors(data: dict) -> str:
+    """The fingers' sensor selection and its physical check (``sensors.json``, ``benchmarks/sensors.py``)."""
+    g, ph = data["greedy"], data["physics"]
+    lines = [f"From `benchmarks/results/sensors.json` (`{data['command']}`; {machine_line(data['machine'])}). "
+             f"{data['agents']} fingers, {len(data['candidates'])} sensor candidates; a minimal sensor set "
+             f"(greedy, {len(g['tests'])} observability tests): {', '.join(f'`{x}`' for x in g['sensors'])}; "
+             f"hidden from the supervisor: {len(g['dropped'])}. Rollouts: {ph['envs']} envs × {ph['steps']} "
+             "steps, the same seeds per arm:", "",
+             "| arm | supervisor states | observer states | task reached | violations | envs violating | "
+             "envs with a physical failure |", "|---|---:|---:|---:|---:|---:|---:|"]
+    for name, a in ph["arms"].items():
+        lines.append(f"| {name} | {a.get('controlled_states', '—')} | {a.get('observer_classes', '—')} | "
+                     f"{a['reached']:.1%} | {a['violations']:,} | {a['envs_violating']} | {a['envs_failed']} |")
+    return "\n".join(lines)
+
+
 def blocks() -> dict[str, str]:
     out = {}
     if (RESULTS / "orders.json").exists():
@@ -459,6 +497,9 @@ def blocks() -> dict[str, str]:
     for name, render in (("lut", lut), ("planners", planners)):
         if (RESULTS / f"{name}.json").exists() and "machine" in json.loads((RESULTS / f"{name}.json").read_text()):
             out[name] = render(json.loads((RESULTS / f"{name}.json").read_text()))
+    for name, render_block in (("observation", observation), ("sensors", sensors)):
+        if (RESULTS / f"{name}.json").exists():
+            out[name] = render_block(json.loads((RESULTS / f"{name}.json").read_text()))
     if (RESULTS / "shielded_rl.json").exists():
         out["shielded-rl"] = shielded_rl(json.loads((RESULTS / "shielded_rl.json").read_text()))
     return out

@@ -9,6 +9,7 @@ from __future__ import annotations
 import faudes
 import pytest
 
+from symsup.examples.random_models import random_problem
 from symsup.explicit import synthesize
 from symsup.explicit.language import distinguishing_string
 from symsup.io.faudes_bridge import from_faudes, supcon_inputs, supconnorm, to_faudes, trim_plant
@@ -108,3 +109,19 @@ def test_relative_against_supconrobs(block, tmp_path):
     assert unfinished <= 0.05 * BLOCK, f"TCT did not finish {unfinished} of {BLOCK} cases"
     assert nonempty >= 0.3 * BLOCK, f"only {nonempty} of {BLOCK} supervisors are non-empty"
     assert mattered >= 0.05 * BLOCK, f"observation changed only {mattered} supervisors of the block"
+
+
+# Problems whose fixpoint needs the lookalikes s' ∈ C̄ − K̄ (strings the first rounds removed), found by
+# searching random problems for a difference from the variants that take s' ∈ K̄ only: in condition (i) alone
+# (seed 79), in condition (ii) alone (seed 25), in both (seed 3, plain observability: 12 states).
+OUTSIDE_K = [(3, 2, 2, 4, 5, ["e0", "e1", "e2"], 6), (79, 2, 2, 5, 6, ["e1", "e5", "e2", "e4"], 0),
+             (25, 2, 2, 5, 6, ["e0", "e1", "e4", "e5", "e2", "e3"], 0)]
+
+
+@pytest.mark.parametrize("seed, plants, specs, max_states, events, hidden, states", OUTSIDE_K)
+def test_relative_lookalikes_outside_k(seed, plants, specs, max_states, events, hidden, states, tmp_path):
+    problem = random_problem(seed, plants=plants, specs=specs, max_states=max_states, events=events)
+    ours = supervise(problem, hidden, "relative")
+    assert ours.recognizer.num_states == states
+    theirs = supconrobs(problem, hidden, str(tmp_path), timeout=60)
+    _compare(ours, None if not theirs.transitions and not theirs.marked else theirs)
