@@ -4,10 +4,10 @@ With K* = supC(E, G) under full observation, a supervisor that sees only Σo ach
 controllable (it is) and observable w.r.t. (G, P_Σo) (Lin & Wonham). Observability only gets easier as Σo
 grows, so the sets D ⊆ ``candidates`` that may go unobserved form a down-closed family; its maximal members
 are the minimal sensor sets (``candidates − D``). They are found by a depth-first search that extends D one
-candidate at a time and prunes at the first infeasible D (each test a twin-plant search,
-:func:`~symsup.observation.checks.observability_counterexample`). For a sensor set one short of feasible, the
-partial-observation supervisor (relatively observable) says what is lost: its size against K*'s, or
-blocking (empty).
+candidate at a time and prunes at the first infeasible D, after a greedy pass that drops the costliest
+candidates first (one minimal set in |candidates| tests, reported even when ``max_tests`` stops the search
+before it is exhaustive). Each test is a twin-plant search
+(:func:`~symsup.observation.checks.twin_search`) on one G' of K* built once; only Σo changes between tests.
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from symsup.errors import InputError
 from symsup.model.problem import Problem
-from symsup.observation.checks import observability_counterexample
+from symsup.observation.checks import observable_mask, observed_product, twin_search
 
 
 @dataclass(frozen=True)
@@ -65,6 +65,7 @@ def select_sensors(problem: Problem, candidates: Iterable[str] | None = None,
     cost = {n: float((costs or {}).get(n, 1.0)) for n in names}
     star = synthesize(problem)
     closed = Problem(problem.plants, [star.to_automaton()]) if not star.empty else None
+    g = observed_product(closed, ()) if closed is not None else None  # G' once; each test sets Σo only
     tests = 0
     feasible: dict[frozenset[str], bool] = {}
 
@@ -72,10 +73,18 @@ def select_sensors(problem: Problem, candidates: Iterable[str] | None = None,
         nonlocal tests
         if dropped not in feasible:
             tests += 1
-            feasible[dropped] = closed is None or observability_counterexample(closed, dropped) is None
+            if g is None:
+                feasible[dropped] = True
+            else:
+                g.observable = observable_mask(problem, dropped)
+                feasible[dropped] = twin_search(g, g.inside, "observable") is None
         return feasible[dropped]
 
-    maximal: list[frozenset[str]] = []
+    greedy: frozenset[str] = frozenset()  # the costliest sensors dropped first: one maximal D in |candidates| tests
+    for n in sorted(names, key=lambda n: -cost[n]):
+        if ok(greedy | {n}):
+            greedy |= {n}
+    maximal: list[frozenset[str]] = [greedy]
     stack: list[tuple[frozenset[str], int]] = [(frozenset(), 0)]
     while stack and tests < max_tests:
         dropped, start = stack.pop()

@@ -139,3 +139,27 @@ def test_supervisors_have_their_properties(seed):
             assert is_normal(closed, hidden)
         again = synthesize(Problem(problem.plants, list(problem.specs) + [sup.closed_loop()]))
         assert distinguishing_string(again.to_automaton(), sup.closed_loop()) is None
+
+
+def test_sensor_sets_against_every_subset():
+    """The minimal sensor sets are the complements of the maximal droppable sets, each droppable set tested
+    on its own (``is_observable`` of K* with it hidden); the cheapest comes first. Some cases have
+    several minimal sets (so the search beyond the greedy pass is tested)."""
+    several = 0
+    for seed in range(40):
+        problem, _ = case(seed)
+        names = [e.name for e in problem.events][:6]
+        costs = {n: 1.0 + (i * 7 % 5) for i, n in enumerate(names)}
+        full = synthesize(problem)
+        closed = Problem(problem.plants, [full.to_automaton()]) if not full.empty else None
+        droppable = [frozenset(d) for k in range(len(names) + 1) for d in itertools.combinations(names, k)
+                     if closed is None or is_observable(closed, d)]
+        maximal = {d for d in droppable if not any(d < other for other in droppable)}
+        report = select_sensors(problem, names, costs)
+        assert report.exhaustive
+        assert {frozenset(c.unobserved) for c in report.choices} == maximal, seed
+        assert report.cheapest.cost == min(sum(costs[n] for n in names if n not in d) for d in maximal)
+        short = select_sensors(problem, names, costs, max_tests=len(names))  # the greedy pass only
+        assert frozenset(short.choices[0].unobserved) in maximal
+        several += len(maximal) > 1
+    assert several >= 1
