@@ -102,12 +102,11 @@ def observer(h: LabeledGraph, budget: Budget | None = None,
 def observer_product(h: LabeledGraph, budget: Budget | None = None,
                      expand: Callable[[np.ndarray], bool] = lambda members: True
                      ) -> tuple[LabeledGraph, np.ndarray, Observer]:
-    """H'' = H × Obs(H) and ``klass[p]``, the class of each pair p. Pair p stands for the H-state
-    ``pair_state[p]``; its flags and ``base`` are those of that state."""
+    """H'' = H × Obs(H) and ``klass[p]``, the class of each pair p. The pairs are the classes' members in class
+    order (pair p stands for the H-state ``np.concatenate(obs.members)[p]``, with its flags and ``base``)."""
     obs = observer(h, budget, expand)
     n = h.num_states
     sizes = np.array([len(m) for m in obs.members], dtype=np.int64)
-    offset = np.concatenate([[0], np.cumsum(sizes)])
     klass = np.repeat(np.arange(obs.num_classes), sizes)
     state = np.concatenate(obs.members) if obs.members else np.zeros(0, dtype=np.int64)
     order = np.argsort(h.src, kind="stable")
@@ -125,7 +124,7 @@ def observer_product(h: LabeledGraph, budget: Budget | None = None,
     # the target pair: (target, c_next); target ∈ Y_{c_next} by construction of the observer
     code = klass * n + state  # sorted: classes in order, members sorted within each
     pos = np.searchsorted(code, c_next * n + target)
-    product = LabeledGraph(len(state), int(offset[0] + np.searchsorted(obs.members[0], h.initial)), pair_src,
+    product = LabeledGraph(len(state), int(np.searchsorted(obs.members[0], h.initial)), pair_src,
                            ev, pos, h.inside[state], h.marked[state], h.plant_marked[state], h.ambient[state],
                            h.base[state], h.controllable, h.observable, h.event_names)
     return product, klass, obs

@@ -37,6 +37,7 @@ from symsup.observation.checks import observable_mask
 from symsup.observation.graph import LabeledGraph, completed_product
 from symsup.observation.observer import observer_product
 from symsup.observation.supervisor import ObservedSupervisor
+from symsup.reduction.supreduce import refine
 
 OBSERVATIONS = ("normal", "relative")
 
@@ -54,8 +55,7 @@ def supervise(problem: Problem, unobservable: Iterable[str], observation: str = 
     g = completed_product(problem, budget=budget)
     g.observable = observable_mask(problem, unobservable)
     if g.observable.all():  # every language is normal and observable under P = id: K = supC(E, G)
-        every = np.ones(g.num_edges, dtype=bool)
-        k, iterations = minimize(restrict(g, _supc(g, every, ~g.inside, g.marked, budget), every)), 0
+        k, iterations = minimize(_supc_of_spec(g, budget)[1]), 0
     else:
         run = _normal if observation == "normal" else _relative
         k, iterations = run(g, budget, progress or (lambda _: None))
@@ -69,6 +69,13 @@ def _supc(h: LabeledGraph, allowed: np.ndarray, bad: np.ndarray, marked: np.ndar
     graph = ProductGraph(h.num_states, h.initial, h.src[allowed], h.event[allowed], h.dst[allowed], marked, bad,
                          h.controllable)
     return supremal(graph, budget=budget)
+
+
+def _supc_of_spec(g: LabeledGraph, budget: Budget) -> tuple[np.ndarray, LabeledGraph]:
+    """supC(E, G) on G': its states (a mask) and its recognizer."""
+    every = np.ones(g.num_edges, dtype=bool)
+    keep = _supc(g, every, ~g.inside, g.marked, budget)
+    return keep, restrict(g, keep, every)
 
 
 def _normal(g: LabeledGraph, budget: Budget, progress: Callable[[str], None]) -> tuple[LabeledGraph, int]:
@@ -92,10 +99,7 @@ def _normal(g: LabeledGraph, budget: Budget, progress: Callable[[str], None]) ->
 
 
 def _relative(g: LabeledGraph, budget: Budget, progress: Callable[[str], None]) -> tuple[LabeledGraph, int]:
-    every = np.ones(g.num_edges, dtype=bool)
-    keep = _supc(g, every, ~g.inside, g.marked, budget)
-    ambient = keep.copy()  # C = supC(E, G), a set of states of G'
-    k = restrict(g, keep, every)
+    ambient, k = _supc_of_spec(g, budget)  # C = supC(E, G), a set of states of G'
     iterations = 0
     while True:
         iterations += 1
@@ -110,7 +114,7 @@ def _relative(g: LabeledGraph, budget: Budget, progress: Callable[[str], None]) 
         if not cut.any() and not unmark.any():
             return k, iterations
         allowed = ~cut
-        bad = ~h.inside.copy()
+        bad = ~h.inside
         bad[h.src[cut & ~h.controllable[h.event]]] = True  # a plant's uncontrollable event may not be cut
         h.marked = h.marked & ~unmark
         keep = _supc(h, allowed, bad, h.marked, budget)
@@ -177,23 +181,12 @@ def candidate(g: LabeledGraph, k: LabeledGraph, ambient: np.ndarray) -> LabeledG
 
 
 def minimize(k: LabeledGraph) -> LabeledGraph:
-    """The coarsest quotient of ``k`` that keeps its languages and each state's ``base`` (Moore's partition
-    refinement from the blocks of equal (base, marked))."""
+    """The coarsest quotient of ``k`` that keeps its languages and each state's ``base``: Moore's partition
+    refinement (:func:`symsup.reduction.supreduce.refine`) from the blocks of equal (base, marked)."""
     if k.num_states == 0:
         return k
-    table = k.successor_table()
-    _, block = np.unique(np.stack([k.base, k.marked.astype(np.int64)], axis=1), axis=0, return_inverse=True)
-    block = block.ravel()
+    block = refine(k.base * 2 + k.marked, k.successor_table())
     count = int(block.max()) + 1
-    while True:
-        succ = np.where(table >= 0, block[np.maximum(table, 0)], -1)
-        _, refined = np.unique(np.concatenate([block[:, None], succ], axis=1), axis=0, return_inverse=True)
-        refined = refined.ravel()
-        new_count = int(refined.max()) + 1
-        block = refined
-        if new_count == count:
-            break
-        count = new_count
     first = np.unique(block, return_index=True)[1]
     triples = np.unique(np.stack([block[k.src], k.event, block[k.dst]], axis=1), axis=0) if k.num_edges \
         else np.zeros((0, 3), dtype=np.int64)
