@@ -143,11 +143,19 @@ def compile_reduced(sup: Supervisor, reduced: Reduced, form: Literal["auto", "de
     names = [n for n, _ in sup.model.events]
     comps = with_reduced(base, names, reduced)
     ny = int(comps.sizes[-1])
+    return tables_over_last(comps, comps.next[-1, :ny] >= 0, form, dense_max_bytes)
+
+
+def tables_over_last(comps: Components, allowed: np.ndarray, form: Literal["auto", "dense", "nodes"],
+                     dense_max_bytes: int) -> DESTables:
+    """The :class:`DESTables` of ``comps`` with Ψ a table over the last component y alone:
+    Ψ(σ, q) = ``allowed[y, σ]`` for σ ∈ Σc, 1 for σ ∈ Σu (``allowed``: one row per state of y)."""
+    ny = int(comps.sizes[-1])
     always = ~comps.controllable
-    allowed = comps.next[-1, :ny] >= 0
     nodes = psi_nodes_from_rows(np.array([ny]), np.arange(ny, dtype=np.int64)[:, None], allowed | always[None, :],
                                 always, care="all")
     psi = node_table(nodes, np.array([comps.sizes.shape[0] - 1]))
-    if form == "dense" or (form == "auto" and dense_bytes(read_sizes(comps.sizes, psi), len(names)) <= dense_max_bytes):
+    if form == "dense" or (form == "auto" and dense_bytes(read_sizes(comps.sizes, psi), len(comps.events))
+                           <= dense_max_bytes):
         psi = dense_from_nodes(comps.sizes, psi)
     return DESTables(psi=psi, **{k: jnp.asarray(v) for k, v in comps.arrays().items()})

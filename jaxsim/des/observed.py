@@ -30,12 +30,11 @@ import dataclasses
 from collections.abc import Iterable
 from typing import Literal
 
-import jax.numpy as jnp
 import numpy as np
 
+from jaxsim.des.compile import tables_over_last
 from jaxsim.des.components import Components, StateMap, des_components
-from jaxsim.des.tables import DENSE_MAX_BYTES, DESTables, dense_bytes, dense_from_nodes, node_table, read_sizes
-from symsup.explicit.psi import psi_nodes_from_rows
+from jaxsim.des.tables import DENSE_MAX_BYTES, DESTables
 from symsup.observation import ObservedSupervisor, supervise
 from symsup.observation.checks import observable_mask
 
@@ -136,14 +135,7 @@ def compile_observed(observed: ObservedSupervisor, form: Literal["auto", "dense"
         raise ValueError(f"the components' observer has {ny} states ({ny - 1} classes or padding) and is not this "
                          f"supervisor's ({allowed.shape[0] - 1} classes)")
     allowed = np.concatenate([allowed, np.zeros((ny - allowed.shape[0], allowed.shape[1]), bool)])
-    always = ~comps.controllable
-    nodes = psi_nodes_from_rows(np.array([ny]), np.arange(ny, dtype=np.int64)[:, None], allowed | always[None, :],
-                                always, care="all")
-    psi = node_table(nodes, np.array([comps.sizes.shape[0] - 1]))
-    ne = len(comps.events)
-    if form == "dense" or (form == "auto" and dense_bytes(read_sizes(comps.sizes, psi), ne) <= dense_max_bytes):
-        psi = dense_from_nodes(comps.sizes, psi)
-    return DESTables(psi=psi, **{k: jnp.asarray(v) for k, v in comps.arrays().items()})
+    return tables_over_last(comps, allowed, form, dense_max_bytes)
 
 
 def observed_tables(observed: ObservedSupervisor, form: Literal["auto", "dense", "nodes"] = "auto",
